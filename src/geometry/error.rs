@@ -1,0 +1,44 @@
+//! Errors of the geometry layer.
+
+use std::path::PathBuf;
+
+/// What can go wrong building or reading a grid.
+#[derive(Debug, thiserror::Error)]
+pub enum GridError {
+    /// A generator parameter is outside its allowed range.
+    #[error("grid parameter `{field}` = {value}: {allowed}")]
+    InvalidParameter {
+        /// Parameter name as in the scenario's `[grid]` table.
+        field: &'static str,
+        /// The offending value, formatted.
+        value: String,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// A grid file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A grid file is not a valid 2-D single-block Plot3D O-grid.
+    #[error("{path}: {message}")]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the line or the index where it shows.
+        message: String,
+    },
+    /// A cell has zero or negative area.
+    #[error("cell ({i}, {j}) has non-positive area {area:e}")]
+    InvertedCell {
+        /// Index around the body.
+        i: usize,
+        /// Index outward.
+        j: usize,
+        /// The signed area.
+        area: f64,
+    },
+}

@@ -1,0 +1,1 @@
+//! NACA four-digit symmetric sections. (Skeleton: filled in by the geometry work.)

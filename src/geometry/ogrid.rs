@@ -1,0 +1,1 @@
+//! O-grid generator. (Skeleton: filled in by the geometry work.)

@@ -1,0 +1,1 @@
+//! Plot3D grid files. (Skeleton: filled in by the geometry work.)

@@ -1,0 +1,1 @@
+//! Grid-quality summary. (Skeleton: filled in by the geometry work.)

@@ -1,0 +1,33 @@
+//! # aerosens
+//!
+//! Static and dynamic stability derivatives of an airfoil section from the 2-D Euler equations
+//! solved in a frame fixed to the moving body, together with their sensitivity equations.
+//!
+//! Data flow:
+//!
+//! ```text
+//! scenario (TOML) -> geometry::Grid -> flow residual (generic over the scalar type)
+//!                                   -> time integration (steady: implicit LU-SGS)
+//!                                   -> loads (Cl, Cd, Cm, Cp) -> output (CSV, VTK, PNG, JSON)
+//! ```
+//!
+//! Module map:
+//! - [`scalar`]: the `Real` trait the residual is generic over;
+//! - [`gas`]: ideal-gas parameters and variable conversions;
+//! - [`geometry`]: sections, O-grid generation, Plot3D files, grid quality, metrics;
+//! - [`flow`]: numerical fluxes, reconstruction, boundary states, the residual;
+//! - [`time`]: pseudo-time and physical-time integrators;
+//! - [`loads`]: force and moment coefficients, surface pressure;
+//! - [`scenario`]: the user's input file, validated;
+//! - [`driver`]: runs a scenario and writes its results;
+//! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary.
+
+pub mod driver;
+pub mod flow;
+pub mod gas;
+pub mod geometry;
+pub mod loads;
+pub mod output;
+pub mod scalar;
+pub mod scenario;
+pub mod time;

@@ -1,0 +1,3 @@
+//! Command-line interface. (Skeleton: filled in by the scenario work.)
+
+fn main() {}

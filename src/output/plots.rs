@@ -1,0 +1,1 @@
+//! PNG charts. (Skeleton: filled in by the output work.)

@@ -1,0 +1,1 @@
+//! VTK structured-grid files. (Skeleton: filled in by the output work.)

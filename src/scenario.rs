@@ -1,0 +1,1 @@
+//! Scenario files. (Skeleton: filled in by the scenario work.)
