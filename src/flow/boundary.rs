@@ -1,0 +1,143 @@
+//! Boundary states: slip wall and characteristic far field.
+
+use crate::gas::Gas;
+use crate::scalar::Real;
+
+/// Mirror image of a primitive state in a slip wall of unit normal `n`: same density and
+/// pressure, normal velocity reversed. Used as the ghost cell behind the wall, so that the
+/// reconstruction next to the wall sees a symmetric flow.
+#[inline]
+pub fn slip_wall_ghost<T: Real>(w: &[T; 4], n: [f64; 2]) -> [T; 4] {
+    let un = w[1] * n[0] + w[2] * n[1];
+    [
+        w[0],
+        w[1] - un * (2.0 * n[0]),
+        w[2] - un * (2.0 * n[1]),
+        w[3],
+    ]
+}
+
+/// The slip-wall flux `(0, p_w n_x, p_w n_y, 0)` for a wall pressure `p_w` and a scaled
+/// normal `n`: no mass or energy crosses the wall.
+#[inline]
+pub fn slip_wall_flux<T: Real>(p_wall: T, n: [f64; 2]) -> [T; 4] {
+    let zero = T::cst(0.0);
+    [zero, p_wall * n[0], p_wall * n[1], zero]
+}
+
+/// The free-stream state in primitive variables for Mach number `mach` and angle of attack
+/// `alpha` (radians), in body axes: `(1, M cos a, M sin a, 1/gamma)`.
+#[inline]
+pub fn free_stream_state<T: Real>(gas: &Gas, mach: f64, alpha: T) -> [T; 4] {
+    let (s, c) = alpha.sin_cos();
+    [T::cst(1.0), c * mach, s * mach, T::cst(gas.p_inf())]
+}
+
+/// The free stream corrected by the far-field point vortex of a lifting airfoil
+/// (Thomas and Salas 1986, the compressible form of Usab and Murman):
+/// with circulation `Gamma = Cl V c / 2` at the vortex centre, `r, theta` the polar coordinates
+/// of the point about it and `beta = sqrt(1 - M^2)`,
+/// `u = V cos a + f sin theta`, `v = V sin a - f cos theta`,
+/// `f = Gamma beta / (2 pi r (1 - M^2 sin^2(theta - a)))`; the thermodynamic state follows from
+/// constant total enthalpy and entropy. Positive lift gives a clockwise circulation.
+#[inline]
+pub fn vortex_corrected_free_stream<T: Real>(
+    gas: &Gas,
+    mach: f64,
+    alpha: T,
+    cl: T,
+    offset: [f64; 2],
+) -> [T; 4] {
+    let g = gas.gamma;
+    let r = offset[0].hypot(offset[1]);
+    let theta = offset[1].atan2(offset[0]);
+    let beta = (1.0 - mach * mach).sqrt();
+    let s = (-alpha + theta).sin();
+    let f =
+        cl * (mach * beta / (4.0 * std::f64::consts::PI * r)) / ((s * s) * (-mach * mach) + 1.0);
+    let (sa, ca) = alpha.sin_cos();
+    let u = ca * mach + f * theta.sin();
+    let v = sa * mach - f * theta.cos();
+    let c2 = (-(u * u + v * v) + mach * mach) * ((g - 1.0) * 0.5) + 1.0;
+    let rho = c2.powf(1.0 / (g - 1.0));
+    let p = rho * c2 / g;
+    [rho, u, v, p]
+}
+
+/// The characteristic far-field state on a face of outward unit normal `n`, from the interior
+/// state `wi` and the exterior state `we` (free stream, possibly vortex-corrected), both
+/// primitive. The outgoing Riemann invariant `u_n + 2c/(gamma-1)` is taken from the interior,
+/// the incoming `u_n - 2c/(gamma-1)` from outside; entropy and tangential velocity come from the
+/// upwind side. Valid for a subsonic far field.
+#[inline]
+pub fn far_field_state<T: Real>(gas: &Gas, wi: &[T; 4], we: &[T; 4], n: [f64; 2]) -> [T; 4] {
+    let g = gas.gamma;
+    let uni = wi[1] * n[0] + wi[2] * n[1];
+    let une = we[1] * n[0] + we[2] * n[1];
+    let ci = gas.sound_speed(wi[0], wi[3]);
+    let ce = gas.sound_speed(we[0], we[3]);
+    let r_out = uni + ci * (2.0 / (g - 1.0));
+    let r_in = une - ce * (2.0 / (g - 1.0));
+    let unb = (r_out + r_in) * 0.5;
+    let cb = (r_out - r_in) * ((g - 1.0) * 0.25);
+    let (w, un) = if unb.value() > 0.0 {
+        (wi, uni)
+    } else {
+        (we, une)
+    };
+    let entropy = w[3] / w[0].powf(g);
+    let rho = (cb * cb / (entropy * g)).powf(1.0 / (g - 1.0));
+    [
+        rho,
+        w[1] + (unb - un) * n[0],
+        w[2] + (unb - un) * n[1],
+        rho * cb * cb / g,
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GAS: Gas = Gas { gamma: 1.4 };
+
+    /// A uniform flow is its own far-field state, inflow or outflow.
+    #[test]
+    fn far_field_of_the_free_stream_is_the_free_stream() {
+        let w = free_stream_state(&GAS, 0.5, 0.1);
+        for n in [[1.0, 0.0], [-0.6, 0.8], [0.0, -1.0]] {
+            let b = far_field_state(&GAS, &w, &w, n);
+            for k in 0..4 {
+                assert!((b[k] - w[k]).abs() < 1e-14, "{n:?}: {b:?} vs {w:?}");
+            }
+        }
+    }
+
+    /// Outgoing acoustic information passes: a pressure rise inside an outflow face raises
+    /// the boundary pressure, but only half of it (the incoming invariant is held).
+    #[test]
+    fn far_field_is_partially_reflecting_only_for_incoming_waves() {
+        let we = free_stream_state(&GAS, 0.5, 0.0);
+        let c = 1.0 + 0.01;
+        let wi = [c.powf(2.0 / 0.4), 0.5, 0.0, c.powf(2.0 / 0.4) * c * c / 1.4];
+        let b = far_field_state(&GAS, &wi, &we, [1.0, 0.0]);
+        assert!(b[3] > we[3] && b[3] < wi[3]);
+    }
+
+    /// The vortex correction vanishes without lift, speeds the flow up above a lifting airfoil
+    /// and slows it below, and keeps the total enthalpy.
+    #[test]
+    fn vortex_correction_has_the_sign_of_the_lift() {
+        let m = 0.5;
+        let plain = free_stream_state(&GAS, m, 0.0);
+        let zero = vortex_corrected_free_stream(&GAS, m, 0.0, 0.0, [3.0, 4.0]);
+        for k in 0..4 {
+            assert!((zero[k] - plain[k]).abs() < 1e-15);
+        }
+        let above = vortex_corrected_free_stream(&GAS, m, 0.0, 0.5, [0.0, 10.0]);
+        let below = vortex_corrected_free_stream(&GAS, m, 0.0, 0.5, [0.0, -10.0]);
+        assert!(above[1] > m && below[1] < m);
+        let h = |w: [f64; 4]| 1.4 / 0.4 * w[3] / w[0] + 0.5 * (w[1] * w[1] + w[2] * w[2]);
+        assert!((h(above) - h(plain)).abs() < 1e-14);
+    }
+}

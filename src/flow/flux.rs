@@ -1,0 +1,226 @@
+//! Numerical fluxes through a face, on primitive left and right states.
+//!
+//! The face is given by its normal scaled by the face length; the flux returned is the
+//! conservative flux through the whole face, from the left into the right cell. States are
+//! rotated into the face frame implicitly through the normal velocity `u_n = u . n_hat`.
+
+use crate::gas::Gas;
+use crate::scalar::{Real, max, min};
+
+/// The physical Euler flux `F(U) . n` of a primitive state through a face of scaled normal `n`.
+#[inline]
+pub fn euler_flux<T: Real>(gas: &Gas, w: &[T; 4], n: [f64; 2]) -> [T; 4] {
+    let [rho, u, v, p] = *w;
+    let un = u * n[0] + v * n[1];
+    let mass = rho * un;
+    let energy = p * (gas.gamma / (gas.gamma - 1.0)) + rho * (u * u + v * v) * 0.5;
+    [mass, mass * u + p * n[0], mass * v + p * n[1], un * energy]
+}
+
+/// A numerical flux function for the Euler equations.
+pub trait NumericalFlux {
+    /// Flux through a face of scaled normal `n` from primitive states `wl` (left, the side the
+    /// normal points away from) and `wr`.
+    fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4];
+}
+
+/// The choice of numerical flux, made once from the scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FluxScheme {
+    /// [`Hll`], the default.
+    #[default]
+    Hll,
+    /// [`Hllc`].
+    Hllc,
+}
+
+impl NumericalFlux for FluxScheme {
+    #[inline]
+    fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
+        match self {
+            FluxScheme::Hll => Hll.flux(gas, wl, wr, n),
+            FluxScheme::Hllc => Hllc.flux(gas, wl, wr, n),
+        }
+    }
+}
+
+/// Einfeldt's wave-speed estimates (HLLE): `S_L = min(u_nL - c_L, u_n~ - c~)`,
+/// `S_R = max(u_nR + c_R, u_n~ + c~)` with Roe-averaged `u_n~`, `c~`. They bound the physical
+/// signal speeds, so HLL with them is positively conservative. Returned per unit normal.
+#[inline]
+fn einfeldt_speeds<T: Real>(gas: &Gas, wl: &[T; 4], wr: &[T; 4], nx: f64, ny: f64) -> (T, T) {
+    let g = gas.gamma;
+    let unl = wl[1] * nx + wl[2] * ny;
+    let unr = wr[1] * nx + wr[2] * ny;
+    let cl = gas.sound_speed(wl[0], wl[3]);
+    let cr = gas.sound_speed(wr[0], wr[3]);
+    let sl = wl[0].sqrt();
+    let sr = wr[0].sqrt();
+    let inv = (sl + sr).recip();
+    let u = (wl[1] * sl + wr[1] * sr) * inv;
+    let v = (wl[2] * sl + wr[2] * sr) * inv;
+    let hl = (cl * cl) / (g - 1.0) + (wl[1] * wl[1] + wl[2] * wl[2]) * 0.5;
+    let hr = (cr * cr) / (g - 1.0) + (wr[1] * wr[1] + wr[2] * wr[2]) * 0.5;
+    let h = (hl * sl + hr * sr) * inv;
+    let c = ((h - (u * u + v * v) * 0.5) * (g - 1.0)).sqrt();
+    let un = u * nx + v * ny;
+    (min(unl - cl, un - c), max(unr + cr, un + c))
+}
+
+/// The HLL flux of Harten, Lax and van Leer (1983) with Einfeldt's wave speeds:
+/// `F = (S_R F_L - S_L F_R + S_L S_R (U_R - U_L)) / (S_R - S_L)` with `S_L <= 0 <= S_R`
+/// clipped, which reduces to full upwinding for supersonic faces.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Hll;
+
+impl NumericalFlux for Hll {
+    #[inline]
+    fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
+        let len = n[0].hypot(n[1]);
+        let (sl, sr) = einfeldt_speeds(gas, wl, wr, n[0] / len, n[1] / len);
+        let zero = T::cst(0.0);
+        let sl = min(sl, zero) * len;
+        let sr = max(sr, zero) * len;
+        let fl = euler_flux(gas, wl, n);
+        let fr = euler_flux(gas, wr, n);
+        let ul = gas.conservative(wl);
+        let ur = gas.conservative(wr);
+        let inv = (sr - sl).recip();
+        let slsr = sl * sr;
+        std::array::from_fn(|k| (fl[k] * sr - fr[k] * sl + (ur[k] - ul[k]) * slsr) * inv)
+    }
+}
+
+/// Toro's HLLC flux (Toro, Spruce and Speares 1994): HLL with the contact wave restored, the
+/// contact speed `S* = (p_R - p_L + rho_L u_L (S_L - u_L) - rho_R u_R (S_R - u_R)) /
+/// (rho_L (S_L - u_L) - rho_R (S_R - u_R))`, same Einfeldt outer speeds as [`Hll`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Hllc;
+
+impl NumericalFlux for Hllc {
+    #[inline]
+    fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
+        let len = n[0].hypot(n[1]);
+        let (nx, ny) = (n[0] / len, n[1] / len);
+        let (sl, sr) = einfeldt_speeds(gas, wl, wr, nx, ny);
+        if sl.value() >= 0.0 {
+            return euler_flux(gas, wl, n);
+        }
+        if sr.value() <= 0.0 {
+            return euler_flux(gas, wr, n);
+        }
+        let unl = wl[1] * nx + wl[2] * ny;
+        let unr = wr[1] * nx + wr[2] * ny;
+        let ml = wl[0] * (sl - unl);
+        let mr = wr[0] * (sr - unr);
+        let s_star = (wr[3] - wl[3] + ml * unl - mr * unr) / (ml - mr);
+        let (w, s, un) = if s_star.value() >= 0.0 {
+            (wl, sl, unl)
+        } else {
+            (wr, sr, unr)
+        };
+        let u = gas.conservative(w);
+        let f = euler_flux(gas, w, n);
+        // Star state of Toro's eq. 10.39, written for a rotated normal.
+        let factor = w[0] * (s - un) / (s - s_star);
+        let e = u[3] / w[0];
+        let ustar = [
+            factor,
+            factor * (w[1] + (s_star - un) * nx),
+            factor * (w[2] + (s_star - un) * ny),
+            factor * (e + (s_star - un) * (s_star + w[3] / (w[0] * (s - un)))),
+        ];
+        std::array::from_fn(|k| f[k] + (ustar[k] - u[k]) * s * len)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GAS: Gas = Gas { gamma: 1.4 };
+
+    fn schemes() -> [FluxScheme; 2] {
+        [FluxScheme::Hll, FluxScheme::Hllc]
+    }
+
+    fn assert_close(a: &[f64; 4], b: &[f64; 4], tol: f64) {
+        for k in 0..4 {
+            assert!(
+                (a[k] - b[k]).abs() <= tol * (1.0 + b[k].abs()),
+                "component {k}: {a:?} vs {b:?}"
+            );
+        }
+    }
+
+    /// Consistency: the numerical flux of two equal states is the physical flux.
+    #[test]
+    fn flux_is_consistent() {
+        let w = [1.1, 0.4, -0.2, 0.8];
+        let n = [0.3, -1.7];
+        for s in schemes() {
+            assert_close(&s.flux(&GAS, &w, &w, n), &euler_flux(&GAS, &w, n), 1e-14);
+        }
+    }
+
+    /// Rotational invariance: rotating both states and the normal rotates the momentum flux
+    /// and leaves mass and energy fluxes unchanged.
+    #[test]
+    fn flux_is_rotationally_invariant() {
+        let wl = [1.0, 0.5, 0.1, 0.714];
+        let wr = [0.8, 0.2, -0.3, 0.5];
+        let n = [0.6, 0.8];
+        let (s, c) = 0.7f64.sin_cos();
+        let rot = |w: &[f64; 4]| [w[0], c * w[1] - s * w[2], s * w[1] + c * w[2], w[3]];
+        let rn = [c * n[0] - s * n[1], s * n[0] + c * n[1]];
+        for scheme in schemes() {
+            let f = scheme.flux(&GAS, &wl, &wr, n);
+            let g = scheme.flux(&GAS, &rot(&wl), &rot(&wr), rn);
+            let f_rot = [f[0], c * f[1] - s * f[2], s * f[1] + c * f[2], f[3]];
+            assert_close(&g, &f_rot, 1e-13);
+        }
+    }
+
+    /// Upwinding: for a face supersonic in the normal's direction the flux is the left
+    /// physical flux, in the opposite direction the right one.
+    #[test]
+    fn supersonic_faces_are_fully_upwinded() {
+        let wl = [1.0, 2.5, 0.3, 0.714];
+        let wr = [0.9, 2.2, -0.1, 0.6];
+        let n = [2.0, 0.0];
+        for s in schemes() {
+            assert_close(&s.flux(&GAS, &wl, &wr, n), &euler_flux(&GAS, &wl, n), 1e-14);
+            let wl_back = [wl[0], -wl[1], wl[2], wl[3]];
+            let wr_back = [wr[0], -wr[1], wr[2], wr[3]];
+            assert_close(
+                &s.flux(&GAS, &wl_back, &wr_back, n),
+                &euler_flux(&GAS, &wr_back, n),
+                1e-14,
+            );
+        }
+    }
+
+    /// HLLC resolves a stationary contact exactly (no mass flux), HLL smears it.
+    #[test]
+    fn hllc_keeps_a_stationary_contact() {
+        let wl = [1.0, 0.0, 0.3, 0.714];
+        let wr = [0.5, 0.0, -0.2, 0.714];
+        let n = [1.0, 0.0];
+        let f = Hllc.flux(&GAS, &wl, &wr, n);
+        assert!(f[0].abs() < 1e-15);
+        assert!((f[1] - 0.714).abs() < 1e-15);
+        assert!(Hll.flux(&GAS, &wl, &wr, n)[0].abs() > 1e-3);
+    }
+
+    /// Swapping left and right and reversing the normal reverses the flux (conservation).
+    #[test]
+    fn flux_is_antisymmetric() {
+        let wl = [1.0, 0.5, 0.1, 0.714];
+        let wr = [0.8, 0.2, -0.3, 0.5];
+        for s in schemes() {
+            let f = s.flux(&GAS, &wl, &wr, [0.6, 0.8]);
+            let g = s.flux(&GAS, &wr, &wl, [-0.6, -0.8]);
+            assert_close(&f, &g.map(|x| -x), 1e-14);
+        }
+    }
+}

@@ -1,0 +1,500 @@
+//! Steady convergence: implicit LU-SGS with local time stepping.
+//!
+//! Each iteration solves `(D + L) D^-1 (D + U) dU = -R(U)` (Yoon and Jameson 1988), the
+//! symmetric Gauss-Seidel factorisation of the implicit operator
+//! `area/dt + dR/dU` linearised with a first-order Rusanov flux: off-diagonal blocks act as
+//! `(A(U_nb) dU_nb - omega lambda dU_nb) / 2` with `A` the Euler flux Jacobian (applied by a
+//! dual-number evaluation, no stored Jacobians) and the diagonal is the scalar `D = (sum_f lambda_f) (1/CFL + omega) / 2` with
+//! `lambda_f = |u . n| + c |n|` the spectral radius of face f. It needs no matrix storage,
+//! stays stable at any CFL, and its steady solution is that of the second-order residual.
+//!
+//! With `krylov_dimension > 0` each iteration is instead an inexact Newton step of pseudo-time
+//! continuation, `(area/dt + dR/dU) dU = -R(U)`, solved by GMRES with the exact Jacobian-vector
+//! product `dR/dU v = (R(U + e v) - R(U)) / e` (finite difference of the one residual) and the
+//! LU-SGS sweeps above as right preconditioner (Luo, Baum and Lohner 1998). The CFL number can
+//! then grow without bound and convergence becomes nearly quadratic near the solution.
+//!
+//! Both cores: the grid rows are split into one block per thread; each block is swept on its
+//! own and the faces between blocks are treated explicitly (block Jacobi between the blocks).
+
+use num_dual::Dual64;
+use rayon::prelude::*;
+
+use crate::flow::flux::euler_flux;
+use crate::flow::reconstruction::Reconstruction;
+use crate::flow::residual::{Discretisation, FreeStream, Workspace};
+use crate::loads::ForceCoefficients;
+use crate::time::krylov::Gmres;
+
+/// Settings of the steady iteration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadySettings {
+    /// CFL number of the first iteration; default 10.
+    pub cfl: f64,
+    /// Largest CFL number; default 1e4.
+    pub cfl_max: f64,
+    /// Factor the CFL grows by per iteration; default 1.2.
+    pub cfl_growth: f64,
+    /// Iteration limit; default 5000.
+    pub max_iterations: usize,
+    /// Orders of magnitude the density residual must drop; default 10.
+    pub residual_drop_orders: f64,
+    /// Iterations with first-order reconstruction before switching to MUSCL; default 0.
+    pub first_order_iterations: usize,
+    /// LU-SGS over-relaxation of the spectral radius, >= 1; default 1.
+    pub omega: f64,
+    /// Krylov vectors of the Newton-GMRES step; 0 makes each iteration one plain LU-SGS
+    /// step. Default 30.
+    pub krylov_dimension: usize,
+    /// Relative residual the GMRES solve stops at (inexact Newton forcing term); default 0.05.
+    pub krylov_tolerance: f64,
+}
+
+impl Default for SteadySettings {
+    fn default() -> Self {
+        Self {
+            cfl: 10.0,
+            cfl_max: 1e4,
+            cfl_growth: 1.2,
+            max_iterations: 5000,
+            residual_drop_orders: 10.0,
+            first_order_iterations: 0,
+            omega: 1.0,
+            krylov_dimension: 30,
+            krylov_tolerance: 0.05,
+        }
+    }
+}
+
+/// Failure of the steady iteration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    /// The update produced a non-physical or non-finite state.
+    #[error("diverged at iteration {iteration}: {what} in cell (i = {i}, j = {j})")]
+    Diverged {
+        /// The iteration.
+        iteration: usize,
+        /// Cell index around the body.
+        i: usize,
+        /// Cell index outward.
+        j: usize,
+        /// What went wrong (negative density, ...).
+        what: &'static str,
+    },
+}
+
+/// What one iteration did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterationReport {
+    /// Iteration number, from 1.
+    pub iteration: usize,
+    /// RMS of `R / area` per equation (density, x and y momentum, energy) before the update.
+    pub residual: [f64; 4],
+    /// Orders of magnitude the density residual has dropped since the first iteration.
+    pub drop_orders: f64,
+    /// Force coefficients of the state before the update.
+    pub coefficients: ForceCoefficients<f64>,
+    /// CFL number used.
+    pub cfl: f64,
+    /// GMRES iterations of this step (0 for plain LU-SGS).
+    pub krylov_iterations: usize,
+}
+
+/// LU-SGS pseudo-time iteration of one steady flow.
+pub struct SteadySolver {
+    disc: Discretisation,
+    target: Reconstruction,
+    settings: SteadySettings,
+    free_stream: FreeStream<f64>,
+    state: Vec<[f64; 4]>,
+    res: Vec<[f64; 4]>,
+    delta: Vec<[f64; 4]>,
+    workspace: Workspace<f64>,
+    newton: Option<NewtonKrylov>,
+    lambda_i: Vec<f64>,
+    lambda_j: Vec<f64>,
+    diagonal: Vec<f64>,
+    iteration: usize,
+    first_residual: Option<f64>,
+    cfl: f64,
+}
+
+impl SteadySolver {
+    /// A solver started from the uniform free stream.
+    pub fn new(
+        disc: Discretisation,
+        free_stream: FreeStream<f64>,
+        settings: SteadySettings,
+    ) -> Self {
+        let n = disc.metrics.area.len();
+        let (ni, nj) = (disc.ni(), disc.nj());
+        let state = disc.free_stream(&free_stream);
+        let workspace = disc.workspace();
+        let target = disc.reconstruction;
+        let newton = (settings.krylov_dimension > 0).then(|| NewtonKrylov {
+            gmres: Gmres::new(4 * n, settings.krylov_dimension),
+            perturbed: vec![[0.0; 4]; n],
+            perturbed_res: vec![[0.0; 4]; n],
+            workspace: disc.workspace(),
+            rhs: vec![[0.0; 4]; n],
+        });
+        Self {
+            newton,
+            disc,
+            target,
+            settings,
+            free_stream,
+            state,
+            res: vec![[0.0; 4]; n],
+            delta: vec![[0.0; 4]; n],
+            workspace,
+            lambda_i: vec![0.0; ni * nj],
+            lambda_j: vec![0.0; ni * (nj + 1)],
+            diagonal: vec![0.0; n],
+            iteration: 0,
+            first_residual: None,
+            cfl: settings.cfl,
+        }
+    }
+
+    /// The discretisation.
+    pub fn discretisation(&self) -> &Discretisation {
+        &self.disc
+    }
+
+    /// The conservative state.
+    pub fn state(&self) -> &[[f64; 4]] {
+        &self.state
+    }
+
+    /// The flow parameters.
+    pub fn free_stream(&self) -> &FreeStream<f64> {
+        &self.free_stream
+    }
+
+    /// Wall pressures of the state last evaluated.
+    pub fn wall_pressure(&self) -> &[f64] {
+        &self.workspace.wall_pressure
+    }
+
+    /// Whether the residual has dropped by the required orders.
+    pub fn converged(&self, report: &IterationReport) -> bool {
+        report.drop_orders >= self.settings.residual_drop_orders
+    }
+
+    /// Runs one LU-SGS iteration.
+    pub fn iterate(&mut self) -> Result<IterationReport, SolverError> {
+        self.iteration += 1;
+        self.disc.reconstruction = if self.iteration <= self.settings.first_order_iterations {
+            Reconstruction::FirstOrder
+        } else {
+            self.target
+        };
+        self.disc.residual(
+            &self.state,
+            &self.free_stream,
+            &mut self.workspace,
+            &mut self.res,
+        );
+        let residual = self.rms_residual();
+        let first = *self.first_residual.get_or_insert(residual[0]);
+        let mut report = IterationReport {
+            iteration: self.iteration,
+            residual,
+            drop_orders: (first / residual[0]).log10(),
+            coefficients: self.workspace.coefficients,
+            cfl: self.cfl,
+            krylov_iterations: 0,
+        };
+        if !residual.iter().all(|r| r.is_finite()) {
+            let k = self
+                .res
+                .iter()
+                .position(|r| !r.iter().all(|x| x.is_finite()))
+                .unwrap_or(0);
+            return Err(self.diverged(k, "non-finite residual"));
+        }
+        self.spectral_radii();
+        report.krylov_iterations = self.solve_increment();
+        self.update()?;
+        self.cfl = (self.cfl * self.settings.cfl_growth).min(self.settings.cfl_max);
+        Ok(report)
+    }
+
+    fn diverged(&self, k: usize, what: &'static str) -> SolverError {
+        let ni = self.disc.ni();
+        SolverError::Diverged {
+            iteration: self.iteration,
+            i: k % ni,
+            j: k / ni,
+            what,
+        }
+    }
+
+    fn rms_residual(&self) -> [f64; 4] {
+        let area = &self.disc.metrics.area;
+        let sum = self
+            .res
+            .par_iter()
+            .zip(area.par_iter())
+            .map(|(r, a)| r.map(|x| (x / a) * (x / a)))
+            .reduce(|| [0.0; 4], |a, b| std::array::from_fn(|k| a[k] + b[k]));
+        let n = self.res.len() as f64;
+        sum.map(|s| (s / n).sqrt())
+    }
+
+    /// Face spectral radii `|u . n| + c |n|` of the face-averaged state, and the diagonal.
+    fn spectral_radii(&mut self) {
+        let (ni, nj) = (self.disc.ni(), self.disc.nj());
+        let gas = self.disc.gas;
+        let m = &self.disc.metrics;
+        let state = &self.state;
+        let radius = |a: &[f64; 4], b: &[f64; 4], n: [f64; 2]| {
+            let w: [f64; 4] = std::array::from_fn(|k| 0.5 * (a[k] + b[k]));
+            let p = gas.primitive(&w);
+            (p[1] * n[0] + p[2] * n[1]).abs() + gas.sound_speed(p[0], p[3]) * n[0].hypot(n[1])
+        };
+        self.lambda_i
+            .par_chunks_mut(ni)
+            .enumerate()
+            .for_each(|(j, lam)| {
+                for i in 0..ni {
+                    let a = &state[j * ni + (i + ni - 1) % ni];
+                    let b = &state[j * ni + i];
+                    lam[i] = radius(a, b, m.i_normal[j * ni + i]);
+                }
+            });
+        self.lambda_j
+            .par_chunks_mut(ni)
+            .enumerate()
+            .for_each(|(j, lam)| {
+                for i in 0..ni {
+                    let below = &state[j.saturating_sub(1) * ni + i];
+                    let above = &state[j.min(nj - 1) * ni + i];
+                    lam[i] = radius(below, above, m.j_normal[j * ni + i]);
+                }
+            });
+        let factor = 0.5 * (1.0 / self.cfl + self.settings.omega);
+        let (lam_i, lam_j) = (&self.lambda_i, &self.lambda_j);
+        self.diagonal
+            .par_chunks_mut(ni)
+            .enumerate()
+            .for_each(|(j, d)| {
+                for i in 0..ni {
+                    let ip1 = (i + 1) % ni;
+                    d[i] = factor
+                        * (lam_i[j * ni + i]
+                            + lam_i[j * ni + ip1]
+                            + lam_j[j * ni + i]
+                            + lam_j[(j + 1) * ni + i]);
+                }
+            });
+    }
+
+    /// The increment `dU` of this iteration, into `self.delta`; returns the GMRES iterations.
+    fn solve_increment(&mut self) -> usize {
+        let sweep = Sweep {
+            disc: &self.disc,
+            lambda_i: &self.lambda_i,
+            lambda_j: &self.lambda_j,
+            diagonal: &self.diagonal,
+            omega: self.settings.omega,
+        };
+        let state = &self.state;
+        let Some(nk) = self.newton.as_mut() else {
+            let rhs: Vec<[f64; 4]> = self.res.iter().map(|r| r.map(|x| -x)).collect();
+            sweep.apply(state, &rhs, &mut self.delta);
+            return 0;
+        };
+        for (b, r) in nk.rhs.iter_mut().zip(&self.res) {
+            *b = r.map(|x| -x);
+        }
+        let res = &self.res;
+        let disc = &self.disc;
+        let free_stream = &self.free_stream;
+        let time_term: Vec<f64> = self
+            .diagonal
+            .iter()
+            .map(|d| d / (1.0 + self.cfl * self.settings.omega))
+            .collect();
+        let NewtonKrylov {
+            gmres,
+            perturbed,
+            perturbed_res,
+            workspace,
+            rhs,
+        } = nk;
+        let state_norm = state
+            .as_flattened()
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt();
+        let apply = |v: &[f64], out: &mut [f64]| {
+            let v = v.as_chunks::<4>().0;
+            let v_norm = v.as_flattened().iter().map(|x| x * x).sum::<f64>().sqrt();
+            let eps = if v_norm > 0.0 {
+                1e-7 * (1.0 + state_norm) / v_norm
+            } else {
+                1.0
+            };
+            for ((p, u), dv) in perturbed.iter_mut().zip(state).zip(v) {
+                *p = std::array::from_fn(|c| u[c] + eps * dv[c]);
+            }
+            disc.residual(perturbed, free_stream, workspace, perturbed_res);
+            let out = out.as_chunks_mut::<4>().0;
+            for k in 0..out.len() {
+                for c in 0..4 {
+                    out[k][c] = time_term[k] * v[k][c] + (perturbed_res[k][c] - res[k][c]) / eps;
+                }
+            }
+        };
+        let precondition = |v: &[f64], out: &mut [f64]| {
+            sweep.apply(state, v.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
+        };
+        let report = gmres.solve(
+            rhs.as_flattened(),
+            self.delta.as_flattened_mut(),
+            self.settings.krylov_tolerance,
+            apply,
+            precondition,
+        );
+        report.iterations
+    }
+
+    fn update(&mut self) -> Result<(), SolverError> {
+        let gas = self.disc.gas;
+        let bad = self
+            .state
+            .par_iter_mut()
+            .zip(self.delta.par_iter())
+            .enumerate()
+            .filter_map(|(k, (u, du))| {
+                let new: [f64; 4] = std::array::from_fn(|c| u[c] + du[c]);
+                let w = gas.primitive(&new);
+                if !new.iter().all(|x| x.is_finite()) {
+                    Some((k, "non-finite state"))
+                } else if w[0] <= 0.0 {
+                    Some((k, "negative density"))
+                } else if w[3] <= 0.0 {
+                    Some((k, "negative pressure"))
+                } else {
+                    *u = new;
+                    None
+                }
+            })
+            .min_by_key(|(k, _)| *k);
+        match bad {
+            Some((k, what)) => Err(self.diverged(k, what)),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Read-only data of one LU-SGS sweep.
+struct Sweep<'a> {
+    disc: &'a Discretisation,
+    lambda_i: &'a [f64],
+    lambda_j: &'a [f64],
+    diagonal: &'a [f64],
+    omega: f64,
+}
+
+/// Buffers of the Newton-GMRES step.
+struct NewtonKrylov {
+    gmres: Gmres,
+    perturbed: Vec<[f64; 4]>,
+    perturbed_res: Vec<[f64; 4]>,
+    workspace: Workspace<f64>,
+    rhs: Vec<[f64; 4]>,
+}
+
+impl Sweep<'_> {
+    /// `delta = (D + U)^-1 D (D + L)^-1 rhs`, one block of rows per thread.
+    fn apply(&self, state: &[[f64; 4]], rhs: &[[f64; 4]], delta: &mut [[f64; 4]]) {
+        let ni = self.disc.ni();
+        let nj = self.disc.nj();
+        let blocks = rayon::current_num_threads().clamp(1, nj / 4);
+        let rows_per_block = nj.div_ceil(blocks);
+        delta
+            .par_chunks_mut(rows_per_block * ni)
+            .enumerate()
+            .for_each(|(b, delta)| self.run(state, rhs, b * rows_per_block, delta));
+    }
+
+    /// `(A(U_nb) dU_nb - omega lambda dU_nb) / 2` for a neighbour state `u` and its increment,
+    /// with `A = d(F . n)/dU` applied exactly by a dual evaluation of the Euler flux (so the
+    /// sweep is linear, as a Krylov preconditioner must be).
+    #[inline]
+    fn off_diagonal(&self, u: &[f64; 4], du: &[f64; 4], n: [f64; 2], lambda: f64) -> [f64; 4] {
+        let gas = &self.disc.gas;
+        let seeded: [Dual64; 4] = std::array::from_fn(|k| Dual64::new(u[k], du[k]));
+        let f = euler_flux(gas, &gas.primitive(&seeded), n);
+        std::array::from_fn(|k| 0.5 * (f[k].eps - self.omega * lambda * du[k]))
+    }
+
+    /// Forward and backward sweeps over the rows `j0 ..` held in `delta`; neighbours outside
+    /// the block contribute nothing.
+    fn run(&self, state: &[[f64; 4]], rhs: &[[f64; 4]], j0: usize, delta: &mut [[f64; 4]]) {
+        let ni = self.disc.ni();
+        let rows = delta.len() / ni;
+        let m = &self.disc.metrics;
+        let neg = |n: [f64; 2]| [-n[0], -n[1]];
+        let base = j0 * ni;
+        // Forward sweep: lower neighbours are west (i-1, or none at i = 0), east at i = ni-1
+        // (the periodic wrap), south (j-1).
+        for jl in 0..rows {
+            let j = j0 + jl;
+            for i in 0..ni {
+                let k = j * ni + i;
+                let mut rhs = rhs[k];
+                let mut subtract = |nb: usize, n: [f64; 2], lam: f64, delta: &[[f64; 4]]| {
+                    let o = self.off_diagonal(&state[nb], &delta[nb - base], n, lam);
+                    for c in 0..4 {
+                        rhs[c] -= o[c];
+                    }
+                };
+                if i > 0 {
+                    subtract(k - 1, neg(m.i_normal[k]), self.lambda_i[k], delta);
+                }
+                if i == ni - 1 {
+                    subtract(j * ni, m.i_normal[j * ni], self.lambda_i[j * ni], delta);
+                }
+                if jl > 0 {
+                    subtract(k - ni, neg(m.j_normal[k]), self.lambda_j[k], delta);
+                }
+                let d = self.diagonal[k];
+                delta[k - base] = rhs.map(|x| x / d);
+            }
+        }
+        // Backward sweep: upper neighbours are east (i+1, not wrapping), west at i = 0 (the
+        // wrap), north (j+1).
+        for jl in (0..rows).rev() {
+            let j = j0 + jl;
+            for i in (0..ni).rev() {
+                let k = j * ni + i;
+                let mut sum = [0.0; 4];
+                let mut add = |nb: usize, n: [f64; 2], lam: f64, delta: &[[f64; 4]]| {
+                    let o = self.off_diagonal(&state[nb], &delta[nb - base], n, lam);
+                    for c in 0..4 {
+                        sum[c] += o[c];
+                    }
+                };
+                if i + 1 < ni {
+                    add(k + 1, m.i_normal[k + 1], self.lambda_i[k + 1], delta);
+                }
+                if i == 0 {
+                    let w = j * ni + ni - 1;
+                    add(w, neg(m.i_normal[k]), self.lambda_i[k], delta);
+                }
+                if jl + 1 < rows {
+                    add(k + ni, m.j_normal[k + ni], self.lambda_j[k + ni], delta);
+                }
+                let d = self.diagonal[k];
+                for c in 0..4 {
+                    delta[k - base][c] -= sum[c] / d;
+                }
+            }
+        }
+    }
+}
