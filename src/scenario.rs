@@ -1,1 +1,0 @@
-//! Scenario files. (Skeleton: filled in by the scenario work.)

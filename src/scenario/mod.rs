@@ -1,0 +1,226 @@
+//! Scenario files: the user's description of a run, as TOML, validated.
+//!
+//! A scenario is read in four steps, each reporting errors as one [`ScenarioError`] line that
+//! names the origin, the dotted field and what is allowed:
+//!
+//! 1. parse the text into a [`toml::Table`] (syntax errors carry line and column);
+//! 2. apply the `--set KEY=VALUE` overrides to that table, so an override goes through exactly
+//!    the checks a value written in the file does;
+//! 3. deserialize the table into [`Scenario`] (unknown keys, missing keys, wrong types);
+//! 4. [`Scenario::validate`] the values (ranges, finiteness, consistency).
+//!
+//! The tables are `[case]`, `[flow]` (required) and `[geometry]`, `[grid]`, `[solver]`,
+//! `[output]` (optional, see [`schema`] for each field's default and range). A new table is a
+//! new field of [`Scenario`] with its own serde type, plus its checks in `validate`.
+
+mod de;
+mod error;
+pub mod schema;
+mod summary;
+mod validate;
+
+use std::fs;
+use std::path::Path;
+
+use serde::Deserialize;
+
+pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
+pub use schema::{
+    CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, Limiter, NacaSection, OGridSettings,
+    OutputConfig, Reconstruction, SolverConfig, TrailingEdge,
+};
+
+/// The default scenario (`scenarios/naca0012_steady.toml`): NACA 0012, M = 0.5,
+/// alpha = 1.25 deg, 300 x 100 O-grid.
+pub const EMBEDDED_DEFAULT_TOML: &str = include_str!("../../scenarios/naca0012_steady.toml");
+
+/// The origin named in errors about [`EMBEDDED_DEFAULT_TOML`].
+pub const EMBEDDED_DEFAULT_ORIGIN: &str = "<embedded default>";
+
+/// A validated scenario: one table per field.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// `[case]` (required).
+    pub case: CaseConfig,
+    /// `[flow]` (required).
+    pub flow: FlowConfig,
+    /// `[geometry]`; default NACA 0012, sharp trailing edge, quarter-chord pivot.
+    #[serde(default)]
+    pub geometry: GeometryConfig,
+    /// `[grid]`; default a generated 300 x 100 O-grid with the far field at 50 chords.
+    #[serde(default)]
+    pub grid: GridConfig,
+    /// `[solver]`; defaults in [`SolverConfig`].
+    #[serde(default)]
+    pub solver: SolverConfig,
+    /// `[output]`; default everything on.
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+impl Scenario {
+    /// Reads and validates the scenario file at `path`. A relative `grid.file` is resolved
+    /// against the folder holding `path`.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        Self::from_file_with_overrides::<&str>(path, &[])
+    }
+
+    /// Like [`Scenario::from_file`], with `--set KEY=VALUE` overrides applied to the file's
+    /// table before deserialization (a relative `grid.file` given by an override is resolved
+    /// against the scenario's folder as well).
+    pub fn from_file_with_overrides<S: AsRef<str>>(
+        path: impl AsRef<Path>,
+        overrides: &[S],
+    ) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let origin = path.display().to_string();
+        let text = fs::read_to_string(path).map_err(|error| ScenarioError {
+            origin: origin.clone(),
+            location: Location::Unknown,
+            kind: ScenarioErrorKind::Read(error),
+        })?;
+        let mut scenario = Self::from_toml_str_with_overrides(&text, &origin, overrides)?;
+        if let (GridConfig::File(file), Some(folder)) = (&mut scenario.grid, path.parent()) {
+            *file = folder.join(&*file);
+        }
+        Ok(scenario)
+    }
+
+    /// Parses and validates scenario `text`; `origin` (a file name, or
+    /// [`EMBEDDED_DEFAULT_ORIGIN`]) is named in errors. A relative `grid.file` is left
+    /// relative, that is, relative to the working directory.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        Self::from_toml_str_with_overrides::<&str>(text, origin, &[])
+    }
+
+    /// Like [`Scenario::from_toml_str`], with `--set KEY=VALUE` overrides: each KEY is a dotted
+    /// path (`flow.mach`, `grid.ni`), each VALUE a TOML value (`0.6`, `[0.3, 0.0]`, `true`) or,
+    /// if it does not parse as one, a string (`hllc`).
+    pub fn from_toml_str_with_overrides<S: AsRef<str>>(
+        text: &str,
+        origin: &str,
+        overrides: &[S],
+    ) -> Result<Self, ScenarioError> {
+        let error = |location, kind| ScenarioError {
+            origin: origin.to_owned(),
+            location,
+            kind,
+        };
+        let mut table: toml::Table = text.parse().map_err(|syntax: toml::de::Error| {
+            let location = syntax.span().map_or(Location::Unknown, |span| {
+                Location::in_text(text, span.start)
+            });
+            let message = syntax.message().trim().replace('\n', "; ");
+            error(location, ScenarioErrorKind::Syntax(message))
+        })?;
+        let set_keys = overrides
+            .iter()
+            .map(|argument| apply_override(&mut table, argument.as_ref()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|kind| error(Location::CommandLine, kind))?;
+        de::from_table::<Self>(&table)
+            .map_err(ScenarioErrorKind::from)
+            .and_then(|scenario| match scenario.validate() {
+                Ok(()) => Ok(scenario),
+                Err(invalid) => Err(invalid.into()),
+            })
+            .map_err(|kind| error(locate(text, &set_keys, &kind), kind))
+    }
+
+    /// The embedded default scenario, [`EMBEDDED_DEFAULT_TOML`].
+    pub fn embedded_default() -> Self {
+        Self::from_toml_str(EMBEDDED_DEFAULT_TOML, EMBEDDED_DEFAULT_ORIGIN)
+            .expect("the embedded default scenario is valid (checked by a test)")
+    }
+}
+
+impl From<de::DeError> for ScenarioErrorKind {
+    fn from(error: de::DeError) -> Self {
+        let path = error.path.join(".");
+        match error.kind {
+            de::DeErrorKind::UnknownField { field, expected } => Self::UnknownField {
+                table: path,
+                field,
+                expected: expected.iter().map(|&name| name.to_owned()).collect(),
+            },
+            de::DeErrorKind::MissingField(field) => Self::MissingField {
+                table: path,
+                field: field.to_owned(),
+            },
+            de::DeErrorKind::Invalid(message) => Self::Invalid { path, message },
+        }
+    }
+}
+
+/// Inserts one `KEY=VALUE` override into `table`; returns the dotted key.
+fn apply_override(table: &mut toml::Table, argument: &str) -> Result<String, ScenarioErrorKind> {
+    let malformed = |reason| ScenarioErrorKind::MalformedOverride {
+        argument: argument.to_owned(),
+        reason,
+    };
+    let (key, value) = argument
+        .split_once('=')
+        .ok_or_else(|| malformed("expected KEY=VALUE, such as flow.mach=0.6"))?;
+    let segments: Vec<&str> = key.split('.').map(str::trim).collect();
+    let Some((last, parents)) = segments
+        .split_last()
+        .filter(|_| segments.iter().all(|segment| !segment.is_empty()))
+    else {
+        return Err(malformed(
+            "the key must be a dotted path of non-empty names, such as flow.mach",
+        ));
+    };
+    let value = value.trim();
+    let value = value
+        .parse::<toml::Value>()
+        .unwrap_or_else(|_| toml::Value::String(value.to_owned()));
+    let mut current = table;
+    for (depth, segment) in parents.iter().enumerate() {
+        let entry = current
+            .entry(*segment)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        current = match entry {
+            toml::Value::Table(inner) => inner,
+            _ => {
+                return Err(ScenarioErrorKind::Invalid {
+                    path: segments[..=depth].join("."),
+                    message: format!("is not a table, so `{key}` cannot be set", key = key.trim()),
+                });
+            }
+        };
+    }
+    current.insert((*last).to_owned(), value);
+    Ok(segments.join("."))
+}
+
+/// Where the key an error is about was written: on the command line if an override set it
+/// (or a table holding it), else at the deepest part of its path found in `text`.
+fn locate(text: &str, set_keys: &[String], kind: &ScenarioErrorKind) -> Location {
+    let Some(path) = kind.path() else {
+        return Location::Unknown;
+    };
+    let overridden = set_keys.iter().any(|key| {
+        path.strip_prefix(key.as_str())
+            .is_some_and(|rest| rest.is_empty() || rest.starts_with('.'))
+    });
+    if overridden {
+        return Location::CommandLine;
+    }
+    let Ok(root) = toml::de::DeTable::parse(text) else {
+        return Location::Unknown;
+    };
+    let mut table = root.get_ref();
+    let mut found = None;
+    for segment in path.split('.') {
+        let Some((key, value)) = table.get_key_value(segment) else {
+            break;
+        };
+        found = Some(key.span().start);
+        match value.get_ref() {
+            toml::de::DeValue::Table(inner) => table = inner,
+            _ => break,
+        }
+    }
+    found.map_or(Location::Unknown, |offset| Location::in_text(text, offset))
+}

@@ -1,0 +1,356 @@
+//! The tables of a scenario file, as serde types.
+//!
+//! Every table rejects unknown keys. Optional keys carry their default through
+//! `#[serde(default)]`; each field's doc comment states the default and the allowed range, which
+//! [`Scenario::validate`](super::Scenario::validate) enforces after deserialization.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use serde::Deserialize;
+
+/// `[case]`: what the run is called.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseConfig {
+    /// Case name (required). Names the default output folder `out/<name>`, so it must be a
+    /// non-empty file name without path separators.
+    pub name: String,
+    /// Free-text description (optional, default empty).
+    #[serde(default)]
+    pub description: String,
+}
+
+/// `[flow]`: free-stream conditions.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlowConfig {
+    /// Free-stream Mach number `M_inf` (required), `0 < M < 1`.
+    pub mach: f64,
+    /// Angle of attack in degrees (required), positive nose up, `|alpha| < 30`.
+    pub alpha_deg: f64,
+    /// Ratio of specific heats; default 1.4, must be `> 1`.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+}
+
+fn default_gamma() -> f64 {
+    1.4
+}
+
+/// `[geometry]`: the airfoil section and the moment reference point.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GeometryConfig {
+    /// Section, a symmetric NACA four-digit name `"naca00tt"` with thickness `tt` percent of
+    /// chord (01 to 99); default `"naca0012"`.
+    pub section: NacaSection,
+    /// Trailing-edge closure; default [`TrailingEdge::Sharp`].
+    pub trailing_edge: TrailingEdge,
+    /// Moment reference point (pivot) `[x, y]` in chords from the leading edge, finite; default
+    /// the quarter chord `[0.25, 0.0]`.
+    pub pivot: [f64; 2],
+}
+
+impl Default for GeometryConfig {
+    fn default() -> Self {
+        Self {
+            section: NacaSection {
+                thickness_percent: 12,
+            },
+            trailing_edge: TrailingEdge::Sharp,
+            pivot: [0.25, 0.0],
+        }
+    }
+}
+
+/// A symmetric NACA four-digit section `naca00tt`, written in a scenario as its name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(try_from = "String")]
+pub struct NacaSection {
+    /// Maximum thickness in percent of chord, 1 to 99 (`tt` of `naca00tt`).
+    pub thickness_percent: u8,
+}
+
+impl NacaSection {
+    /// Maximum thickness as a fraction of chord, `t = tt / 100`.
+    pub fn thickness_ratio(self) -> f64 {
+        f64::from(self.thickness_percent) / 100.0
+    }
+}
+
+impl TryFrom<String> for NacaSection {
+    type Error = String;
+
+    fn try_from(name: String) -> Result<Self, String> {
+        let lower = name.to_ascii_lowercase();
+        let digits = lower
+            .strip_prefix("naca00")
+            .filter(|tt| tt.len() == 2 && tt.bytes().all(|b| b.is_ascii_digit()) && *tt != "00");
+        match digits.and_then(|tt| tt.parse().ok()) {
+            Some(thickness_percent) => Ok(Self { thickness_percent }),
+            None => Err(format!(
+                "`{name}` is not a symmetric NACA four-digit section: expected \"naca00tt\" \
+                 with thickness tt from 01 to 99, such as \"naca0012\""
+            )),
+        }
+    }
+}
+
+impl fmt::Display for NacaSection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "NACA 00{:02}", self.thickness_percent)
+    }
+}
+
+/// How the trailing edge of a NACA four-digit section is closed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrailingEdge {
+    /// The original equation (last coefficient -0.1015), extended to its sharp closure at
+    /// x = 1.00893 and scaled to unit chord.
+    Sharp,
+    /// The modified equation (last coefficient -0.1036) that closes at x = 1.
+    Closed,
+}
+
+impl fmt::Display for TrailingEdge {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Sharp => "sharp trailing edge (original equation, extended)",
+            Self::Closed => "closed trailing edge (-0.1036 variant)",
+        })
+    }
+}
+
+/// `[grid]`: where the grid comes from, either the O-grid generator or a Plot3D file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "GridTable")]
+pub enum GridConfig {
+    /// Generate an O-grid around the section (the table holds generator fields, or nothing).
+    Generate(OGridSettings),
+    /// Read a Plot3D grid (the table holds `file` only). A relative path in a scenario file is
+    /// resolved against the folder of that file when the scenario is loaded.
+    File(PathBuf),
+}
+
+impl Default for GridConfig {
+    fn default() -> Self {
+        Self::Generate(OGridSettings::default())
+    }
+}
+
+/// Settings of the O-grid generator. The optional spacings are left to the generator's own
+/// defaults when absent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OGridSettings {
+    /// Cells around the airfoil (`grid.ni`); default 300, even, `>= 16`.
+    pub ni: usize,
+    /// Cells from the wall to the far field (`grid.nj`); default 100, `>= 2`.
+    pub nj: usize,
+    /// Far-field radius in chords (`grid.far_field_radius`); default 50, `>= 2` so that the far
+    /// field lies outside the body.
+    pub far_field_radius: f64,
+    /// First cell height at the wall in chords (`grid.wall_spacing`), `> 0`; optional.
+    pub wall_spacing: Option<f64>,
+    /// Cell length along the surface at the leading edge in chords
+    /// (`grid.leading_edge_spacing`), `> 0`; optional.
+    pub leading_edge_spacing: Option<f64>,
+    /// Cell length along the surface at the trailing edge in chords
+    /// (`grid.trailing_edge_spacing`), `> 0`; optional.
+    pub trailing_edge_spacing: Option<f64>,
+}
+
+impl Default for OGridSettings {
+    fn default() -> Self {
+        Self {
+            ni: 300,
+            nj: 100,
+            far_field_radius: 50.0,
+            wall_spacing: None,
+            leading_edge_spacing: None,
+            trailing_edge_spacing: None,
+        }
+    }
+}
+
+/// The `[grid]` table as written, before the choice between generator and file is made.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GridTable {
+    ni: Option<usize>,
+    nj: Option<usize>,
+    far_field_radius: Option<f64>,
+    wall_spacing: Option<f64>,
+    leading_edge_spacing: Option<f64>,
+    trailing_edge_spacing: Option<f64>,
+    file: Option<PathBuf>,
+}
+
+impl TryFrom<GridTable> for GridConfig {
+    type Error = String;
+
+    fn try_from(table: GridTable) -> Result<Self, String> {
+        let generator_fields = [
+            ("ni", table.ni.is_some()),
+            ("nj", table.nj.is_some()),
+            ("far_field_radius", table.far_field_radius.is_some()),
+            ("wall_spacing", table.wall_spacing.is_some()),
+            ("leading_edge_spacing", table.leading_edge_spacing.is_some()),
+            (
+                "trailing_edge_spacing",
+                table.trailing_edge_spacing.is_some(),
+            ),
+        ];
+        let given: Vec<&str> = generator_fields
+            .iter()
+            .filter_map(|&(name, present)| present.then_some(name))
+            .collect();
+        match table.file {
+            Some(_) if !given.is_empty() => Err(format!(
+                "`file` cannot be combined with the generator fields `{}`: give either a grid \
+                 file or generator settings",
+                given.join("`, `")
+            )),
+            Some(file) => Ok(Self::File(file)),
+            None => {
+                let defaults = OGridSettings::default();
+                Ok(Self::Generate(OGridSettings {
+                    ni: table.ni.unwrap_or(defaults.ni),
+                    nj: table.nj.unwrap_or(defaults.nj),
+                    far_field_radius: table.far_field_radius.unwrap_or(defaults.far_field_radius),
+                    wall_spacing: table.wall_spacing,
+                    leading_edge_spacing: table.leading_edge_spacing,
+                    trailing_edge_spacing: table.trailing_edge_spacing,
+                }))
+            }
+        }
+    }
+}
+
+/// `[solver]`: numerics and the steady pseudo-time iteration.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverConfig {
+    /// Numerical flux; default [`Flux::Hll`].
+    pub flux: Flux,
+    /// Face reconstruction; default [`Reconstruction::Muscl`].
+    pub reconstruction: Reconstruction,
+    /// Slope limiter of the MUSCL reconstruction; default [`Limiter::VanAlbada`].
+    pub limiter: Limiter,
+    /// Venkatakrishnan's constant `K` (used by [`Limiter::Venkatakrishnan`] only); default 5,
+    /// `> 0`.
+    pub venkatakrishnan_k: f64,
+    /// Far-field point-vortex correction of the far-field state; default `true`.
+    pub vortex_correction: bool,
+    /// CFL number of the first iteration; default 10, `> 0`.
+    pub cfl: f64,
+    /// Largest CFL number the ramp reaches; default 1e4, `>= cfl`.
+    pub cfl_max: f64,
+    /// Factor the CFL number grows by per iteration; default 1.2, `>= 1`.
+    pub cfl_growth: f64,
+    /// Iteration limit; default 5000, `> 0`.
+    pub max_iterations: usize,
+    /// Stop when the density residual has dropped this many orders of magnitude from its
+    /// first value; default 10, `> 0`.
+    pub residual_drop_orders: f64,
+    /// Iterations run first order before switching to the configured reconstruction; default 0.
+    pub first_order_iterations: usize,
+    /// Worker threads; default 0, meaning all cores.
+    pub threads: usize,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        Self {
+            flux: Flux::Hll,
+            reconstruction: Reconstruction::Muscl,
+            limiter: Limiter::VanAlbada,
+            venkatakrishnan_k: 5.0,
+            vortex_correction: true,
+            cfl: 10.0,
+            cfl_max: 1.0e4,
+            cfl_growth: 1.2,
+            max_iterations: 5000,
+            residual_drop_orders: 10.0,
+            first_order_iterations: 0,
+            threads: 0,
+        }
+    }
+}
+
+/// Numerical flux at a cell face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Flux {
+    /// Harten-Lax-van Leer two-wave flux.
+    Hll,
+    /// HLL with the contact wave restored (Toro's HLLC).
+    Hllc,
+}
+
+impl fmt::Display for Flux {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Hll => "HLL",
+            Self::Hllc => "HLLC",
+        })
+    }
+}
+
+/// Reconstruction of the face states from the cell averages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reconstruction {
+    /// Limited piecewise-linear (MUSCL), second order.
+    Muscl,
+    /// Piecewise constant, first order.
+    FirstOrder,
+}
+
+impl fmt::Display for Reconstruction {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Muscl => "MUSCL",
+            Self::FirstOrder => "first order",
+        })
+    }
+}
+
+/// Slope limiter of the MUSCL reconstruction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Limiter {
+    /// Van Albada's smooth limiter.
+    VanAlbada,
+    /// Venkatakrishnan's limiter with constant `K` ([`SolverConfig::venkatakrishnan_k`]).
+    Venkatakrishnan,
+}
+
+impl fmt::Display for Limiter {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::VanAlbada => "van Albada",
+            Self::Venkatakrishnan => "Venkatakrishnan",
+        })
+    }
+}
+
+/// `[output]`: which optional outputs to write.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Write VTK flow fields; default `true`.
+    pub vtk: bool,
+    /// Write PNG plots; default `true`.
+    pub plots: bool,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            vtk: true,
+            plots: true,
+        }
+    }
+}
