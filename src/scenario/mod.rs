@@ -121,10 +121,7 @@ impl Scenario {
             .map_err(|kind| error(Location::CommandLine, kind))?;
         de::from_table::<Self>(&table)
             .map_err(ScenarioErrorKind::from)
-            .and_then(|scenario| match scenario.validate() {
-                Ok(()) => Ok(scenario),
-                Err(invalid) => Err(invalid.into()),
-            })
+            .and_then(|scenario| scenario.validate().map(|()| scenario).map_err(Into::into))
             .map_err(|kind| error(locate(text, &set_keys, &kind), kind))
     }
 
