@@ -15,7 +15,15 @@ pub enum GridError {
         /// What is allowed.
         allowed: &'static str,
     },
-    /// A grid file could not be read.
+    /// An airfoil designation that is malformed or not a supported (symmetric four-digit) section.
+    #[error("NACA designation `{designation}`: {message}")]
+    InvalidDesignation {
+        /// The designation as given.
+        designation: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A grid file could not be read or written.
     #[error("{path}: {source}")]
     Io {
         /// The file.

@@ -12,3 +12,7 @@ pub mod quality;
 pub use error::GridError;
 pub use grid::Grid;
 pub use metrics::Metrics;
+pub use naca::{NacaSection, TrailingEdge};
+pub use ogrid::{OGridParams, generate};
+pub use plot3d::{read_plot3d, write_plot3d};
+pub use quality::{GridQuality, check_cells};

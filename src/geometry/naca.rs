@@ -1,1 +1,246 @@
-//! NACA four-digit symmetric sections. (Skeleton: filled in by the geometry work.)
+//! NACA four-digit symmetric sections (`00tt`), unit chord, leading edge at `(0, 0)`, trailing
+//! edge at `(1, 0)`.
+//!
+//! The half-thickness of the original NACA four-digit equation (Abbott and von Doenhoff,
+//! *Theory of Wing Sections*, 1959, eq. 6.2; Jacobs, Ward and Pinkerton, NACA Report 460, 1933) is
+//!
+//! ```text
+//! y_t(x) = 5 t (0.2969 sqrt(x) - 0.1260 x - 0.3516 x^2 + 0.2843 x^3 + a4 x^4)
+//! ```
+//!
+//! with `t` the thickness in chords. Two trailing-edge variants:
+//!
+//! - [`TrailingEdge::Sharp`] (project default): `a4 = -0.1015`, the original equation. It does not
+//!   vanish at `x = 1` (`y_t(1) = 0.00126` for `t = 0.12`) but closes at
+//!   `x_c = 1.008930411365...`, where the bracket is zero. The root does not depend on `t`. The
+//!   curve is extended to `x_c` and then scaled uniformly (x and y) by `1 / x_c` so the chord is
+//!   exactly 1: `y(x) = y_t(x_c x) / x_c`. The thickness ratio is therefore `t / x_c` (0.11894 for
+//!   the 0012), maximum at `x = 0.2998 / x_c`. This is the geometry of Vassberg and Jameson
+//!   (2010) rescaled; see `shared/reference/README.md`.
+//! - [`TrailingEdge::Closed`]: `a4 = -0.1036`, the common modification that closes at `x = 1`
+//!   exactly with nearly the same shape; thickness ratio `t` at `x = 0.30`.
+//!
+//! For the grid generator the surface is parametrised by `u` in `[-1, 1]` with `x = u^2`, the
+//! lower surface for `u < 0` and the upper for `u > 0`: `(x, y) = (u^2, sign(u) y(u^2))`. In `u`
+//! the square root at the leading edge becomes linear, so the curve is smooth in `u` with a
+//! non-zero tangent everywhere, including the leading edge.
+
+use super::GridError;
+
+/// Coefficients of the bracket of the NACA four-digit thickness equation for
+/// `sqrt(x), x, x^2, x^3` (the `x^4` coefficient depends on the trailing edge).
+const A0: f64 = 0.2969;
+const A1: f64 = -0.1260;
+const A2: f64 = -0.3516;
+const A3: f64 = 0.2843;
+
+/// How the trailing edge of a four-digit section is closed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TrailingEdge {
+    /// Original equation (`x^4` coefficient `-0.1015`), extended to its sharp closure at
+    /// `x = 1.008930411365` and scaled uniformly to unit chord. The project default.
+    #[default]
+    Sharp,
+    /// Modified equation with `x^4` coefficient `-0.1036`, which closes at `x = 1` exactly.
+    Closed,
+}
+
+impl TrailingEdge {
+    /// The `x^4` coefficient of the thickness bracket: `-0.1015` (sharp) or `-0.1036` (closed).
+    pub fn x4_coefficient(self) -> f64 {
+        match self {
+            Self::Sharp => -0.1015,
+            Self::Closed => -0.1036,
+        }
+    }
+}
+
+/// A symmetric NACA four-digit section `00tt` of unit chord.
+///
+/// See the module documentation for the formula and the two trailing-edge variants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NacaSection {
+    thickness: f64,
+    trailing_edge: TrailingEdge,
+    closure: f64,
+}
+
+impl NacaSection {
+    /// Largest thickness accepted, in chords (the equation is meaningless well before 1).
+    pub const MAX_THICKNESS: f64 = 0.4;
+
+    /// A section of thickness `thickness` (in chords, as the `tt` digits / 100 of the designation,
+    /// in `(0, 0.4]`).
+    pub fn new(thickness: f64, trailing_edge: TrailingEdge) -> Result<Self, GridError> {
+        if !(thickness.is_finite() && thickness > 0.0 && thickness <= Self::MAX_THICKNESS) {
+            return Err(GridError::InvalidParameter {
+                field: "thickness",
+                value: thickness.to_string(),
+                allowed: "the section thickness must be finite, > 0 and <= 0.4 chords",
+            });
+        }
+        let closure = match trailing_edge {
+            TrailingEdge::Sharp => sharp_closure(),
+            TrailingEdge::Closed => 1.0,
+        };
+        Ok(Self {
+            thickness,
+            trailing_edge,
+            closure,
+        })
+    }
+
+    /// Parses a four-digit designation such as `"0012"` (optionally prefixed `"NACA"`, with or
+    /// without a space). Only symmetric sections (`00tt`, first two digits zero) are accepted;
+    /// `tt` is the thickness in percent of chord and must be at least 01.
+    pub fn from_designation(
+        designation: &str,
+        trailing_edge: TrailingEdge,
+    ) -> Result<Self, GridError> {
+        let invalid = |message: &str| GridError::InvalidDesignation {
+            designation: designation.to_string(),
+            message: message.to_string(),
+        };
+        let trimmed = designation.trim();
+        let digits = trimmed
+            .strip_prefix("NACA")
+            .or_else(|| trimmed.strip_prefix("naca"))
+            .unwrap_or(trimmed)
+            .trim_start();
+        if digits.len() != 4 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(invalid(
+                "expected a NACA four-digit designation of four decimal digits, e.g. \"0012\"",
+            ));
+        }
+        if !digits.starts_with("00") {
+            return Err(invalid(
+                "only symmetric sections are supported: the camber digits (first two) must be \
+                 \"00\", e.g. \"0012\"",
+            ));
+        }
+        let percent: u32 = digits[2..]
+            .parse()
+            .map_err(|_| invalid("the thickness digits are not a number"))?;
+        if percent == 0 {
+            return Err(invalid("the thickness digits must be at least 01"));
+        }
+        Self::new(f64::from(percent) / 100.0, trailing_edge)
+    }
+
+    /// Thickness parameter `t` of the designation, in chords (0.12 for the 0012). For the sharp
+    /// variant the actual thickness ratio is `t / closure_x()`.
+    pub fn thickness(&self) -> f64 {
+        self.thickness
+    }
+
+    /// The trailing-edge variant.
+    pub fn trailing_edge(&self) -> TrailingEdge {
+        self.trailing_edge
+    }
+
+    /// Where the unscaled equation closes: `1.008930411365` for [`TrailingEdge::Sharp`]
+    /// (independent of thickness), `1` for [`TrailingEdge::Closed`]. This is the chord of the
+    /// unscaled section in the units of the equation.
+    pub fn closure_x(&self) -> f64 {
+        self.closure
+    }
+
+    /// Half-thickness `y(x)` of the unit-chord section, for `x` in `[0, 1]` (zero outside):
+    /// `y(x) = y_t(x_c x) / x_c` with `x_c = closure_x()`. Exactly zero at `x = 0` and `x = 1`.
+    pub fn half_thickness(&self, x: f64) -> f64 {
+        if !(x > 0.0 && x < 1.0) {
+            return 0.0;
+        }
+        self.scaled_bracket(x.sqrt())
+    }
+
+    /// Surface point at parameter `u` in `[-1, 1]` (clamped): `(u^2, sign(u) y(u^2))`. `u = -1` is
+    /// the trailing edge reached along the lower surface, `u = 0` the leading edge, `u = 1` the
+    /// trailing edge along the upper surface.
+    pub fn surface_point(&self, u: f64) -> [f64; 2] {
+        let u = u.clamp(-1.0, 1.0);
+        let w = u.abs();
+        let y = if w >= 1.0 {
+            0.0
+        } else {
+            self.scaled_bracket(w)
+        };
+        [u * u, y.copysign(u)]
+    }
+
+    /// Derivative `d(x, y)/du` of [`Self::surface_point`]; never zero on `[-1, 1]`.
+    pub fn surface_derivative(&self, u: f64) -> [f64; 2] {
+        let u = u.clamp(-1.0, 1.0);
+        let w = u.abs();
+        // y(w) = (5t / x_c) p(v), v = sqrt(x_c) w, p(v) = A0 v + A1 v^2 + A2 v^4 + A3 v^6 + a4 v^8;
+        // d(sign(u) y(|u|))/du = y'(|u|) for either sign.
+        let s = self.closure.sqrt();
+        let v = s * w;
+        let a4 = self.trailing_edge.x4_coefficient();
+        let v2 = v * v;
+        let dp = A0 + v * (2.0 * A1 + v2 * (4.0 * A2 + v2 * (6.0 * A3 + v2 * 8.0 * a4)));
+        [2.0 * u, 5.0 * self.thickness / self.closure * s * dp]
+    }
+
+    /// `y(w^2)` for `w` in `[0, 1)`, from the bracket in `v = sqrt(x_c) w`.
+    fn scaled_bracket(&self, w: f64) -> f64 {
+        let v = self.closure.sqrt() * w;
+        let p = bracket(v, self.trailing_edge.x4_coefficient());
+        (5.0 * self.thickness / self.closure * p).max(0.0)
+    }
+}
+
+/// The thickness bracket as a polynomial in `v = sqrt(x)`:
+/// `A0 v + A1 v^2 + A2 v^4 + A3 v^6 + a4 v^8`.
+fn bracket(v: f64, a4: f64) -> f64 {
+    let v2 = v * v;
+    v * A0 + v2 * (A1 + v2 * (A2 + v2 * (A3 + v2 * a4)))
+}
+
+/// Closing point of the original (sharp) equation: the root near 1 of the bracket, by Newton's
+/// method in `v = sqrt(x)` (converges in a few steps from `v = 1`).
+fn sharp_closure() -> f64 {
+    let a4 = TrailingEdge::Sharp.x4_coefficient();
+    let mut v: f64 = 1.0;
+    for _ in 0..50 {
+        let v2 = v * v;
+        let dp = A0 + v * (2.0 * A1 + v2 * (4.0 * A2 + v2 * (6.0 * A3 + v2 * 8.0 * a4)));
+        let step = bracket(v, a4) / dp;
+        v -= step;
+        if step.abs() < 1e-16 {
+            break;
+        }
+    }
+    v * v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sharp_closure_is_the_published_value() {
+        assert!((sharp_closure() - 1.008930411365).abs() < 1e-12);
+    }
+
+    #[test]
+    fn surface_derivative_matches_central_difference() {
+        for te in [TrailingEdge::Sharp, TrailingEdge::Closed] {
+            let s = NacaSection::new(0.12, te).unwrap();
+            for &u in &[-0.9, -0.5, -0.1, 0.05, 0.3, 0.7, 0.95] {
+                let h = 1e-6;
+                let p = s.surface_point(u + h);
+                let m = s.surface_point(u - h);
+                let d = s.surface_derivative(u);
+                for k in 0..2 {
+                    let fd = (p[k] - m[k]) / (2.0 * h);
+                    assert!(
+                        (fd - d[k]).abs() < 1e-7,
+                        "u = {u}, k = {k}: {fd} vs {}",
+                        d[k]
+                    );
+                }
+            }
+        }
+    }
+}
