@@ -1,1 +1,413 @@
-//! Running a scenario. (Skeleton.)
+//! Running a scenario: build the grid and the discretisation, converge the flow, write the
+//! results (CSV, VTK, PNG, JSON) into the output folder.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+
+use crate::flow::{Discretisation, FluxScheme, FreeStream, Reconstruction};
+use crate::gas::Gas;
+use crate::geometry::naca::{NacaSection, TrailingEdge};
+use crate::geometry::ogrid::{self, OGridParams};
+use crate::geometry::plot3d::read_plot3d;
+use crate::geometry::{Grid, GridError, Metrics};
+use crate::loads::{ForceCoefficients, surface_pressure};
+use crate::output::OutputError;
+use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::output::vtk::write_structured_grid;
+use crate::scenario::{self, GridConfig, Scenario};
+use crate::time::{IterationReport, SolverError, SteadySettings, SteadySolver};
+
+/// How to run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// Show a progress bar on the terminal.
+    pub progress: bool,
+}
+
+/// What a run produced.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub case: String,
+    /// Free-stream Mach number.
+    pub mach: f64,
+    /// Angle of attack, degrees.
+    pub alpha_deg: f64,
+    /// Cells around the body.
+    pub ni: usize,
+    /// Cells outward.
+    pub nj: usize,
+    /// Lift coefficient.
+    pub cl: f64,
+    /// Drag coefficient (spurious, numerical, in inviscid subsonic flow).
+    pub cd: f64,
+    /// Pitching-moment coefficient about the pivot, positive nose up.
+    pub cm: f64,
+    /// Orders of magnitude the density residual dropped.
+    pub residual_drop_orders: f64,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Whether the requested residual drop was reached.
+    pub converged: bool,
+    /// Wall-clock time of the iterations, seconds.
+    pub wall_seconds: f64,
+}
+
+/// What can stop a run.
+#[derive(Debug, thiserror::Error)]
+pub enum DriverError {
+    /// The grid could not be built or read (bad input).
+    #[error("{origin}: {source}")]
+    Grid {
+        /// The scenario or grid file the problem comes from.
+        origin: String,
+        /// The geometry error.
+        source: GridError,
+    },
+    /// The iteration diverged; results up to then are in the output folder.
+    #[error("{source}; the history so far is in {}", out_dir.display())]
+    Diverged {
+        /// The solver error, with iteration and cell.
+        source: SolverError,
+        /// The output folder.
+        out_dir: PathBuf,
+    },
+    /// Writing results failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+impl DriverError {
+    /// Whether the error comes from the user's input (exit status 2) rather than the run.
+    pub fn is_input_error(&self) -> bool {
+        matches!(self, DriverError::Grid { .. })
+    }
+}
+
+/// Builds the grid a scenario asks for: generated around its section, or read from a file.
+pub fn build_grid(scenario: &Scenario) -> Result<Grid, GridError> {
+    match &scenario.grid {
+        GridConfig::File(path) => read_plot3d(path),
+        GridConfig::Generate(settings) => {
+            let trailing_edge = match scenario.geometry.trailing_edge {
+                scenario::TrailingEdge::Sharp => TrailingEdge::Sharp,
+                scenario::TrailingEdge::Closed => TrailingEdge::Closed,
+            };
+            let section =
+                NacaSection::new(scenario.geometry.section.thickness_ratio(), trailing_edge)?;
+            let defaults = OGridParams::default();
+            let params = OGridParams {
+                ni: settings.ni,
+                nj: settings.nj,
+                far_field_radius: settings.far_field_radius,
+                wall_spacing: settings.wall_spacing.unwrap_or(defaults.wall_spacing),
+                leading_edge_spacing: settings
+                    .leading_edge_spacing
+                    .unwrap_or(defaults.leading_edge_spacing),
+                trailing_edge_spacing: settings
+                    .trailing_edge_spacing
+                    .unwrap_or(defaults.trailing_edge_spacing),
+            };
+            ogrid::generate(&section, &params)
+        }
+    }
+}
+
+/// The spatial discretisation a scenario asks for, on a grid.
+pub fn build_discretisation(scenario: &Scenario, grid: &Grid) -> Discretisation {
+    let solver = &scenario.solver;
+    Discretisation::new(
+        Gas {
+            gamma: scenario.flow.gamma,
+        },
+        Metrics::new(grid),
+        match solver.flux {
+            scenario::Flux::Hll => FluxScheme::Hll,
+            scenario::Flux::Hllc => FluxScheme::Hllc,
+        },
+        match solver.reconstruction {
+            scenario::Reconstruction::Muscl => Reconstruction::VanAlbada,
+            scenario::Reconstruction::FirstOrder => Reconstruction::FirstOrder,
+        },
+        solver.vortex_correction,
+        scenario.geometry.pivot,
+    )
+}
+
+/// The steady-iteration settings of a scenario.
+pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
+    let s = &scenario.solver;
+    SteadySettings {
+        cfl: s.cfl,
+        cfl_max: s.cfl_max,
+        cfl_growth: s.cfl_growth,
+        max_iterations: s.max_iterations,
+        residual_drop_orders: s.residual_drop_orders,
+        first_order_iterations: s.first_order_iterations,
+        krylov_dimension: s.krylov_dimension,
+        ..SteadySettings::default()
+    }
+}
+
+/// One row of `history.csv`.
+#[derive(Debug, Serialize)]
+struct HistoryRow {
+    iteration: usize,
+    res_density: f64,
+    res_x_momentum: f64,
+    res_y_momentum: f64,
+    res_energy: f64,
+    drop_orders: f64,
+    cfl: f64,
+    krylov_iterations: usize,
+    cl: f64,
+    cd: f64,
+    cm: f64,
+}
+
+impl From<&IterationReport> for HistoryRow {
+    fn from(r: &IterationReport) -> Self {
+        Self {
+            iteration: r.iteration,
+            res_density: r.residual[0],
+            res_x_momentum: r.residual[1],
+            res_y_momentum: r.residual[2],
+            res_energy: r.residual[3],
+            drop_orders: r.drop_orders,
+            cfl: r.cfl,
+            krylov_iterations: r.krylov_iterations,
+            cl: r.coefficients.cl,
+            cd: r.coefficients.cd,
+            cm: r.coefficients.cm,
+        }
+    }
+}
+
+fn io_error(path: &Path, source: std::io::Error) -> OutputError {
+    OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn csv_error(path: &Path, e: csv::Error) -> OutputError {
+    io_error(path, std::io::Error::other(e))
+}
+
+/// Runs a steady scenario and writes its results into `out_dir`.
+pub fn run(
+    scenario: &Scenario,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<RunSummary, DriverError> {
+    let origin = match &scenario.grid {
+        GridConfig::File(path) => path.display().to_string(),
+        GridConfig::Generate(_) => format!("scenario `{}` [grid]", scenario.case.name),
+    };
+    let grid = build_grid(scenario).map_err(|source| DriverError::Grid { origin, source })?;
+    fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(scenario.solver.threads)
+        .build()
+        .map_err(|e| io_error(out_dir, std::io::Error::other(e)))?;
+    pool.install(|| run_steady(scenario, &grid, out_dir, options))
+}
+
+fn run_steady(
+    scenario: &Scenario,
+    grid: &Grid,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<RunSummary, DriverError> {
+    let disc = build_discretisation(scenario, grid);
+    let settings = steady_settings(scenario);
+    let free_stream = FreeStream {
+        mach: scenario.flow.mach,
+        alpha: scenario.flow.alpha_deg.to_radians(),
+    };
+    let mut solver = SteadySolver::new(disc, free_stream, settings);
+
+    let history_path = out_dir.join("history.csv");
+    let mut history = csv::Writer::from_path(&history_path).map_err(|e| csv_error(&history_path, e))?;
+    let bar = if options.progress {
+        let bar = ProgressBar::new(settings.max_iterations as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} it  {msg}",
+            )
+            .expect("the progress template is valid")
+            .progress_chars("=> "),
+        );
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+
+    let start = Instant::now();
+    let mut reports: Vec<IterationReport> = Vec::with_capacity(settings.max_iterations);
+    let mut failure = None;
+    for _ in 0..settings.max_iterations {
+        match solver.iterate() {
+            Ok(report) => {
+                history
+                    .serialize(HistoryRow::from(&report))
+                    .map_err(|e| csv_error(&history_path, e))?;
+                bar.set_position(report.iteration as u64);
+                bar.set_message(format!(
+                    "residual {:.2e} (-{:.2} orders)  Cl {:.6}",
+                    report.residual[0], report.drop_orders, report.coefficients.cl
+                ));
+                let done = solver.converged(&report);
+                reports.push(report);
+                if done {
+                    break;
+                }
+            }
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        }
+        if reports.len() % 20 == 0 {
+            history.flush().map_err(|e| io_error(&history_path, e))?;
+        }
+    }
+    history.flush().map_err(|e| io_error(&history_path, e))?;
+    bar.finish_and_clear();
+    let wall_seconds = start.elapsed().as_secs_f64();
+
+    if let Some(source) = failure {
+        if scenario.output.plots {
+            plot_convergence(out_dir, &reports, None)?;
+        }
+        return Err(DriverError::Diverged {
+            source,
+            out_dir: out_dir.to_path_buf(),
+        });
+    }
+
+    let last = reports.last().copied();
+    let coefficients = last.map_or(ForceCoefficients::default(), |r| r.coefficients);
+    let summary = RunSummary {
+        case: scenario.case.name.clone(),
+        mach: scenario.flow.mach,
+        alpha_deg: scenario.flow.alpha_deg,
+        ni: grid.ni,
+        nj: grid.nj,
+        cl: coefficients.cl,
+        cd: coefficients.cd,
+        cm: coefficients.cm,
+        residual_drop_orders: last.map_or(0.0, |r| r.drop_orders),
+        iterations: reports.len(),
+        converged: last.is_some_and(|r| solver.converged(&r)),
+        wall_seconds,
+    };
+    write_results(scenario, grid, &solver, &reports, &summary, out_dir)?;
+    Ok(summary)
+}
+
+fn write_results(
+    scenario: &Scenario,
+    grid: &Grid,
+    solver: &SteadySolver,
+    reports: &[IterationReport],
+    summary: &RunSummary,
+    out_dir: &Path,
+) -> Result<(), OutputError> {
+    let disc = solver.discretisation();
+    let mach = scenario.flow.mach;
+    let surface = surface_pressure(disc, solver.wall_pressure(), mach);
+    let surface_path = out_dir.join("surface.csv");
+    let mut writer = csv::Writer::from_path(&surface_path).map_err(|e| csv_error(&surface_path, e))?;
+    for point in &surface {
+        writer
+            .serialize(point)
+            .map_err(|e| csv_error(&surface_path, e))?;
+    }
+    writer.flush().map_err(|e| io_error(&surface_path, e))?;
+
+    if scenario.output.vtk {
+        let gas = disc.gas;
+        let prim: Vec<[f64; 4]> = solver.state().iter().map(|u| gas.primitive(u)).collect();
+        let density: Vec<f64> = prim.iter().map(|w| w[0]).collect();
+        let pressure: Vec<f64> = prim.iter().map(|w| w[3]).collect();
+        let q_inf = 0.5 * mach * mach;
+        let cp: Vec<f64> = pressure.iter().map(|p| (p - gas.p_inf()) / q_inf).collect();
+        let local_mach: Vec<f64> = prim
+            .iter()
+            .map(|w| w[1].hypot(w[2]) / gas.sound_speed(w[0], w[3]))
+            .collect();
+        let velocity: Vec<[f64; 2]> = prim.iter().map(|w| [w[1], w[2]]).collect();
+        write_structured_grid(
+            &out_dir.join("field.vts"),
+            grid,
+            &[
+                ("density", &density),
+                ("pressure", &pressure),
+                ("cp", &cp),
+                ("mach", &local_mach),
+            ],
+            &[("velocity", &velocity)],
+        )?;
+    }
+    if scenario.output.plots {
+        plot_convergence(out_dir, reports, Some(&surface))?;
+    }
+    let summary_path = out_dir.join("summary.json");
+    let text = serde_json::to_string_pretty(summary)
+        .map_err(|e| io_error(&summary_path, std::io::Error::other(e)))?;
+    let mut file = fs::File::create(&summary_path).map_err(|e| io_error(&summary_path, e))?;
+    writeln!(file, "{text}").map_err(|e| io_error(&summary_path, e))?;
+    Ok(())
+}
+
+/// `steady.png`: the surface Cp (negative up) beside the residual history.
+fn plot_convergence(
+    out_dir: &Path,
+    reports: &[IterationReport],
+    surface: Option<&[crate::loads::SurfacePoint]>,
+) -> Result<(), OutputError> {
+    let names = ["density", "x momentum", "y momentum", "energy"];
+    let residuals = Chart {
+        title: "Convergence".into(),
+        x_label: "iteration".into(),
+        y_label: "RMS residual / cell area".into(),
+        series: (0..4)
+            .map(|k| {
+                Series::new(
+                    names[k],
+                    reports
+                        .iter()
+                        .map(|r| (r.iteration as f64, r.residual[k]))
+                        .collect(),
+                    SeriesStyle::Line,
+                )
+            })
+            .collect(),
+        log_y: true,
+        invert_y: false,
+    };
+    let mut charts = vec![];
+    if let Some(surface) = surface {
+        charts.push(Chart {
+            title: "Surface pressure".into(),
+            x_label: "x / c".into(),
+            y_label: "Cp".into(),
+            series: vec![Series::new(
+                "Cp",
+                surface.iter().map(|p| (p.x, p.cp)).collect(),
+                SeriesStyle::LineMarkers,
+            )],
+            log_y: false,
+            invert_y: true,
+        });
+    }
+    charts.push(residuals);
+    save_png(&out_dir.join("steady.png"), &charts, 2)
+}

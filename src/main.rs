@@ -51,15 +51,15 @@ struct Overrides {
 
 /// Why a command failed, which decides the exit code.
 enum Failure {
-    /// The user's input is unusable (exit code 2).
-    Input(ScenarioError),
+    /// The user's input is unusable (exit code 2); the one-line message.
+    Input(String),
     /// The run itself failed (exit code 1).
     Runtime(anyhow::Error),
 }
 
 impl From<ScenarioError> for Failure {
     fn from(error: ScenarioError) -> Self {
-        Self::Input(error)
+        Self::Input(error.to_string())
     }
 }
 
@@ -102,16 +102,16 @@ fn dispatch(command: Command) -> Result<(), Failure> {
         } => {
             let scenario = load(scenario.as_deref(), &overrides.set)?;
             let out_dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.case.name));
-            execute(&scenario, &out_dir, !quiet).map_err(Failure::Runtime)
+            execute(&scenario, &out_dir, !quiet)
         }
         Command::Check {
             scenario: path,
             overrides,
         } => {
             let scenario = load(Some(&path), &overrides.set)?;
-            let mut stdout = io::stdout().lock();
-            writeln!(stdout, "{scenario}")?;
-            writeln!(stdout, "{}: valid", path.display())?;
+            writeln!(io::stdout().lock(), "{scenario}")?;
+            check_grid(&scenario)?;
+            writeln!(io::stdout().lock(), "{}: valid", path.display())?;
             Ok(())
         }
     }
@@ -129,19 +129,42 @@ fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scenario, ScenarioE
     }
 }
 
-/// Runs the validated `scenario`, writing its results into `out_dir`, with progress output if
-/// `progress`. This is the one place that calls the driver,
-/// `aerosens::driver::run(scenario, out_dir, &RunOptions { progress })`; until the driver
-/// exists it prints the setup it would run.
-fn execute(scenario: &Scenario, out_dir: &Path, progress: bool) -> anyhow::Result<()> {
+/// Runs the validated `scenario`, writing its results into `out_dir`, with a progress bar if
+/// `progress`, and prints the final coefficients.
+fn execute(scenario: &Scenario, out_dir: &Path, progress: bool) -> Result<(), Failure> {
+    let summary = match driver::run(scenario, out_dir, &RunOptions { progress }) {
+        Ok(summary) => summary,
+        Err(e) if e.is_input_error() => return Err(Failure::Input(e.to_string())),
+        Err(e) => return Err(Failure::Runtime(e.into())),
+    };
     let mut stdout = io::stdout().lock();
-    writeln!(stdout, "{scenario}")?;
     writeln!(
         stdout,
-        "results   {} (progress {})",
-        out_dir.display(),
-        if progress { "on" } else { "off" }
+        "{}: Cl = {:.6}  Cd = {:.6}  Cm = {:.6}  ({} iterations, residual -{:.2} orders{}, {:.1} s)",
+        summary.case,
+        summary.cl,
+        summary.cd,
+        summary.cm,
+        summary.iterations,
+        summary.residual_drop_orders,
+        if summary.converged { "" } else { ", NOT converged" },
+        summary.wall_seconds
     )?;
-    writeln!(stdout, "not run: the solver driver is not wired in yet")?;
+    writeln!(stdout, "results in {}", out_dir.display())?;
+    Ok(())
+}
+
+/// Builds the grid of a validated scenario and prints its quality, without running.
+fn check_grid(scenario: &Scenario) -> Result<(), Failure> {
+    let grid = driver::build_grid(scenario).map_err(|e| {
+        Failure::Input(
+            driver::DriverError::Grid {
+                origin: format!("scenario `{}` [grid]", scenario.case.name),
+                source: e,
+            }
+            .to_string(),
+        )
+    })?;
+    writeln!(io::stdout().lock(), "{}", GridQuality::of(&grid))?;
     Ok(())
 }

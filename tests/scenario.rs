@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use aerosens::scenario::{
-    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, Limiter, Location,
+    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, Location,
     OGridSettings, Reconstruction, Scenario, ScenarioErrorKind, TrailingEdge,
 };
 
@@ -65,11 +65,10 @@ fn omitted_tables_take_the_documented_defaults() {
     let solver = &scenario.solver;
     assert_eq!(solver.flux, Flux::Hll);
     assert_eq!(solver.reconstruction, Reconstruction::Muscl);
-    assert_eq!(solver.limiter, Limiter::VanAlbada);
     assert!(solver.vortex_correction);
     assert_eq!(
         (solver.cfl, solver.cfl_max, solver.cfl_growth),
-        (10.0, 1.0e4, 1.2)
+        (10.0, 200.0, 1.2)
     );
     assert_eq!(solver.max_iterations, 5000);
     assert_eq!(solver.residual_drop_orders, 10.0);
@@ -102,7 +101,7 @@ fn overrides_take_effect() {
             "grid.ni=128",
             "solver.flux=hllc",
             "geometry.pivot=[0.3,0.0]",
-            "solver.limiter = venkatakrishnan",
+            "solver.krylov_dimension = 10",
             "case.description=a = b",
         ],
     )
@@ -110,7 +109,7 @@ fn overrides_take_effect() {
     assert_eq!(scenario.flow.mach, 0.6);
     assert!(matches!(scenario.grid, GridConfig::Generate(grid) if grid.ni == 128));
     assert_eq!(scenario.solver.flux, Flux::Hllc);
-    assert_eq!(scenario.solver.limiter, Limiter::Venkatakrishnan);
+    assert_eq!(scenario.solver.krylov_dimension, 10);
     assert_eq!(scenario.geometry.pivot, [0.3, 0.0]);
     assert_eq!(scenario.case.description, "a = b");
 }

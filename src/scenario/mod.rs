@@ -26,7 +26,7 @@ use serde::Deserialize;
 
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use schema::{
-    CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, Limiter, NacaSection, OGridSettings,
+    CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, NacaSection, OGridSettings,
     OutputConfig, Reconstruction, SolverConfig, TrailingEdge,
 };
 

@@ -236,16 +236,11 @@ pub struct SolverConfig {
     pub flux: Flux,
     /// Face reconstruction; default [`Reconstruction::Muscl`].
     pub reconstruction: Reconstruction,
-    /// Slope limiter of the MUSCL reconstruction; default [`Limiter::VanAlbada`].
-    pub limiter: Limiter,
-    /// Venkatakrishnan's constant `K` (used by [`Limiter::Venkatakrishnan`] only); default 5,
-    /// `> 0`.
-    pub venkatakrishnan_k: f64,
     /// Far-field point-vortex correction of the far-field state; default `true`.
     pub vortex_correction: bool,
     /// CFL number of the first iteration; default 10, `> 0`.
     pub cfl: f64,
-    /// Largest CFL number the ramp reaches; default 1e4, `>= cfl`.
+    /// Largest CFL number the ramp reaches; default 200, `>= cfl`.
     pub cfl_max: f64,
     /// Factor the CFL number grows by per iteration; default 1.2, `>= 1`.
     pub cfl_growth: f64,
@@ -256,6 +251,9 @@ pub struct SolverConfig {
     pub residual_drop_orders: f64,
     /// Iterations run first order before switching to the configured reconstruction; default 0.
     pub first_order_iterations: usize,
+    /// Krylov vectors of each Newton-GMRES step; default 20. 0 makes every iteration a
+    /// single LU-SGS sweep pair.
+    pub krylov_dimension: usize,
     /// Worker threads; default 0, meaning all cores.
     pub threads: usize,
 }
@@ -265,15 +263,14 @@ impl Default for SolverConfig {
         Self {
             flux: Flux::Hll,
             reconstruction: Reconstruction::Muscl,
-            limiter: Limiter::VanAlbada,
-            venkatakrishnan_k: 5.0,
             vortex_correction: true,
             cfl: 10.0,
-            cfl_max: 1.0e4,
+            cfl_max: 200.0,
             cfl_growth: 1.2,
             max_iterations: 5000,
             residual_drop_orders: 10.0,
             first_order_iterations: 0,
+            krylov_dimension: 20,
             threads: 0,
         }
     }
@@ -302,7 +299,7 @@ impl fmt::Display for Flux {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Reconstruction {
-    /// Limited piecewise-linear (MUSCL), second order.
+    /// Limited piecewise-linear (MUSCL with the van Albada limiter), second order.
     Muscl,
     /// Piecewise constant, first order.
     FirstOrder,
@@ -313,25 +310,6 @@ impl fmt::Display for Reconstruction {
         f.write_str(match self {
             Self::Muscl => "MUSCL",
             Self::FirstOrder => "first order",
-        })
-    }
-}
-
-/// Slope limiter of the MUSCL reconstruction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Limiter {
-    /// Van Albada's smooth limiter.
-    VanAlbada,
-    /// Venkatakrishnan's limiter with constant `K` ([`SolverConfig::venkatakrishnan_k`]).
-    Venkatakrishnan,
-}
-
-impl fmt::Display for Limiter {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::VanAlbada => "van Albada",
-            Self::Venkatakrishnan => "Venkatakrishnan",
         })
     }
 }

@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use super::{GridConfig, Limiter, OGridSettings, Reconstruction, Scenario, SolverConfig};
+use super::{GridConfig, OGridSettings, Reconstruction, Scenario, SolverConfig};
 
 impl fmt::Display for Scenario {
     /// Several lines, one per table: case, flow conditions, geometry, grid source and size,
@@ -67,10 +67,6 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
         solver.flux, solver.reconstruction
     )?;
     if solver.reconstruction == Reconstruction::Muscl {
-        write!(f, " with {} limiter", solver.limiter)?;
-        if solver.limiter == Limiter::Venkatakrishnan {
-            write!(f, " (K = {})", solver.venkatakrishnan_k)?;
-        }
         if solver.first_order_iterations > 0 {
             write!(
                 f,
@@ -87,8 +83,14 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
     writeln!(f, ", far-field vortex correction {vortex}")?;
     writeln!(
         f,
-        "          CFL {} growing x{} per iteration up to {}",
-        solver.cfl, solver.cfl_growth, solver.cfl_max
+        "          CFL {} growing x{} per iteration up to {}, {}",
+        solver.cfl,
+        solver.cfl_growth,
+        solver.cfl_max,
+        match solver.krylov_dimension {
+            0 => "LU-SGS".to_owned(),
+            m => format!("Newton-GMRES({m}) preconditioned by LU-SGS"),
+        }
     )?;
     let threads = match solver.threads {
         0 => "all cores".to_owned(),

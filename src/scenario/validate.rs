@@ -92,12 +92,6 @@ impl Scenario {
 
         let solver = &self.solver;
         real(
-            "solver.venkatakrishnan_k",
-            solver.venkatakrishnan_k,
-            solver.venkatakrishnan_k > 0.0,
-            "Venkatakrishnan's constant K must be > 0",
-        )?;
-        real(
             "solver.cfl",
             solver.cfl,
             solver.cfl > 0.0,
