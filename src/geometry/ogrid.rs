@@ -22,9 +22,10 @@
 //!    the linearised orthogonality and cell-area conditions
 //!    `x_xi x_eta + y_xi y_eta = 0`, `x_xi y_eta - y_xi x_eta = dA`, giving the implicit,
 //!    periodic 2x2 block-tridiagonal system
-//!    `[I + C delta_xi - eps_i nabla_delta] dr = r_eta0 + eps_e nabla_delta r`, `C = B^-1 A`,
+//!    `[I + C delta_xi - eps_i nabla_delta] dr = r_eta0 + eps_e nabla_delta r_eta0`, `C = B^-1 A`,
 //!    where `r_eta0 = h_j n` is the orthogonal step of the target height along the unit normal and
-//!    `dr` the increment to the next layer. The target areas `dA = h_j |r_xi|` are smoothed along
+//!    `dr` the increment to the next layer; the explicit term smooths the step vectors (their
+//!    directions and lengths), so it scales with the step. The target areas `dA = h_j |r_xi|` are smoothed along
 //!    the front (more passes further out), which lets convex corners such as the sharp trailing
 //!    edge march faster and fan out smoothly (`ceil(20 j / nj)` passes of weight 1/2). The
 //!    dissipation grows with the layer index, `eps_e = 0.5 sqrt(j / nj)`, `eps_i = 2 eps_e`.
@@ -32,6 +33,8 @@
 //!    sharp trailing edge the linearised constraints are singular-like (the central difference
 //!    of the corner), and the explicit step makes the first `j`-lines leave the wall exactly
 //!    along the discrete normal, the trailing-edge line along the bisector.
+//!    A layer taller than a quarter of the distance already marched is marched in sub-steps of
+//!    at most that quarter (geometrically growing; needed for coarse `nj`).
 //! 4. **Redistribution.** After each later step the nodes slide along the new front (piecewise
 //!    linear) toward equal arc-length spacing: normalised arc-length positions
 //!    `sigma_i <- (1 - w) sigma_i + w i / ni`, `w = 1 - exp(-h_j / 1 chord)`. The wall clustering
@@ -40,7 +43,8 @@
 //!    mid-chord surface nearly parallel, crowding them above and below the section).
 //! 5. **Far field.** The marched outer front is projected radially onto the circle of radius
 //!    `far_field_radius` centred at mid-chord `(0.5, 0)`, and the shift is blended into the outer
-//!    layers with the weight `(S_j / S_nj)^2`, `S_j` the marched distance of layer `j`.
+//!    layers with the weight `((S_j - S_1) / (S_nj - S_1))^2`, `S_j` the marched distance of
+//!    layer `j` (so the first layer keeps its exact height).
 //! 6. The grid is made exactly symmetric about `y = 0` (averaging the mirror nodes, which differ by
 //!    round-off only) and every cell is checked ([`check_cells`]); an inverted cell is returned as
 //!    [`GridError::InvertedCell`].
@@ -188,9 +192,20 @@ pub fn generate(section: &NacaSection, params: &OGridParams) -> Result<Grid, Gri
     let mut distance = Vec::with_capacity(nj + 1);
     distance.push(0.0);
     for (j, &h) in heights.iter().enumerate() {
-        front = march_layer(&front, h, j, nj);
-        if j > 0 {
-            front = redistribute(&front, 1.0 - (-h / REDISTRIBUTION_LENGTH).exp());
+        // sub-steps of at most MAX_STEP_FRACTION of the distance marched so far keep the
+        // linearisation valid when a coarse nj asks for huge layers
+        let mut marched = 0.0;
+        while marched < h {
+            let sub = if j == 0 {
+                h
+            } else {
+                (h - marched).min(MAX_STEP_FRACTION * (distance[j] + marched))
+            };
+            front = march_layer(&front, sub, j, nj);
+            if j > 0 {
+                front = redistribute(&front, 1.0 - (-sub / REDISTRIBUTION_LENGTH).exp());
+            }
+            marched += sub;
         }
         push_ring(&mut x, &mut y, &front);
         distance.push(distance[j] + h);
@@ -430,6 +445,8 @@ const AREA_SMOOTHING_WEIGHT: f64 = 0.5;
 /// Area-smoothing passes at the far field (fewer nearer the wall, none on the first layer).
 const AREA_SMOOTHING_PASSES: f64 = 20.0;
 
+/// Largest marching sub-step as a fraction of the distance already marched.
+const MAX_STEP_FRACTION: f64 = 0.25;
 /// Marched distance (chords) over which the fronts relax toward equal arc-length spacing:
 /// the non-uniform part of the distribution decays like `exp(-S / length)`.
 const REDISTRIBUTION_LENGTH: f64 = 1.0;
@@ -471,27 +488,34 @@ fn march_layer(front: &[[f64; 2]], h: f64, j: usize, nj: usize) -> Vec<[f64; 2]>
         }
     }
 
+    // orthogonal steps r_eta0 = (dA / |r_xi|) n
+    let steps: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let [tx, ty] = tangent[i];
+            let step = area[i] / length[i];
+            [-ty * step, tx * step]
+        })
+        .collect();
     let mut lower = Vec::with_capacity(n);
     let mut diag = Vec::with_capacity(n);
     let mut upper = Vec::with_capacity(n);
     let mut rhs = Vec::with_capacity(n);
+    let eye = Matrix2::identity();
     for i in 0..n {
         let [tx, ty] = tangent[i];
         let (xx, yx) = (length[i] * tx, length[i] * ty);
-        let step = area[i] / length[i];
-        let (xe, ye) = (-ty * step, tx * step);
+        let [xe, ye] = steps[i];
         let l2 = length[i] * length[i];
         let c11 = (xx * xe - yx * ye) / l2;
         let c12 = (xx * ye + yx * xe) / l2;
         let c = Matrix2::new(c11, c12, c12, -c11);
-        let eye = Matrix2::identity();
         lower.push(-0.5 * c - eps_i * eye);
         diag.push((1.0 + 2.0 * eps_i) * eye);
         upper.push(0.5 * c - eps_i * eye);
-        let (prev, p, next) = (at(i as isize - 1), front[i], at(i as isize + 1));
+        let (prev, next) = (steps[(i + n - 1) % n], steps[(i + 1) % n]);
         rhs.push(Vector2::new(
-            xe + eps_e * (next[0] - 2.0 * p[0] + prev[0]),
-            ye + eps_e * (next[1] - 2.0 * p[1] + prev[1]),
+            xe + eps_e * (next[0] - 2.0 * xe + prev[0]),
+            ye + eps_e * (next[1] - 2.0 * ye + prev[1]),
         ));
     }
     let increment = if j == 0 {
@@ -509,6 +533,8 @@ fn march_layer(front: &[[f64; 2]], h: f64, j: usize, nj: usize) -> Vec<[f64; 2]>
 /// Solves the periodic block-tridiagonal system
 /// `lower_i x_{i-1} + diag_i x_i + upper_i x_{i+1} = rhs_i` (indices modulo n, n >= 3) by
 /// eliminating `x_0`: `x_i = p_i + Q_i x_0` from the open system on `1..n`, then row 0 for `x_0`.
+/// A singular pivot block (not met in practice: the diagonal is `(1 + 2 eps_i) I`) contributes a
+/// zero instead of a panic; a grid damaged that way is caught by [`check_cells`].
 fn solve_periodic_block_tridiagonal(
     lower: &[Matrix2<f64>],
     diag: &[Matrix2<f64>],
@@ -597,11 +623,11 @@ fn redistribute(front: &[[f64; 2]], w: f64) -> Vec<[f64; 2]> {
 }
 
 /// Projects the outer ring radially onto the far-field circle and blends the shift inward with
-/// weight `(S_j / S_nj)^2`.
+/// weight `((S_j - S_1) / (S_nj - S_1))^2` (zero on the first layer).
 fn blend_to_far_field(grid: &mut Grid, distance: &[f64], radius: f64) {
     let (ni, nj) = (grid.ni, grid.nj);
     let [cx, cy] = FAR_FIELD_CENTRE;
-    let total = distance[nj];
+    let (first, total) = (distance[1], distance[nj]);
     for i in 0..ni {
         let k = nj * ni + i;
         let (dx, dy) = (grid.x[k] - cx, grid.y[k] - cy);
@@ -611,7 +637,7 @@ fn blend_to_far_field(grid: &mut Grid, distance: &[f64], radius: f64) {
             cy + radius * dy / r - grid.y[k],
         ];
         for (j, s) in distance.iter().enumerate().skip(1) {
-            let w = (s / total).powi(2);
+            let w = ((s - first) / (total - first)).powi(2);
             grid.x[j * ni + i] += w * shift[0];
             grid.y[j * ni + i] += w * shift[1];
         }
