@@ -234,15 +234,14 @@ fn run_steady(
     let mut solver = SteadySolver::new(disc, free_stream, settings);
 
     let history_path = out_dir.join("history.csv");
-    let mut history = csv::Writer::from_path(&history_path).map_err(|e| csv_error(&history_path, e))?;
+    let mut history =
+        csv::Writer::from_path(&history_path).map_err(|e| csv_error(&history_path, e))?;
     let bar = if options.progress {
         let bar = ProgressBar::new(settings.max_iterations as u64);
         bar.set_style(
-            ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] {pos}/{len} it  {msg}",
-            )
-            .expect("the progress template is valid")
-            .progress_chars("=> "),
+            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} it  {msg}")
+                .expect("the progress template is valid")
+                .progress_chars("=> "),
         );
         bar
     } else {
@@ -274,7 +273,7 @@ fn run_steady(
                 break;
             }
         }
-        if reports.len() % 20 == 0 {
+        if reports.len().is_multiple_of(20) {
             history.flush().map_err(|e| io_error(&history_path, e))?;
         }
     }
@@ -324,7 +323,8 @@ fn write_results(
     let mach = scenario.flow.mach;
     let surface = surface_pressure(disc, solver.wall_pressure(), mach);
     let surface_path = out_dir.join("surface.csv");
-    let mut writer = csv::Writer::from_path(&surface_path).map_err(|e| csv_error(&surface_path, e))?;
+    let mut writer =
+        csv::Writer::from_path(&surface_path).map_err(|e| csv_error(&surface_path, e))?;
     for point in &surface {
         writer
             .serialize(point)

@@ -37,16 +37,13 @@ pub fn force_coefficients<T: Real>(
     mach: f64,
     alpha: T,
 ) -> ForceCoefficients<T> {
-    let ni = disc.ni();
     let p_inf = disc.gas.p_inf();
     let m = &disc.metrics;
     let mut fx = T::cst(0.0);
     let mut fy = T::cst(0.0);
     let mut mz = T::cst(0.0);
-    for i in 0..ni {
-        let n = m.j_normal[i];
-        let c = m.j_face_centre[i];
-        let dp = wall_pressure[i] - p_inf;
+    for ((n, c), p) in m.j_normal.iter().zip(&m.j_face_centre).zip(wall_pressure) {
+        let dp = *p - p_inf;
         let (dfx, dfy) = (-dp * n[0], -dp * n[1]);
         fx += dfx;
         fy += dfy;

@@ -5,6 +5,8 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use aerosens::driver::{self, RunOptions};
+use aerosens::geometry::quality::GridQuality;
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario, ScenarioError};
 use clap::{Args, Parser, Subcommand};
 
@@ -147,7 +149,11 @@ fn execute(scenario: &Scenario, out_dir: &Path, progress: bool) -> Result<(), Fa
         summary.cm,
         summary.iterations,
         summary.residual_drop_orders,
-        if summary.converged { "" } else { ", NOT converged" },
+        if summary.converged {
+            ""
+        } else {
+            ", NOT converged"
+        },
         summary.wall_seconds
     )?;
     writeln!(stdout, "results in {}", out_dir.display())?;

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use aerosens::scenario::{
-    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, Location,
-    OGridSettings, Reconstruction, Scenario, ScenarioErrorKind, TrailingEdge,
+    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, Location, OGridSettings,
+    Reconstruction, Scenario, ScenarioErrorKind, TrailingEdge,
 };
 
 const MINIMAL: &str = "[case]\nname = \"minimal\"\n[flow]\nmach = 0.5\nalpha_deg = 1.25\n";

@@ -118,7 +118,7 @@ mod tests {
     #[test]
     fn far_field_is_partially_reflecting_only_for_incoming_waves() {
         let we = free_stream_state(&GAS, 0.5, 0.0);
-        let c = 1.0 + 0.01;
+        let c: f64 = 1.0 + 0.01;
         let wi = [c.powf(2.0 / 0.4), 0.5, 0.0, c.powf(2.0 / 0.4) * c * c / 1.4];
         let b = far_field_state(&GAS, &wi, &we, [1.0, 0.0]);
         assert!(b[3] > we[3] && b[3] < wi[3]);

@@ -66,14 +66,12 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
         "solver    {} flux, {} reconstruction",
         solver.flux, solver.reconstruction
     )?;
-    if solver.reconstruction == Reconstruction::Muscl {
-        if solver.first_order_iterations > 0 {
-            write!(
-                f,
-                " after {} first-order iterations",
-                solver.first_order_iterations
-            )?;
-        }
+    if solver.reconstruction == Reconstruction::Muscl && solver.first_order_iterations > 0 {
+        write!(
+            f,
+            " after {} first-order iterations",
+            solver.first_order_iterations
+        )?;
     }
     let vortex = if solver.vortex_correction {
         "on"
