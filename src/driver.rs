@@ -62,18 +62,18 @@ pub struct RunSummary {
 #[derive(Debug, thiserror::Error)]
 pub enum DriverError {
     /// The grid could not be built or read (bad input).
-    #[error("{origin}: {source}")]
+    #[error("{origin}: {error}")]
     Grid {
         /// The scenario or grid file the problem comes from.
         origin: String,
         /// The geometry error.
-        source: GridError,
+        error: GridError,
     },
     /// The iteration diverged; results up to then are in the output folder.
-    #[error("{source}; the history so far is in {}", out_dir.display())]
+    #[error("{error}; the history so far is in {}", out_dir.display())]
     Diverged {
         /// The solver error, with iteration and cell.
-        source: SolverError,
+        error: SolverError,
         /// The output folder.
         out_dir: PathBuf,
     },
@@ -90,7 +90,16 @@ impl DriverError {
 }
 
 /// Builds the grid a scenario asks for: generated around its section, or read from a file.
-pub fn build_grid(scenario: &Scenario) -> Result<Grid, GridError> {
+/// Errors name the grid file, or the scenario's `[grid]` table.
+pub fn build_grid(scenario: &Scenario) -> Result<Grid, DriverError> {
+    let origin = match &scenario.grid {
+        GridConfig::File(path) => path.display().to_string(),
+        GridConfig::Generate(_) => format!("scenario `{}` [grid]", scenario.case.name),
+    };
+    grid_of(scenario).map_err(|error| DriverError::Grid { origin, error })
+}
+
+fn grid_of(scenario: &Scenario) -> Result<Grid, GridError> {
     match &scenario.grid {
         GridConfig::File(path) => read_plot3d(path),
         GridConfig::Generate(settings) => {
@@ -205,11 +214,7 @@ pub fn run(
     out_dir: &Path,
     options: &RunOptions,
 ) -> Result<RunSummary, DriverError> {
-    let origin = match &scenario.grid {
-        GridConfig::File(path) => path.display().to_string(),
-        GridConfig::Generate(_) => format!("scenario `{}` [grid]", scenario.case.name),
-    };
-    let grid = build_grid(scenario).map_err(|source| DriverError::Grid { origin, source })?;
+    let grid = build_grid(scenario)?;
     fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;
 
     let pool = rayon::ThreadPoolBuilder::new()
@@ -281,12 +286,12 @@ fn run_steady(
     bar.finish_and_clear();
     let wall_seconds = start.elapsed().as_secs_f64();
 
-    if let Some(source) = failure {
+    if let Some(error) = failure {
         if scenario.output.plots {
             plot_convergence(out_dir, &reports, None)?;
         }
         return Err(DriverError::Diverged {
-            source,
+            error,
             out_dir: out_dir.to_path_buf(),
         });
     }

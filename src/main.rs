@@ -111,9 +111,11 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             overrides,
         } => {
             let scenario = load(Some(&path), &overrides.set)?;
-            writeln!(io::stdout().lock(), "{scenario}")?;
-            check_grid(&scenario)?;
-            writeln!(io::stdout().lock(), "{}: valid", path.display())?;
+            let quality = check_grid(&scenario)?;
+            let mut stdout = io::stdout().lock();
+            writeln!(stdout, "{scenario}")?;
+            writeln!(stdout, "{quality}")?;
+            writeln!(stdout, "{}: valid", path.display())?;
             Ok(())
         }
     }
@@ -160,17 +162,8 @@ fn execute(scenario: &Scenario, out_dir: &Path, progress: bool) -> Result<(), Fa
     Ok(())
 }
 
-/// Builds the grid of a validated scenario and prints its quality, without running.
-fn check_grid(scenario: &Scenario) -> Result<(), Failure> {
-    let grid = driver::build_grid(scenario).map_err(|e| {
-        Failure::Input(
-            driver::DriverError::Grid {
-                origin: format!("scenario `{}` [grid]", scenario.case.name),
-                source: e,
-            }
-            .to_string(),
-        )
-    })?;
-    writeln!(io::stdout().lock(), "{}", GridQuality::of(&grid))?;
-    Ok(())
+/// Builds the grid of a validated scenario, without running, and measures its quality.
+fn check_grid(scenario: &Scenario) -> Result<GridQuality, Failure> {
+    let grid = driver::build_grid(scenario).map_err(|e| Failure::Input(e.to_string()))?;
+    Ok(GridQuality::of(&grid))
 }

@@ -206,3 +206,127 @@ fn check_prints_the_setup_with_overrides_applied() {
         assert!(stdout.contains(expected), "`{expected}` not in\n{stdout}");
     }
 }
+
+/// A scenario file naming a grid file, written in `dir` beside `grid`.
+fn grid_scenario(dir: &Path, grid: &str) -> String {
+    scenario_file(dir, &format!("{VALID}[grid]\nfile = \"{grid}\"\n"))
+}
+
+#[test]
+fn unreadable_grid_file_is_bad_input() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = grid_scenario(dir.path(), "missing.p3d");
+    assert_bad_input(&aerosens(&["check", &path]), "missing.p3d", &[]);
+}
+
+#[test]
+fn grid_with_an_inverted_cell_is_bad_input() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // A 4 x 2-cell ring around the unit square whose middle ring node 1 is pulled inside the
+    // wall, which turns two cells inside out.
+    let wall = [(1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (0.0, 1.0), (1.0, 0.0)];
+    let scale = [1.0, 2.0, 4.0];
+    let mut xs = vec![];
+    let mut ys = vec![];
+    for (j, s) in scale.iter().enumerate() {
+        for (i, (x, y)) in wall.iter().enumerate() {
+            let s = if j == 1 && i == 1 { 0.2 } else { *s };
+            xs.push(x * s);
+            ys.push(y * s);
+        }
+    }
+    let numbers = |v: &[f64]| {
+        v.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let text = format!("1\n5 3\n{}\n{}\n", numbers(&xs), numbers(&ys));
+    std::fs::write(dir.path().join("inverted.p3d"), text).expect("write grid");
+    let path = grid_scenario(dir.path(), "inverted.p3d");
+    assert_bad_input(&aerosens(&["check", &path]), "inverted.p3d", &["cell"]);
+}
+
+/// A run on a tiny grid writes every output, and summary.json carries the flat keys.
+#[test]
+fn run_writes_all_outputs() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    let output = aerosens(&[
+        "run",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "grid.ni=32",
+        "--set",
+        "grid.nj=8",
+        "--set",
+        "solver.residual_drop_orders=6",
+    ]);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for file in [
+        "history.csv",
+        "surface.csv",
+        "field.vts",
+        "steady.png",
+        "summary.json",
+    ] {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "cl",
+        "cd",
+        "cm",
+        "residual_drop_orders",
+        "iterations",
+        "wall_seconds",
+    ] {
+        assert!(summary[key].is_number(), "{key} in {summary}");
+    }
+    assert!(summary["residual_drop_orders"].as_f64().unwrap() >= 6.0);
+    let surface = std::fs::read_to_string(out.join("surface.csv")).unwrap();
+    assert_eq!(surface.lines().next(), Some("x,y,cp"));
+    assert_eq!(surface.lines().count(), 33);
+}
+
+/// A diverging run (an impulsive start at CFL 1e5 in a Newton step) stops with exit status 1
+/// and a message naming the iteration and the cell; the history file stays readable.
+#[test]
+fn diverging_run_names_the_iteration_and_the_cell() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    let output = aerosens(&[
+        "run",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "grid.ni=32",
+        "--set",
+        "grid.nj=8",
+        "--set",
+        "flow.mach=0.95",
+        "--set",
+        "flow.alpha_deg=25",
+        "--set",
+        "solver.cfl=1e5",
+        "--set",
+        "solver.cfl_max=1e5",
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("iteration 1") && stderr.contains("cell (i = "),
+        "{stderr}"
+    );
+    assert!(out.join("history.csv").is_file());
+}

@@ -1,0 +1,212 @@
+//! Steady Euler flow around NACA 0012: the physics the flow core must get right.
+//!
+//! Coarse grids only; the fine-grid comparison with the published lift is the ignored test
+//! `published_lift_is_approached_on_fine_grids` (run with `cargo test --release -- --ignored`).
+
+use aerosens::driver::{build_discretisation, build_grid, steady_settings};
+use aerosens::flow::FreeStream;
+use aerosens::loads::ForceCoefficients;
+use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario};
+use aerosens::time::SteadySolver;
+
+fn scenario(overrides: &[&str]) -> Scenario {
+    Scenario::from_toml_str_with_overrides(
+        EMBEDDED_DEFAULT_TOML,
+        EMBEDDED_DEFAULT_ORIGIN,
+        overrides,
+    )
+    .expect("valid test scenario")
+}
+
+/// Converges a scenario and returns its coefficients and the residual drop reached.
+fn converge(s: &Scenario) -> (ForceCoefficients<f64>, f64) {
+    let grid = build_grid(s).expect("grid");
+    let disc = build_discretisation(s, &grid);
+    let fs = FreeStream {
+        mach: s.flow.mach,
+        alpha: s.flow.alpha_deg.to_radians(),
+    };
+    let mut solver = SteadySolver::new(disc, fs, steady_settings(s));
+    for _ in 0..s.solver.max_iterations {
+        let report = solver.iterate().expect("no divergence");
+        if solver.converged(&report) {
+            return (report.coefficients, report.drop_orders);
+        }
+    }
+    panic!("not converged in {} iterations", s.solver.max_iterations);
+}
+
+/// A grid of `ni x nj` cells whose spacings scale with the cell size, so that a sequence of
+/// them is a true refinement (ratio 2 when ni and nj double).
+fn grid_overrides(ni: usize, nj: usize) -> Vec<String> {
+    let h = 0.002 * 300.0 / ni as f64;
+    vec![
+        format!("grid.ni={ni}"),
+        format!("grid.nj={nj}"),
+        format!("grid.wall_spacing={h}"),
+        format!("grid.leading_edge_spacing={h}"),
+        format!("grid.trailing_edge_spacing={h}"),
+    ]
+}
+
+fn coarse(extra: &[&str]) -> Scenario {
+    let mut o = grid_overrides(64, 24);
+    o.push("solver.residual_drop_orders=9".into());
+    o.extend(extra.iter().map(|s| s.to_string()));
+    let refs: Vec<&str> = o.iter().map(String::as_str).collect();
+    scenario(&refs)
+}
+
+/// A uniform flow is an exact solution of the interior scheme on the curvilinear grid: the
+/// face normals of every cell close, and MUSCL slopes of a uniform field vanish. Only the
+/// cells that see the wall (rows 0 and 1) feel the body.
+#[test]
+fn free_stream_is_preserved() {
+    let s = coarse(&["solver.vortex_correction=false"]);
+    let grid = build_grid(&s).unwrap();
+    let disc = build_discretisation(&s, &grid);
+    let fs = FreeStream {
+        mach: 0.5,
+        alpha: 1.25f64.to_radians(),
+    };
+    let state = disc.free_stream(&fs);
+    let mut ws = disc.workspace();
+    let mut res = vec![[0.0; 4]; state.len()];
+    disc.residual(&state, &fs, &mut ws, &mut res);
+    let ni = disc.ni();
+    let worst = res[2 * ni..]
+        .iter()
+        .flat_map(|r| r.iter())
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(worst < 1e-12, "free-stream residual {worst:e}");
+    let at_wall = res[..ni].iter().fold(0.0f64, |m, r| m.max(r[2].abs()));
+    assert!(at_wall > 1e-6, "the wall must deflect the flow");
+}
+
+/// Mirror image about the chord of a conservative state: `v -> -v`.
+fn mirror(u: &[f64; 4]) -> [f64; 4] {
+    [u[0], u[1], -u[2], u[3]]
+}
+
+/// Symmetry of the discrete operator: the grid is symmetric about the chord (cell `i` mirrors
+/// cell `ni - 1 - i`), so at zero incidence a mirror-symmetric state has a mirror-symmetric
+/// residual and zero lift and moment, to round-off.
+#[test]
+fn residual_of_a_symmetric_state_is_symmetric() {
+    let s = coarse(&["flow.alpha_deg=0", "solver.residual_drop_orders=4"]);
+    let grid = build_grid(&s).unwrap();
+    let disc = build_discretisation(&s, &grid);
+    let fs = FreeStream {
+        mach: 0.5,
+        alpha: 0.0,
+    };
+    let mut solver = SteadySolver::new(disc.clone(), fs, steady_settings(&s));
+    for _ in 0..20 {
+        solver.iterate().unwrap();
+    }
+    let ni = disc.ni();
+    let u = solver.state();
+    let symmetric: Vec<[f64; 4]> = (0..u.len())
+        .map(|k| {
+            let (i, j) = (k % ni, k / ni);
+            let m = mirror(&u[j * ni + ni - 1 - i]);
+            std::array::from_fn(|c| 0.5 * (u[k][c] + m[c]))
+        })
+        .collect();
+    let mut ws = disc.workspace();
+    let mut res = vec![[0.0; 4]; u.len()];
+    disc.residual(&symmetric, &fs, &mut ws, &mut res);
+    // Round-off of face fluxes of order one (pressure times face length at the far field).
+    let tolerance = 1e-14;
+    for k in 0..res.len() {
+        let (i, j) = (k % ni, k / ni);
+        let m = mirror(&res[j * ni + ni - 1 - i]);
+        for c in 0..4 {
+            let (a, b) = (res[k][c], m[c]);
+            assert!(
+                (a - b).abs() < tolerance,
+                "cell ({i}, {j}), {c}: {a:e} vs {b:e}"
+            );
+        }
+    }
+    let coefficients = ws.coefficients;
+    assert!(coefficients.cl.abs() < 1e-13, "Cl = {:e}", coefficients.cl);
+    assert!(coefficients.cm.abs() < 1e-13, "Cm = {:e}", coefficients.cm);
+}
+
+/// The converged flows at opposite incidences are mirror images: opposite lift and moment,
+/// equal drag, and zero lift at zero incidence, to the level the residual was converged to
+/// (9 orders; the Gauss-Seidel sweeps are not symmetric, so the iterates are mirror images
+/// only in the limit).
+#[test]
+fn opposite_incidences_give_opposite_lift() {
+    let (zero, _) = converge(&coarse(&["flow.alpha_deg=0"]));
+    assert!(zero.cl.abs() < 1e-6, "Cl(0) = {:e}", zero.cl);
+    assert!(zero.cm.abs() < 1e-6, "Cm(0) = {:e}", zero.cm);
+    let (up, _) = converge(&coarse(&["flow.alpha_deg=2"]));
+    let (down, _) = converge(&coarse(&["flow.alpha_deg=-2"]));
+    assert!(up.cl > 0.1);
+    assert!((up.cl + down.cl).abs() < 1e-6, "{up:?} {down:?}");
+    assert!((up.cm + down.cm).abs() < 1e-6, "{up:?} {down:?}");
+    assert!((up.cd - down.cd).abs() < 1e-7, "{up:?} {down:?}");
+}
+
+/// Grid convergence at M = 0.5, alpha = 1.25 deg on three grids refined by 2: the lift
+/// converges monotonically at an order between 1 and 3 (second-order scheme, reduced near the
+/// sharp trailing edge and by the limiter at the suction peak), and the spurious drag of the
+/// inviscid subsonic flow falls towards zero at an order of at least 1.5.
+#[test]
+fn lift_and_spurious_drag_converge_with_the_grid() {
+    let results: Vec<ForceCoefficients<f64>> = [(48, 16), (96, 32), (192, 64)]
+        .iter()
+        .map(|&(ni, nj)| {
+            let mut o = grid_overrides(ni, nj);
+            o.push("solver.residual_drop_orders=9".into());
+            let refs: Vec<&str> = o.iter().map(String::as_str).collect();
+            converge(&scenario(&refs)).0
+        })
+        .collect();
+    let order = |f: [f64; 3]| ((f[0] - f[1]) / (f[1] - f[2])).log2();
+    let cl = [results[0].cl, results[1].cl, results[2].cl];
+    let cd = [results[0].cd, results[1].cd, results[2].cd];
+    let p_cl = order(cl);
+    let p_cd = (cd[1] / cd[2]).log2();
+    println!("Cl {cl:?}: observed order {p_cl:.2}; Cd {cd:?}: order {p_cd:.2}");
+    assert!(
+        (cl[0] - cl[1]).signum() == (cl[1] - cl[2]).signum(),
+        "monotone: {cl:?}"
+    );
+    assert!((1.0..=3.0).contains(&p_cl), "Cl order {p_cl}");
+    assert!(cd.iter().all(|&d| d > 0.0), "drag positive: {cd:?}");
+    assert!(p_cd >= 1.5, "Cd order {p_cd}");
+}
+
+/// Validation against Vassberg and Jameson (2010): grid-converged Cl = 0.179784 at M = 0.5,
+/// alpha = 1.25 deg for the sharp section at chord 1.00893 (reference length 1), that is our
+/// unit-chord Cl times 1.00893. Two fine grids and their Richardson extrapolation must come
+/// within 1 %.
+#[test]
+#[ignore = "validation run: minutes on two cores"]
+fn published_lift_is_approached_on_fine_grids() {
+    const PUBLISHED: f64 = 0.179784;
+    const CHORD: f64 = 1.008930411365;
+    let cls: Vec<f64> = [(300, 100), (600, 200)]
+        .iter()
+        .map(|&(ni, nj)| {
+            let o = grid_overrides(ni, nj);
+            let refs: Vec<&str> = o.iter().map(String::as_str).collect();
+            converge(&scenario(&refs)).0.cl * CHORD
+        })
+        .collect();
+    let extrapolated = cls[1] + (cls[1] - cls[0]) / 3.0;
+    for (name, cl) in [
+        ("300x100", cls[0]),
+        ("600x200", cls[1]),
+        ("extrapolated", extrapolated),
+    ] {
+        let error = (cl - PUBLISHED) / PUBLISHED * 100.0;
+        println!("{name}: Cl = {cl:.6} ({error:+.2} % from {PUBLISHED})");
+    }
+    assert!(((cls[1] - PUBLISHED) / PUBLISHED).abs() < 0.01);
+    assert!(((extrapolated - PUBLISHED) / PUBLISHED).abs() < 0.01);
+}
