@@ -247,23 +247,21 @@ fn grid_with_an_inverted_cell_is_bad_input() {
     assert_bad_input(&aerosens(&["check", &path]), "inverted.p3d", &["cell"]);
 }
 
+/// Runs the embedded default on a 32 x 8 grid into `out` with further `--set` overrides.
+fn run_on_a_tiny_grid(out: &Path, overrides: &[&str]) -> Output {
+    let mut args = vec!["run", "--quiet", "--out", out.to_str().unwrap()];
+    for set in ["grid.ni=32", "grid.nj=8"].iter().chain(overrides) {
+        args.extend(["--set", set]);
+    }
+    aerosens(&args)
+}
+
 /// A run on a tiny grid writes every output, and summary.json carries the flat keys.
 #[test]
 fn run_writes_all_outputs() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("out");
-    let output = aerosens(&[
-        "run",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "grid.ni=32",
-        "--set",
-        "grid.nj=8",
-        "--set",
-        "solver.residual_drop_orders=6",
-    ]);
+    let output = run_on_a_tiny_grid(&out, &["solver.residual_drop_orders=6"]);
     assert_eq!(
         output.status.code(),
         Some(0),
@@ -303,24 +301,15 @@ fn run_writes_all_outputs() {
 fn diverging_run_names_the_iteration_and_the_cell() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("out");
-    let output = aerosens(&[
-        "run",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "grid.ni=32",
-        "--set",
-        "grid.nj=8",
-        "--set",
-        "flow.mach=0.95",
-        "--set",
-        "flow.alpha_deg=25",
-        "--set",
-        "solver.cfl=1e5",
-        "--set",
-        "solver.cfl_max=1e5",
-    ]);
+    let output = run_on_a_tiny_grid(
+        &out,
+        &[
+            "flow.mach=0.95",
+            "flow.alpha_deg=25",
+            "solver.cfl=1e5",
+            "solver.cfl_max=1e5",
+        ],
+    );
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
