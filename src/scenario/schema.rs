@@ -240,7 +240,7 @@ pub struct SolverConfig {
     pub vortex_correction: bool,
     /// CFL number of the first iteration; default 10, `> 0`.
     pub cfl: f64,
-    /// Largest CFL number the ramp reaches; default 200, `>= cfl`.
+    /// Largest CFL number the ramp reaches; default 5000, `>= cfl`.
     pub cfl_max: f64,
     /// Factor the CFL number grows by per iteration; default 1.2, `>= 1`.
     pub cfl_growth: f64,
@@ -265,7 +265,7 @@ impl Default for SolverConfig {
             reconstruction: Reconstruction::Muscl,
             vortex_correction: true,
             cfl: 10.0,
-            cfl_max: 200.0,
+            cfl_max: 5000.0,
             cfl_growth: 1.2,
             max_iterations: 5000,
             residual_drop_orders: 10.0,

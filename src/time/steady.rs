@@ -31,7 +31,7 @@ use crate::time::krylov::Gmres;
 pub struct SteadySettings {
     /// CFL number of the first iteration; default 10.
     pub cfl: f64,
-    /// Largest CFL number; default 1e4.
+    /// Largest CFL number; default 5000.
     pub cfl_max: f64,
     /// Factor the CFL grows by per iteration; default 1.2.
     pub cfl_growth: f64,
@@ -54,7 +54,7 @@ impl Default for SteadySettings {
     fn default() -> Self {
         Self {
             cfl: 10.0,
-            cfl_max: 1e4,
+            cfl_max: 5000.0,
             cfl_growth: 1.2,
             max_iterations: 5000,
             residual_drop_orders: 10.0,
