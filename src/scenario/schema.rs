@@ -9,6 +9,8 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
+use crate::time::SteadySettings;
+
 /// `[case]`: what the run is called.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -259,18 +261,20 @@ pub struct SolverConfig {
 }
 
 impl Default for SolverConfig {
+    /// The iteration defaults are those of the solver itself, [`SteadySettings::default`].
     fn default() -> Self {
+        let steady = SteadySettings::default();
         Self {
             flux: Flux::Hll,
             reconstruction: Reconstruction::Muscl,
             vortex_correction: true,
-            cfl: 10.0,
-            cfl_max: 5000.0,
-            cfl_growth: 1.2,
-            max_iterations: 5000,
-            residual_drop_orders: 10.0,
-            first_order_iterations: 0,
-            krylov_dimension: 20,
+            cfl: steady.cfl,
+            cfl_max: steady.cfl_max,
+            cfl_growth: steady.cfl_growth,
+            max_iterations: steady.max_iterations,
+            residual_drop_orders: steady.residual_drop_orders,
+            first_order_iterations: steady.first_order_iterations,
+            krylov_dimension: steady.krylov_dimension,
             threads: 0,
         }
     }

@@ -44,7 +44,7 @@ pub struct SteadySettings {
     /// LU-SGS over-relaxation of the spectral radius, >= 1; default 1.
     pub omega: f64,
     /// Krylov vectors of the Newton-GMRES step; 0 makes each iteration one plain LU-SGS
-    /// step. Default 30.
+    /// step. Default 20.
     pub krylov_dimension: usize,
     /// Relative residual the GMRES solve stops at (inexact Newton forcing term); default 0.05.
     pub krylov_tolerance: f64,
@@ -60,7 +60,7 @@ impl Default for SteadySettings {
             residual_drop_orders: 10.0,
             first_order_iterations: 0,
             omega: 1.0,
-            krylov_dimension: 30,
+            krylov_dimension: 20,
             krylov_tolerance: 0.05,
         }
     }
