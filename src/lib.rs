@@ -17,6 +17,7 @@
 //! - [`geometry`]: sections, O-grid generation, Plot3D files, grid quality, metrics;
 //! - [`flow`]: numerical fluxes, reconstruction, boundary states, the residual;
 //! - [`time`]: pseudo-time and physical-time integrators;
+//! - [`kinematics`]: the motion of the body frame at one instant;
 //! - [`loads`]: force and moment coefficients, surface pressure;
 //! - [`scenario`]: the user's input file, validated;
 //! - [`driver`]: runs a scenario and writes its results;
@@ -26,6 +27,7 @@ pub mod driver;
 pub mod flow;
 pub mod gas;
 pub mod geometry;
+pub mod kinematics;
 pub mod loads;
 pub mod output;
 pub mod scalar;
