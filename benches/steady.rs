@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
-use aerosens::flow::FreeStream;
+use aerosens::kinematics::Kinematics;
 use aerosens::scenario::Scenario;
 use aerosens::time::SteadySolver;
 
@@ -15,10 +15,7 @@ fn main() {
     let scenario = Scenario::embedded_default();
     let grid = build_grid(&scenario).expect("default grid");
     let disc = build_discretisation(&scenario, &grid);
-    let fs = FreeStream {
-        mach: scenario.flow.mach,
-        alpha: scenario.flow.alpha_deg.to_radians(),
-    };
+    let fs = Kinematics::steady(scenario.flow.mach, scenario.flow.alpha_deg.to_radians());
     let cells = grid.cell_count() as f64;
     let state = disc.free_stream(&fs);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());

@@ -4,7 +4,7 @@
 //! `cargo run --release --example steady_naca0012 -- [NI NJ]` (default 128 x 48).
 
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
-use aerosens::flow::FreeStream;
+use aerosens::kinematics::Kinematics;
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario};
 use aerosens::time::SteadySolver;
 
@@ -18,12 +18,9 @@ fn main() -> anyhow::Result<()> {
         &[format!("grid.ni={ni}"), format!("grid.nj={nj}")],
     )?;
     let grid = build_grid(&scenario)?;
-    let free_stream = FreeStream {
-        mach: scenario.flow.mach,
-        alpha: scenario.flow.alpha_deg.to_radians(),
-    };
+    let kinematics = Kinematics::steady(scenario.flow.mach, scenario.flow.alpha_deg.to_radians());
     let disc = build_discretisation(&scenario, &grid);
-    let mut solver = SteadySolver::new(disc, free_stream, steady_settings(&scenario));
+    let mut solver = SteadySolver::new(disc, kinematics, steady_settings(&scenario));
     loop {
         let report = solver.iterate()?;
         if solver.converged(&report) || report.iteration == scenario.solver.max_iterations {

@@ -9,12 +9,13 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use crate::flow::{Discretisation, FluxScheme, FreeStream, Reconstruction};
+use crate::flow::{Discretisation, FluxScheme, Reconstruction};
 use crate::gas::Gas;
 use crate::geometry::naca::{NacaSection, TrailingEdge};
 use crate::geometry::ogrid::{self, OGridParams};
 use crate::geometry::plot3d::read_plot3d;
 use crate::geometry::{Grid, GridError, Metrics};
+use crate::kinematics::Kinematics;
 use crate::loads::{ForceCoefficients, surface_pressure};
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
@@ -232,11 +233,8 @@ fn run_steady(
 ) -> Result<RunSummary, DriverError> {
     let disc = build_discretisation(scenario, grid);
     let settings = steady_settings(scenario);
-    let free_stream = FreeStream {
-        mach: scenario.flow.mach,
-        alpha: scenario.flow.alpha_deg.to_radians(),
-    };
-    let mut solver = SteadySolver::new(disc, free_stream, settings);
+    let kinematics = Kinematics::steady(scenario.flow.mach, scenario.flow.alpha_deg.to_radians());
+    let mut solver = SteadySolver::new(disc, kinematics, settings);
 
     let history_path = out_dir.join("history.csv");
     let mut history =

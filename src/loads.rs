@@ -6,6 +6,7 @@
 //! `Cm = -M_z / q_inf` about the pivot, positive nose up (x points aft). Chord 1, `q_inf = M^2/2`.
 
 use crate::flow::residual::Discretisation;
+use crate::kinematics::Kinematics;
 use crate::scalar::Real;
 
 /// Lift, drag and pitching-moment coefficients.
@@ -34,8 +35,7 @@ impl<T: Real> ForceCoefficients<T> {
 pub fn force_coefficients<T: Real>(
     disc: &Discretisation,
     wall_pressure: &[T],
-    mach: f64,
-    alpha: T,
+    kin: &Kinematics<T>,
 ) -> ForceCoefficients<T> {
     let p_inf = disc.gas.p_inf();
     let m = &disc.metrics;
@@ -49,8 +49,8 @@ pub fn force_coefficients<T: Real>(
         fy += dfy;
         mz += dfy * (c[0] - disc.pivot[0]) - dfx * (c[1] - disc.pivot[1]);
     }
-    let q_inf = 0.5 * mach * mach;
-    let (s, c) = alpha.sin_cos();
+    let q_inf = 0.5 * kin.v * kin.v;
+    let (s, c) = kin.alpha.sin_cos();
     ForceCoefficients {
         cl: (fy * c - fx * s) / q_inf,
         cd: (fx * c + fy * s) / q_inf,

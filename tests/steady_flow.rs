@@ -4,7 +4,7 @@
 //! `published_lift_is_approached_on_fine_grids` (run with `cargo test --release -- --ignored`).
 
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
-use aerosens::flow::FreeStream;
+use aerosens::kinematics::Kinematics;
 use aerosens::loads::ForceCoefficients;
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario};
 use aerosens::time::SteadySolver;
@@ -22,10 +22,7 @@ fn scenario(overrides: &[&str]) -> Scenario {
 fn converge(s: &Scenario) -> (ForceCoefficients<f64>, f64) {
     let grid = build_grid(s).expect("grid");
     let disc = build_discretisation(s, &grid);
-    let fs = FreeStream {
-        mach: s.flow.mach,
-        alpha: s.flow.alpha_deg.to_radians(),
-    };
+    let fs = Kinematics::steady(s.flow.mach, s.flow.alpha_deg.to_radians());
     let mut solver = SteadySolver::new(disc, fs, steady_settings(s));
     for _ in 0..s.solver.max_iterations {
         let report = solver.iterate().expect("no divergence");
@@ -65,10 +62,7 @@ fn free_stream_is_preserved() {
     let s = coarse(&["solver.vortex_correction=false"]);
     let grid = build_grid(&s).unwrap();
     let disc = build_discretisation(&s, &grid);
-    let fs = FreeStream {
-        mach: 0.5,
-        alpha: 1.25f64.to_radians(),
-    };
+    let fs = Kinematics::steady(0.5, 1.25f64.to_radians());
     let state = disc.free_stream(&fs);
     let mut ws = disc.workspace();
     let mut res = vec![[0.0; 4]; state.len()];
@@ -96,10 +90,7 @@ fn residual_of_a_symmetric_state_is_symmetric() {
     let s = coarse(&["flow.alpha_deg=0", "solver.residual_drop_orders=4"]);
     let grid = build_grid(&s).unwrap();
     let disc = build_discretisation(&s, &grid);
-    let fs = FreeStream {
-        mach: 0.5,
-        alpha: 0.0,
-    };
+    let fs = Kinematics::steady(0.5, 0.0);
     let mut solver = SteadySolver::new(disc.clone(), fs, steady_settings(&s));
     for _ in 0..20 {
         solver.iterate().unwrap();

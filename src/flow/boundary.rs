@@ -1,6 +1,7 @@
 //! Boundary states: slip wall and characteristic far field.
 
 use crate::gas::Gas;
+use crate::kinematics::Kinematics;
 use crate::scalar::Real;
 
 /// Mirror image of a primitive state in a slip wall of unit normal `n`: same density and
@@ -25,12 +26,13 @@ pub fn slip_wall_flux<T: Real>(p_wall: T, n: [f64; 2]) -> [T; 4] {
     [zero, p_wall * n[0], p_wall * n[1], zero]
 }
 
-/// The free-stream state in primitive variables for Mach number `mach` and angle of attack
-/// `alpha` (radians), in body axes: `(1, M cos a, M sin a, 1/gamma)`.
+/// The undisturbed air seen from the frame at `r` from the pivot, primitive: `rho_inf = 1`,
+/// `p_inf = 1/gamma`, velocity `W - omega z x r` (the uniform `M (cos a, sin a)` in steady
+/// flight).
 #[inline]
-pub fn free_stream_state<T: Real>(gas: &Gas, mach: f64, alpha: T) -> [T; 4] {
-    let (s, c) = alpha.sin_cos();
-    [T::cst(1.0), c * mach, s * mach, T::cst(gas.p_inf())]
+pub fn undisturbed_state<T: Real>(gas: &Gas, kin: &Kinematics<T>, r: [f64; 2]) -> [T; 4] {
+    let [u, v] = kin.local_relative_wind(r);
+    [T::cst(1.0), u, v, T::cst(gas.p_inf())]
 }
 
 /// The free stream corrected by the far-field point vortex of a lifting airfoil
@@ -100,6 +102,10 @@ mod tests {
     use super::*;
 
     const GAS: Gas = Gas { gamma: 1.4 };
+
+    fn free_stream_state(gas: &Gas, mach: f64, alpha: f64) -> [f64; 4] {
+        undisturbed_state(gas, &Kinematics::steady(mach, alpha), [0.0, 0.0])
+    }
 
     /// A uniform flow is its own far-field state, inflow or outflow.
     #[test]

@@ -8,4 +8,4 @@ pub mod residual;
 
 pub use flux::FluxScheme;
 pub use reconstruction::Reconstruction;
-pub use residual::{Discretisation, FreeStream, Workspace};
+pub use residual::{Discretisation, InnerBoundary, Workspace};

@@ -4,6 +4,12 @@
 //! `area_c dU_c/dt = -R_c`. Evaluated with `f64` it drives the flow; evaluated with a dual
 //! number it gives the exact tangent of the discrete scheme.
 //!
+//! The equations are those of the frame fixed to the moving body (DESIGN.md section 4): the
+//! velocities are relative to the frame, the far field sees the local relative wind
+//! `W - omega z x r`, and each cell carries the non-inertial source terms of its centroid
+//! (Coriolis, centrifugal, angular and linear acceleration of the frame), so a uniform
+//! inertial flow stays the exact relative flow.
+//!
 //! Ghost cells: one row behind the wall (the slip-wall mirror of the first row, for the
 //! reconstruction of the first interior j-faces; the wall face itself carries the pressure-only
 //! wall flux) and two rows beyond the far field (the characteristic state).
@@ -11,13 +17,14 @@
 use rayon::prelude::*;
 
 use crate::flow::boundary::{
-    far_field_state, free_stream_state, slip_wall_flux, slip_wall_ghost,
+    far_field_state, slip_wall_flux, slip_wall_ghost, undisturbed_state,
     vortex_corrected_free_stream,
 };
 use crate::flow::flux::{FluxScheme, NumericalFlux};
 use crate::flow::reconstruction::Reconstruction;
 use crate::gas::Gas;
 use crate::geometry::Metrics;
+use crate::kinematics::Kinematics;
 use crate::loads::{ForceCoefficients, force_coefficients};
 use crate::scalar::Real;
 
@@ -25,13 +32,14 @@ use crate::scalar::Real;
 /// the lift.
 pub const VORTEX_CENTRE: [f64; 2] = [0.25, 0.0];
 
-/// The flow parameters the residual depends on (later: the full kinematics of the frame).
-#[derive(Debug, Clone, Copy)]
-pub struct FreeStream<T> {
-    /// Free-stream Mach number (the speed in units of `a_inf`).
-    pub mach: f64,
-    /// Angle of attack, radians.
-    pub alpha: T,
+/// What bounds the grid at `j = 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InnerBoundary {
+    /// The body surface: slip wall (the default).
+    #[default]
+    SlipWall,
+    /// No body: a second characteristic far field (for tests of the frame terms).
+    FarField,
 }
 
 /// Everything fixed about the spatial discretisation: gas, grid metrics, numerical flux,
@@ -48,8 +56,10 @@ pub struct Discretisation {
     pub reconstruction: Reconstruction,
     /// Far-field point-vortex correction on or off.
     pub vortex_correction: bool,
-    /// Moment reference point (pivot), chords.
+    /// Moment reference point (pivot) and origin of the body frame, chords.
     pub pivot: [f64; 2],
+    /// The boundary at `j = 0`.
+    pub inner_boundary: InnerBoundary,
     /// Unit outward normals of the far-field faces.
     far_normal: Vec<[f64; 2]>,
     /// Unit normals of the wall faces (into the fluid).
@@ -109,6 +119,7 @@ impl Discretisation {
             reconstruction,
             vortex_correction,
             pivot,
+            inner_boundary: InnerBoundary::SlipWall,
             far_normal,
             wall_unit_normal,
             wall_extrapolation,
@@ -142,12 +153,17 @@ impl Discretisation {
         }
     }
 
-    /// The uniform free-stream state, conservative, for every cell.
-    pub fn free_stream<T: Real>(&self, fs: &FreeStream<T>) -> Vec<[T; 4]> {
-        let u = self
-            .gas
-            .conservative(&free_stream_state(&self.gas, fs.mach, fs.alpha));
-        vec![u; self.metrics.area.len()]
+    /// The undisturbed relative flow `W - omega z x r`, `rho_inf`, `p_inf` of every cell,
+    /// conservative: the initial state of a run.
+    pub fn free_stream<T: Real>(&self, kin: &Kinematics<T>) -> Vec<[T; 4]> {
+        self.metrics
+            .centroid
+            .iter()
+            .map(|c| {
+                let r = [c[0] - self.pivot[0], c[1] - self.pivot[1]];
+                self.gas.conservative(&undisturbed_state(&self.gas, kin, r))
+            })
+            .collect()
     }
 
     /// Evaluates the residual `res` of the conservative `state`, and leaves the wall pressure
@@ -155,7 +171,7 @@ impl Discretisation {
     pub fn residual<T: Real>(
         &self,
         state: &[[T; 4]],
-        fs: &FreeStream<T>,
+        kin: &Kinematics<T>,
         ws: &mut Workspace<T>,
         res: &mut [[T; 4]],
     ) {
@@ -175,21 +191,23 @@ impl Discretisation {
 
         // Wall: pressure, forces, mirror ghosts.
         self.wall_pressures(&ws.prim[ni..3 * ni], &mut ws.wall_pressure);
-        ws.coefficients = force_coefficients(self, &ws.wall_pressure, fs.mach, fs.alpha);
+        ws.coefficients = force_coefficients(self, &ws.wall_pressure, kin);
+        let cl = ws.coefficients.cl;
         for i in 0..ni {
-            ws.prim[i] = slip_wall_ghost(&ws.prim[ni + i], self.wall_unit_normal[i]);
+            let interior = ws.prim[ni + i];
+            ws.prim[i] = match self.inner_boundary {
+                InnerBoundary::SlipWall => slip_wall_ghost(&interior, self.wall_unit_normal[i]),
+                InnerBoundary::FarField => {
+                    let n = self.wall_unit_normal[i];
+                    let exterior = self.exterior_state(kin, self.metrics.j_face_centre[i], cl);
+                    far_field_state(&gas, &interior, &exterior, [-n[0], -n[1]])
+                }
+            };
         }
 
         // Far field: characteristic state in both ghost rows.
-        let cl = ws.coefficients.cl;
         for i in 0..ni {
-            let exterior = if self.vortex_correction {
-                let c = self.metrics.j_face_centre[nj * ni + i];
-                let offset = [c[0] - VORTEX_CENTRE[0], c[1] - VORTEX_CENTRE[1]];
-                vortex_corrected_free_stream(&gas, fs.mach, fs.alpha, cl, offset)
-            } else {
-                free_stream_state(&gas, fs.mach, fs.alpha)
-            };
+            let exterior = self.exterior_state(kin, self.metrics.j_face_centre[nj * ni + i], cl);
             let interior = ws.prim[nj * ni + i];
             let b = far_field_state(&gas, &interior, &exterior, self.far_normal[i]);
             ws.prim[(nj + 1) * ni + i] = b;
@@ -219,6 +237,7 @@ impl Discretisation {
 
         // j-faces: the wall row carries the wall flux, the others the numerical flux.
         let wall_pressure = &ws.wall_pressure;
+        let inner = self.inner_boundary;
         ws.j_flux
             .par_chunks_mut(ni)
             .enumerate()
@@ -226,7 +245,19 @@ impl Discretisation {
                 let normals = &metrics.j_normal[j * ni..(j + 1) * ni];
                 if j == 0 {
                     for i in 0..ni {
-                        fluxes[i] = slip_wall_flux(wall_pressure[i], normals[i]);
+                        fluxes[i] = match inner {
+                            InnerBoundary::SlipWall => slip_wall_flux(wall_pressure[i], normals[i]),
+                            InnerBoundary::FarField => {
+                                let ghost = &prim[i];
+                                let (wl, wr) = recon.face_states(
+                                    ghost,
+                                    ghost,
+                                    &prim[ni + i],
+                                    &prim[2 * ni + i],
+                                );
+                                flux.flux(&gas, &wl, &wr, normals[i])
+                            }
+                        };
                     }
                     return;
                 }
@@ -243,16 +274,23 @@ impl Discretisation {
                 }
             });
 
-        // Sum of the outward fluxes of each cell.
+        // Sum of the outward fluxes of each cell, less the frame source terms.
         let (i_flux, j_flux) = (&ws.i_flux, &ws.j_flux);
+        let frame = FrameTerms::new(kin);
+        let pivot = self.pivot;
         res.par_chunks_mut(ni).enumerate().for_each(|(j, res)| {
+            let row = &prim[(j + 1) * ni..(j + 2) * ni];
             for i in 0..ni {
                 let ip1 = if i + 1 == ni { 0 } else { i + 1 };
-                let fw = &i_flux[j * ni + i];
+                let k = j * ni + i;
+                let fw = &i_flux[k];
                 let fe = &i_flux[j * ni + ip1];
-                let fs = &j_flux[j * ni + i];
-                let fn_ = &j_flux[(j + 1) * ni + i];
-                res[i] = std::array::from_fn(|k| fe[k] - fw[k] + fn_[k] - fs[k]);
+                let fs = &j_flux[k];
+                let fn_ = &j_flux[k + ni];
+                let c = metrics.centroid[k];
+                let source = frame.source(&row[i], [c[0] - pivot[0], c[1] - pivot[1]]);
+                let area = metrics.area[k];
+                res[i] = std::array::from_fn(|q| fe[q] - fw[q] + fn_[q] - fs[q] - source[q] * area);
             }
         });
     }
@@ -272,7 +310,7 @@ impl Discretisation {
     pub fn coefficients<T: Real>(
         &self,
         state: &[[T; 4]],
-        fs: &FreeStream<T>,
+        kin: &Kinematics<T>,
     ) -> ForceCoefficients<T> {
         let ni = self.ni();
         let rows: Vec<[T; 4]> = state[..2 * ni]
@@ -281,6 +319,58 @@ impl Discretisation {
             .collect();
         let mut p = vec![T::cst(0.0); ni];
         self.wall_pressures(&rows, &mut p);
-        force_coefficients(self, &p, fs.mach, fs.alpha)
+        force_coefficients(self, &p, kin)
+    }
+
+    /// The exterior state of a far-field face centred at `x`: the undisturbed relative flow
+    /// there, with the point-vortex perturbation of the current lift if enabled.
+    fn exterior_state<T: Real>(&self, kin: &Kinematics<T>, x: [f64; 2], cl: T) -> [T; 4] {
+        let r = [x[0] - self.pivot[0], x[1] - self.pivot[1]];
+        if self.vortex_correction {
+            let offset = [x[0] - VORTEX_CENTRE[0], x[1] - VORTEX_CENTRE[1]];
+            let w = vortex_corrected_free_stream(&self.gas, kin.v, kin.alpha, cl, offset);
+            // The frame rotation adds its solid-body velocity to the steady vortex field.
+            [w[0], w[1] - kin.q * r[1], w[2] + kin.q * r[0], w[3]]
+        } else {
+            undisturbed_state(&self.gas, kin, r)
+        }
+    }
+}
+
+/// The frame quantities the non-inertial source terms need, evaluated once per residual.
+#[derive(Debug, Clone, Copy)]
+struct FrameTerms<T> {
+    a0: [T; 2],
+    omega: T,
+    omega_dot: T,
+}
+
+impl<T: Real> FrameTerms<T> {
+    fn new(kin: &Kinematics<T>) -> Self {
+        Self {
+            a0: kin.frame_acceleration(),
+            omega: kin.omega(),
+            omega_dot: kin.omega_dot(),
+        }
+    }
+
+    /// Source of `dU/dt` at a point `r` from the origin for the primitive state `w`
+    /// (DESIGN.md section 4): the fictitious forces per volume are `-rho a_f` with
+    /// `a_f = a0 + omega_dot z x r + 2 omega z x u - omega^2 r`, and only the non-Coriolis part
+    /// does work.
+    #[inline]
+    fn source(&self, w: &[T; 4], r: [f64; 2]) -> [T; 4] {
+        let [rho, u, v, _] = *w;
+        let om2 = self.omega * self.omega;
+        let ax = self.a0[0] - self.omega_dot * r[1] - om2 * r[0];
+        let ay = self.a0[1] + self.omega_dot * r[0] - om2 * r[1];
+        let cx = -self.omega * v * 2.0;
+        let cy = self.omega * u * 2.0;
+        [
+            T::cst(0.0),
+            -rho * (ax + cx),
+            -rho * (ay + cy),
+            -rho * (u * ax + v * ay),
+        ]
     }
 }

@@ -14,6 +14,10 @@
 //! LU-SGS sweeps above as right preconditioner (Luo, Baum and Lohner 1998). The CFL number can
 //! then grow without bound and convergence becomes nearly quadratic near the solution.
 //!
+//! The same iteration converges the inner problems of dual time stepping: with a physical-time
+//! term `area (c U + h)` added to the residual (BDF2: `c = 3/(2 dt)`,
+//! `h = (-4 U^n + U^(n-1)) / (2 dt)`), see [`SteadySolver::set_physical_time`].
+//!
 //! Both cores: the grid rows are split into one block per thread; each block is swept on its
 //! own and the faces between blocks are treated explicitly (block Jacobi between the blocks).
 
@@ -22,7 +26,8 @@ use rayon::prelude::*;
 
 use crate::flow::flux::euler_flux;
 use crate::flow::reconstruction::Reconstruction;
-use crate::flow::residual::{Discretisation, FreeStream, Workspace};
+use crate::flow::residual::{Discretisation, Workspace};
+use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::time::krylov::Gmres;
 
@@ -105,7 +110,8 @@ pub struct SteadySolver {
     disc: Discretisation,
     target: Reconstruction,
     settings: SteadySettings,
-    free_stream: FreeStream<f64>,
+    kinematics: Kinematics<f64>,
+    physical_time: Option<PhysicalTime>,
     state: Vec<[f64; 4]>,
     res: Vec<[f64; 4]>,
     delta: Vec<[f64; 4]>,
@@ -114,21 +120,22 @@ pub struct SteadySolver {
     lambda_i: Vec<f64>,
     lambda_j: Vec<f64>,
     diagonal: Vec<f64>,
+    time_term: Vec<f64>,
     iteration: usize,
     first_residual: Option<f64>,
     cfl: f64,
 }
 
 impl SteadySolver {
-    /// A solver started from the uniform free stream.
+    /// A solver started from the undisturbed flow of the kinematics.
     pub fn new(
         disc: Discretisation,
-        free_stream: FreeStream<f64>,
+        kinematics: Kinematics<f64>,
         settings: SteadySettings,
     ) -> Self {
         let n = disc.metrics.area.len();
         let (ni, nj) = (disc.ni(), disc.nj());
-        let state = disc.free_stream(&free_stream);
+        let state = disc.free_stream(&kinematics);
         let workspace = disc.workspace();
         let target = disc.reconstruction;
         let newton = (settings.krylov_dimension > 0).then(|| NewtonKrylov {
@@ -143,7 +150,8 @@ impl SteadySolver {
             disc,
             target,
             settings,
-            free_stream,
+            kinematics,
+            physical_time: None,
             state,
             res: vec![[0.0; 4]; n],
             delta: vec![[0.0; 4]; n],
@@ -151,6 +159,7 @@ impl SteadySolver {
             lambda_i: vec![0.0; ni * nj],
             lambda_j: vec![0.0; ni * (nj + 1)],
             diagonal: vec![0.0; n],
+            time_term: vec![0.0; n],
             iteration: 0,
             first_residual: None,
             cfl: settings.cfl,
@@ -167,9 +176,36 @@ impl SteadySolver {
         &self.state
     }
 
-    /// The flow parameters.
-    pub fn free_stream(&self) -> &FreeStream<f64> {
-        &self.free_stream
+    /// Replaces the conservative state (a restart).
+    pub fn set_state(&mut self, state: &[[f64; 4]]) {
+        self.state.copy_from_slice(state);
+    }
+
+    /// The kinematics the residual is evaluated with.
+    pub fn kinematics(&self) -> &Kinematics<f64> {
+        &self.kinematics
+    }
+
+    /// Sets the kinematics of the next iterations.
+    pub fn set_kinematics(&mut self, kinematics: Kinematics<f64>) {
+        self.kinematics = kinematics;
+    }
+
+    /// Adds the physical-time term `area (coefficient U + history)` to the residual of the
+    /// next iterations (`None` for a steady problem), and restarts the residual-drop count.
+    pub fn set_physical_time(&mut self, term: Option<PhysicalTime>) {
+        self.physical_time = term;
+        self.first_residual = None;
+    }
+
+    /// The physical-time term in use.
+    pub fn physical_time(&self) -> Option<&PhysicalTime> {
+        self.physical_time.as_ref()
+    }
+
+    /// Force coefficients of the state last evaluated.
+    pub fn coefficients(&self) -> ForceCoefficients<f64> {
+        self.workspace.coefficients
     }
 
     /// Wall pressures of the state last evaluated.
@@ -192,10 +228,24 @@ impl SteadySolver {
         };
         self.disc.residual(
             &self.state,
-            &self.free_stream,
+            &self.kinematics,
             &mut self.workspace,
             &mut self.res,
         );
+        if let Some(term) = &self.physical_time {
+            let area = &self.disc.metrics.area;
+            let c = term.coefficient;
+            self.res
+                .par_iter_mut()
+                .zip(self.state.par_iter())
+                .zip(term.history.par_iter())
+                .zip(area.par_iter())
+                .for_each(|(((r, u), h), a)| {
+                    for q in 0..4 {
+                        r[q] += a * (c * u[q] + h[q]);
+                    }
+                });
+        }
         let residual = self.rms_residual();
         let first = *self.first_residual.get_or_insert(residual[0]);
         let mut report = IterationReport {
@@ -274,19 +324,21 @@ impl SteadySolver {
                     lam[i] = radius(below, above, m.j_normal[j * ni + i]);
                 }
             });
-        let factor = 0.5 * (1.0 / self.cfl + self.settings.omega);
-        let (lam_i, lam_j) = (&self.lambda_i, &self.lambda_j);
+        // Pseudo-time term area/dtau = sum(lambda) / (2 CFL), plus the physical-time term.
+        let (cfl, omega) = (self.cfl, self.settings.omega);
+        let physical = self.physical_time.as_ref().map_or(0.0, |t| t.coefficient);
+        let (lam_i, lam_j, area) = (&self.lambda_i, &self.lambda_j, &m.area);
         self.diagonal
             .par_chunks_mut(ni)
+            .zip(self.time_term.par_chunks_mut(ni))
             .enumerate()
-            .for_each(|(j, d)| {
+            .for_each(|(j, (d, t))| {
                 for i in 0..ni {
                     let ip1 = (i + 1) % ni;
-                    d[i] = factor
-                        * (lam_i[j * ni + i]
-                            + lam_i[j * ni + ip1]
-                            + lam_j[j * ni + i]
-                            + lam_j[(j + 1) * ni + i]);
+                    let k = j * ni + i;
+                    let sum = lam_i[k] + lam_i[j * ni + ip1] + lam_j[k] + lam_j[k + ni];
+                    t[i] = 0.5 * sum / cfl + physical * area[k];
+                    d[i] = 0.5 * omega * sum + t[i];
                 }
             });
     }
@@ -311,12 +363,8 @@ impl SteadySolver {
         }
         let res = &self.res;
         let disc = &self.disc;
-        let free_stream = &self.free_stream;
-        let time_term: Vec<f64> = self
-            .diagonal
-            .iter()
-            .map(|d| d / (1.0 + self.cfl * self.settings.omega))
-            .collect();
+        let kinematics = &self.kinematics;
+        let time_term = &self.time_term;
         let NewtonKrylov {
             gmres,
             perturbed,
@@ -341,7 +389,7 @@ impl SteadySolver {
             for ((p, u), dv) in perturbed.iter_mut().zip(state).zip(v) {
                 *p = std::array::from_fn(|c| u[c] + eps * dv[c]);
             }
-            disc.residual(perturbed, free_stream, workspace, perturbed_res);
+            disc.residual(perturbed, kinematics, workspace, perturbed_res);
             let out = out.as_chunks_mut::<4>().0;
             for k in 0..out.len() {
                 for c in 0..4 {
@@ -389,6 +437,15 @@ impl SteadySolver {
             None => Ok(()),
         }
     }
+}
+
+/// The physical-time term of dual time stepping, `area (coefficient U + history)` per cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhysicalTime {
+    /// Coefficient of the unknown state, e.g. `3 / (2 dt)` for BDF2.
+    pub coefficient: f64,
+    /// The part from earlier time levels, per cell, e.g. `(-4 U^n + U^(n-1)) / (2 dt)`.
+    pub history: Vec<[f64; 4]>,
 }
 
 /// Read-only data of one LU-SGS sweep.
