@@ -1,6 +1,11 @@
-//! Time integration: pseudo-time marching to a steady state (later: dual time stepping).
+//! Time integration: pseudo-time marching to a steady state, implicit dual time stepping
+//! (BDF2) and the explicit SSP-RK3 reference.
 
+pub mod dual_time;
 pub mod krylov;
+pub mod ssprk3;
 pub mod steady;
 
-pub use steady::{IterationReport, SolverError, SteadySettings, SteadySolver};
+pub use dual_time::{Bdf2, DualTimeSettings, StepReport};
+pub use ssprk3::SspRk3;
+pub use steady::{IterationReport, PhysicalTime, SolverError, SteadySettings, SteadySolver};

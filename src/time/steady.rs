@@ -203,9 +203,15 @@ impl SteadySolver {
         self.physical_time.as_ref()
     }
 
-    /// Force coefficients of the state last evaluated.
+    /// Force coefficients of the state last evaluated by the residual (the state before the
+    /// last update).
     pub fn coefficients(&self) -> ForceCoefficients<f64> {
         self.workspace.coefficients
+    }
+
+    /// Force coefficients of the current state.
+    pub fn current_coefficients(&self) -> ForceCoefficients<f64> {
+        self.disc.coefficients(&self.state, &self.kinematics)
     }
 
     /// Wall pressures of the state last evaluated.

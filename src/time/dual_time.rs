@@ -1,0 +1,121 @@
+//! Implicit dual time stepping: BDF2 in physical time, the Newton-GMRES / LU-SGS pseudo-time
+//! iteration of [`SteadySolver`] for the inner problems.
+//!
+//! Each physical step solves `area (3 U^(n+1) - 4 U^n + U^(n-1)) / (2 dt) + R(U^(n+1)) = 0`
+//! with the kinematics of `t^(n+1)`, iterating in pseudo time until the inner residual has
+//! dropped by the requested orders or the iteration limit is reached. The first step of a
+//! run started from a steady flow takes `U^(-1) = U^0`, which keeps second order because
+//! `dU/dt = 0` there.
+
+use crate::kinematics::Kinematics;
+use crate::loads::ForceCoefficients;
+use crate::time::steady::{PhysicalTime, SolverError, SteadySolver};
+
+/// Settings of the inner iterations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DualTimeSettings {
+    /// Largest number of pseudo-time iterations per physical step; default 30.
+    pub inner_iterations: usize,
+    /// Orders of magnitude the inner residual must drop per step; default 4.
+    pub inner_drop_orders: f64,
+}
+
+impl Default for DualTimeSettings {
+    fn default() -> Self {
+        Self {
+            inner_iterations: 30,
+            inner_drop_orders: 4.0,
+        }
+    }
+}
+
+/// What one physical time step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Force coefficients at the end of the step.
+    pub coefficients: ForceCoefficients<f64>,
+    /// Pseudo-time iterations used.
+    pub inner_iterations: usize,
+    /// Orders of magnitude the inner residual dropped.
+    pub inner_drop_orders: f64,
+    /// GMRES iterations summed over the inner iterations.
+    pub krylov_iterations: usize,
+}
+
+/// BDF2 dual time stepping of the flow.
+pub struct Bdf2 {
+    solver: SteadySolver,
+    previous: Vec<[f64; 4]>,
+    settings: DualTimeSettings,
+}
+
+impl Bdf2 {
+    /// Starts from the current state of `solver` (normally a converged steady flow), taken
+    /// also as the state one step earlier.
+    pub fn new(solver: SteadySolver, settings: DualTimeSettings) -> Self {
+        let previous = solver.state().to_vec();
+        Self {
+            solver,
+            previous,
+            settings,
+        }
+    }
+
+    /// Starts from a saved pair of time levels (a restart).
+    pub fn resume(
+        mut solver: SteadySolver,
+        state: &[[f64; 4]],
+        previous: &[[f64; 4]],
+        settings: DualTimeSettings,
+    ) -> Self {
+        solver.set_state(state);
+        Self {
+            solver,
+            previous: previous.to_vec(),
+            settings,
+        }
+    }
+
+    /// The pseudo-time solver, holding the current state.
+    pub fn solver(&self) -> &SteadySolver {
+        &self.solver
+    }
+
+    /// The state one step before the current one.
+    pub fn previous_state(&self) -> &[[f64; 4]] {
+        &self.previous
+    }
+
+    /// Advances the flow by `dt` to the time at which the body has the kinematics `kin`.
+    pub fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<StepReport, SolverError> {
+        let current = self.solver.state().to_vec();
+        let history = current
+            .iter()
+            .zip(&self.previous)
+            .map(|(u, p)| std::array::from_fn(|q| (-4.0 * u[q] + p[q]) / (2.0 * dt)))
+            .collect();
+        self.solver.set_kinematics(*kin);
+        self.solver.set_physical_time(Some(PhysicalTime {
+            coefficient: 1.5 / dt,
+            history,
+        }));
+        let mut report = StepReport {
+            coefficients: self.solver.coefficients(),
+            inner_iterations: 0,
+            inner_drop_orders: 0.0,
+            krylov_iterations: 0,
+        };
+        for _ in 0..self.settings.inner_iterations {
+            let it = self.solver.iterate()?;
+            report.inner_iterations += 1;
+            report.krylov_iterations += it.krylov_iterations;
+            report.inner_drop_orders = it.drop_orders;
+            if it.drop_orders >= self.settings.inner_drop_orders {
+                break;
+            }
+        }
+        self.previous = current;
+        report.coefficients = self.solver.current_coefficients();
+        Ok(report)
+    }
+}
