@@ -144,6 +144,7 @@ impl SteadySolver {
             perturbed_res: vec![[0.0; 4]; n],
             workspace: disc.workspace(),
             rhs: vec![[0.0; 4]; n],
+            pseudo_time: vec![0.0; n],
         });
         Self {
             newton,
@@ -239,18 +240,7 @@ impl SteadySolver {
             &mut self.res,
         );
         if let Some(term) = &self.physical_time {
-            let area = &self.disc.metrics.area;
-            let c = term.coefficient;
-            self.res
-                .par_iter_mut()
-                .zip(self.state.par_iter())
-                .zip(term.history.par_iter())
-                .zip(area.par_iter())
-                .for_each(|(((r, u), h), a)| {
-                    for q in 0..4 {
-                        r[q] += a * (c * u[q] + h[q]);
-                    }
-                });
+            term.add_to(&self.disc.metrics.area, &self.state, &mut self.res);
         }
         let residual = self.rms_residual();
         let first = *self.first_residual.get_or_insert(residual[0]);
@@ -370,14 +360,23 @@ impl SteadySolver {
         let res = &self.res;
         let disc = &self.disc;
         let kinematics = &self.kinematics;
-        let time_term = &self.time_term;
+        let physical_time = self.physical_time.as_ref();
+        let area = &self.disc.metrics.area;
+        // The residual difference below carries the physical-time term; add only the
+        // pseudo-time part of the diagonal.
         let NewtonKrylov {
             gmres,
             perturbed,
             perturbed_res,
             workspace,
             rhs,
+            pseudo_time,
         } = nk;
+        let physical = physical_time.map_or(0.0, |t| t.coefficient);
+        for ((p, t), a) in pseudo_time.iter_mut().zip(&self.time_term).zip(area) {
+            *p = t - physical * a;
+        }
+        let pseudo_time = &*pseudo_time;
         let state_norm = state
             .as_flattened()
             .iter()
@@ -396,10 +395,13 @@ impl SteadySolver {
                 *p = std::array::from_fn(|c| u[c] + eps * dv[c]);
             }
             disc.residual(perturbed, kinematics, workspace, perturbed_res);
+            if let Some(term) = physical_time {
+                term.add_to(area, perturbed, perturbed_res);
+            }
             let out = out.as_chunks_mut::<4>().0;
             for k in 0..out.len() {
                 for c in 0..4 {
-                    out[k][c] = time_term[k] * v[k][c] + (perturbed_res[k][c] - res[k][c]) / eps;
+                    out[k][c] = pseudo_time[k] * v[k][c] + (perturbed_res[k][c] - res[k][c]) / eps;
                 }
             }
         };
@@ -454,6 +456,22 @@ pub struct PhysicalTime {
     pub history: Vec<[f64; 4]>,
 }
 
+impl PhysicalTime {
+    /// Adds `area (coefficient U + history)` to the residual `res` of `state`.
+    fn add_to(&self, area: &[f64], state: &[[f64; 4]], res: &mut [[f64; 4]]) {
+        let c = self.coefficient;
+        res.par_iter_mut()
+            .zip(state.par_iter())
+            .zip(self.history.par_iter())
+            .zip(area.par_iter())
+            .for_each(|(((r, u), h), a)| {
+                for q in 0..4 {
+                    r[q] += a * (c * u[q] + h[q]);
+                }
+            });
+    }
+}
+
 /// Read-only data of one LU-SGS sweep.
 struct Sweep<'a> {
     disc: &'a Discretisation,
@@ -470,6 +488,7 @@ struct NewtonKrylov {
     perturbed_res: Vec<[f64; 4]>,
     workspace: Workspace<f64>,
     rhs: Vec<[f64; 4]>,
+    pseudo_time: Vec<f64>,
 }
 
 impl Sweep<'_> {
