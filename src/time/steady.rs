@@ -106,6 +106,7 @@ pub struct IterationReport {
 }
 
 /// LU-SGS pseudo-time iteration of one steady flow.
+#[derive(Clone)]
 pub struct SteadySolver {
     disc: Discretisation,
     target: Reconstruction,
@@ -482,6 +483,7 @@ struct Sweep<'a> {
 }
 
 /// Buffers of the Newton-GMRES step.
+#[derive(Clone)]
 struct NewtonKrylov {
     gmres: Gmres,
     perturbed: Vec<[f64; 4]>,
