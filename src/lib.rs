@@ -18,6 +18,7 @@
 //! - [`flow`]: numerical fluxes, reconstruction, boundary states, the residual;
 //! - [`time`]: pseudo-time and physical-time integrators;
 //! - [`kinematics`]: the motion of the body frame at one instant;
+//! - [`maneuver`]: prescribed motions (pitch, plunge, ramps, CSV histories) -> `Kinematics`;
 //! - [`loads`]: force and moment coefficients, surface pressure;
 //! - [`scenario`]: the user's input file, validated;
 //! - [`driver`]: runs a scenario and writes its results;
@@ -29,6 +30,7 @@ pub mod gas;
 pub mod geometry;
 pub mod kinematics;
 pub mod loads;
+pub mod maneuver;
 pub mod output;
 pub mod scalar;
 pub mod scenario;
