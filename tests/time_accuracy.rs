@@ -5,35 +5,20 @@
 
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::kinematics::Kinematics;
+use aerosens::maneuver::{ForcedPitch, Maneuver};
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario};
 use aerosens::time::{Bdf2, DualTimeSettings, SspRk3, SteadySolver};
 
-const MACH: f64 = 0.5;
-const K: f64 = 0.3;
-
-fn omega() -> f64 {
-    2.0 * MACH * K
+fn motion() -> ForcedPitch {
+    ForcedPitch::new(0.5, 2.0, 0.5, 0.3).expect("valid pitching motion")
 }
 
-/// Wind-tunnel pitching: `q = alpha_dot`.
 fn pitch(t: f64) -> Kinematics {
-    let (a0, a1) = (2f64.to_radians(), 0.5f64.to_radians());
-    let w = omega();
-    let alpha_dot = a1 * w * (w * t).cos();
-    let alpha_ddot = -a1 * w * w * (w * t).sin();
-    Kinematics {
-        v: MACH,
-        v_dot: 0.0,
-        alpha: a0 + a1 * (w * t).sin(),
-        alpha_dot,
-        alpha_ddot,
-        q: alpha_dot,
-        q_dot: alpha_ddot,
-    }
+    motion().kinematics(t)
 }
 
 fn end_time() -> f64 {
-    2.0 * std::f64::consts::PI / omega() / 8.0
+    motion().period().expect("periodic") / 8.0
 }
 
 /// The steady flow at the initial kinematics of the pitching motion.
