@@ -3,7 +3,8 @@
 //!
 //! Each physical step solves `area (3 U^(n+1) - 4 U^n + U^(n-1)) / (2 dt) + R(U^(n+1)) = 0`
 //! with the kinematics of `t^(n+1)`, iterating in pseudo time until the inner residual has
-//! dropped by the requested orders or the iteration limit is reached. The first step of a
+//! dropped by the requested orders or the iteration limit is reached, always from the largest
+//! pseudo-time CFL number. The first step of a
 //! run started from a steady flow takes `U^(-1) = U^0`, which keeps second order because
 //! `dU/dt = 0` there.
 
@@ -95,6 +96,9 @@ impl Bdf2 {
             .map(|(u, p)| std::array::from_fn(|q| (-4.0 * u[q] + p[q]) / (2.0 * dt)))
             .collect();
         self.solver.set_kinematics(*kin);
+        // Every step starts its pseudo-time iteration alike, so a run resumed from a
+        // checkpoint repeats the uninterrupted one.
+        self.solver.set_cfl(self.solver.settings().cfl_max);
         self.solver.set_physical_time(Some(PhysicalTime {
             coefficient: 1.5 / dt,
             history,

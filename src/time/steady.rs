@@ -221,6 +221,16 @@ impl SteadySolver {
         &self.workspace.wall_pressure
     }
 
+    /// Sets the CFL number of the next iteration (it then grows as the settings say).
+    pub fn set_cfl(&mut self, cfl: f64) {
+        self.cfl = cfl;
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SteadySettings {
+        &self.settings
+    }
+
     /// Whether the residual has dropped by the required orders.
     pub fn converged(&self, report: &IterationReport) -> bool {
         report.drop_orders >= self.settings.residual_drop_orders
@@ -278,14 +288,25 @@ impl SteadySolver {
         }
     }
 
+    /// RMS of `R / area` per equation. Row sums in parallel, added in row order, so the
+    /// result (and with it every convergence decision) does not depend on thread scheduling:
+    /// a resumed run repeats an uninterrupted one exactly.
     fn rms_residual(&self) -> [f64; 4] {
         let area = &self.disc.metrics.area;
-        let sum = self
+        let ni = self.disc.ni();
+        let rows: Vec<[f64; 4]> = self
             .res
-            .par_iter()
-            .zip(area.par_iter())
-            .map(|(r, a)| r.map(|x| (x / a) * (x / a)))
-            .reduce(|| [0.0; 4], |a, b| std::array::from_fn(|k| a[k] + b[k]));
+            .par_chunks(ni)
+            .zip(area.par_chunks(ni))
+            .map(|(r, a)| {
+                r.iter().zip(a).fold([0.0; 4], |s, (r, a)| {
+                    std::array::from_fn(|k| s[k] + (r[k] / a) * (r[k] / a))
+                })
+            })
+            .collect();
+        let sum = rows
+            .iter()
+            .fold([0.0; 4], |s, r| std::array::from_fn(|k| s[k] + r[k]));
         let n = self.res.len() as f64;
         sum.map(|s| (s / n).sqrt())
     }
