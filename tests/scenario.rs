@@ -1,12 +1,14 @@
 //! The scenario layer through its public API: the embedded default and the shipped scenario
 //! files are valid, defaults are those documented, overrides take effect and are checked like
-//! the file, and every error names its origin and field.
+//! the file, and every error names its origin and field. The unsteady tables `[motion]` and
+//! `[time]`: the motion's kind decides which keys are allowed, `[time]` is resolved against it.
 
 use std::path::{Path, PathBuf};
 
 use aerosens::scenario::{
-    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, Location, OGridSettings,
-    Reconstruction, Scenario, ScenarioErrorKind, TrailingEdge,
+    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, HarmonicMotion,
+    HistoryMotion, Location, MotionConfig, OGridSettings, RampMotion, Reconstruction, Scenario,
+    ScenarioErrorKind, TimeConfig, TimeScheme, TimeSpan, TrailingEdge,
 };
 
 const MINIMAL: &str = "[case]\nname = \"minimal\"\n[flow]\nmach = 0.5\nalpha_deg = 1.25\n";
@@ -73,6 +75,7 @@ fn omitted_tables_take_the_documented_defaults() {
     assert_eq!(solver.max_iterations, 5000);
     assert_eq!(solver.residual_drop_orders, 10.0);
     assert!(scenario.output.vtk && scenario.output.plots);
+    assert_eq!(scenario.unsteady, None, "no [motion]: a steady run");
 }
 
 #[test]
@@ -267,4 +270,397 @@ fn summary_shows_the_setup() {
     ] {
         assert!(summary.contains(expected), "`{expected}` not in\n{summary}");
     }
+}
+
+const PITCH: &str = "[motion]\nkind = \"pitch\"\nalpha0_deg = 5.0\nalpha1_deg = 0.2\nk = 0.0814\n";
+const RAMP: &str =
+    "[motion]\nkind = \"ramp\"\nalpha_start_deg = 0.0\nalpha_end_deg = 1.0\nduration = 10.0\n";
+const HISTORY: &str = "[motion]\nkind = \"history\"\nfile = \"history.csv\"\n";
+
+/// `MINIMAL` followed by `tables`.
+fn with(tables: &str) -> String {
+    format!("{MINIMAL}{tables}")
+}
+
+/// The time-stepping defaults with the given span.
+fn default_time(span: TimeSpan) -> TimeConfig {
+    TimeConfig {
+        scheme: TimeScheme::Bdf2,
+        span,
+        inner_iterations: 30,
+        inner_drop_orders: 4.0,
+        checkpoint_every: 50,
+        vtk_every: 0,
+    }
+}
+
+#[test]
+fn paper_scenarios_are_the_reference_case() {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    for (file, k) in [("paper_k0814.toml", 0.0814), ("paper_k0407.toml", 0.0407)] {
+        let scenario = Scenario::from_file(folder.join(file)).expect("valid");
+        assert_eq!(scenario.flow.mach, 0.5, "{file}");
+        assert_eq!(scenario.geometry.pivot, [0.25, 0.0], "{file}");
+        assert_eq!(scenario.geometry.section.thickness_percent, 12, "{file}");
+        assert!(
+            matches!(scenario.grid, GridConfig::Generate(grid) if (grid.ni, grid.nj) == (300, 100)),
+            "{file}"
+        );
+        let unsteady = scenario.unsteady.expect("an unsteady run");
+        assert_eq!(
+            unsteady.motion,
+            MotionConfig::Pitch(HarmonicMotion {
+                alpha0_deg: 5.0,
+                alpha1_deg: 0.2,
+                k,
+            }),
+            "{file}"
+        );
+        assert_eq!(
+            unsteady.time,
+            default_time(TimeSpan::Periodic {
+                periods: 3.0,
+                steps_per_period: 128,
+            }),
+            "{file}"
+        );
+        // omega = 2 V k / c, T = 2 pi / omega, dt = T / 128.
+        let dt = unsteady.time_step(0.5).expect("periodic");
+        let expected = 2.0 * std::f64::consts::PI / (2.0 * 0.5 * k) / 128.0;
+        assert!((dt - expected).abs() < 1e-14 * expected, "{file}: {dt}");
+    }
+}
+
+#[test]
+fn motion_without_time_takes_the_time_defaults() {
+    let pitch = parse(&with(PITCH))
+        .expect("valid")
+        .unsteady
+        .expect("unsteady");
+    assert_eq!(
+        pitch.time,
+        default_time(TimeSpan::Periodic {
+            periods: 3.0,
+            steps_per_period: 128,
+        })
+    );
+
+    let ramp = parse(&with(RAMP))
+        .expect("valid")
+        .unsteady
+        .expect("unsteady");
+    assert_eq!(
+        ramp.motion,
+        MotionConfig::Ramp(RampMotion {
+            alpha_start_deg: 0.0,
+            alpha_end_deg: 1.0,
+            duration: 10.0,
+            pitching: true,
+        })
+    );
+    assert_eq!(
+        ramp.time,
+        default_time(TimeSpan::Stepped {
+            dt: 0.1,
+            duration: Some(60.0),
+        }),
+        "a ramp runs 50 time units past its end by default"
+    );
+
+    let history = parse(&with(HISTORY))
+        .expect("valid")
+        .unsteady
+        .expect("unsteady");
+    assert_eq!(
+        history.time.span,
+        TimeSpan::Stepped {
+            dt: 0.1,
+            duration: None,
+        },
+        "a history runs to its last time by default"
+    );
+}
+
+#[test]
+fn time_keys_of_the_motion_kind_are_used() {
+    let text = with(&format!(
+        "{RAMP}pitching = false\n[time]\nscheme = \"ssprk3\"\ndt = 0.01\nduration = 25\n\
+         checkpoint_every = 0\nvtk_every = 10\n"
+    ));
+    let unsteady = parse(&text).expect("valid").unsteady.expect("unsteady");
+    assert!(matches!(
+        unsteady.motion,
+        MotionConfig::Ramp(RampMotion {
+            pitching: false,
+            ..
+        })
+    ));
+    assert_eq!(unsteady.time.scheme, TimeScheme::Ssprk3);
+    assert_eq!(
+        unsteady.time.span,
+        TimeSpan::Stepped {
+            dt: 0.01,
+            duration: Some(25.0),
+        }
+    );
+    assert_eq!(
+        (unsteady.time.checkpoint_every, unsteady.time.vtk_every),
+        (0, 10)
+    );
+
+    let plunge = Scenario::from_toml_str_with_overrides(
+        &with(PITCH),
+        "test.toml",
+        &[
+            "motion.kind=plunge",
+            "motion.alpha1_deg=0",
+            "time.periods=1.5",
+            "time.steps_per_period=4",
+            "time.inner_iterations=5",
+            "time.inner_drop_orders=2",
+        ],
+    )
+    .expect("valid overrides")
+    .unsteady
+    .expect("unsteady");
+    assert!(matches!(plunge.motion, MotionConfig::Plunge(h) if h.alpha1_deg == 0.0));
+    assert_eq!(
+        plunge.time.span,
+        TimeSpan::Periodic {
+            periods: 1.5,
+            steps_per_period: 4,
+        }
+    );
+    assert_eq!(
+        (plunge.time.inner_iterations, plunge.time.inner_drop_orders),
+        (5, 2.0)
+    );
+}
+
+#[test]
+fn time_without_motion_is_rejected() {
+    let line = error_line(&with("[time]\nperiods = 3\n"), &[]);
+    assert_eq!(
+        line,
+        "test.toml:6:2: time: the [time] table sets up an unsteady run and needs a [motion] \
+         table; a scenario without [motion] is steady"
+    );
+}
+
+#[test]
+fn fields_of_another_motion_kind_are_rejected() {
+    let line = error_line(&with(&format!("{RAMP}k = 0.1\n")), &[]);
+    assert_eq!(
+        line,
+        "test.toml:11:1: motion.k: not a field of kind = \"ramp\", which has alpha_start_deg, \
+         alpha_end_deg, duration, pitching"
+    );
+    let line = error_line(&with(PITCH), &["motion.duration=10"]);
+    assert_eq!(
+        line,
+        "test.toml (--set): motion.duration: not a field of kind = \"pitch\", which has \
+         alpha0_deg, alpha1_deg, k"
+    );
+    let line = error_line(&with(HISTORY), &["motion.kind=pitch"]);
+    assert!(
+        line.starts_with("test.toml:8:1: motion.file: not a field of kind = \"pitch\""),
+        "{line}"
+    );
+}
+
+#[test]
+fn motion_kind_must_be_given_and_known() {
+    let line = error_line(&with("[motion]\nk = 0.1\n"), &[]);
+    assert_eq!(line, "test.toml:6:2: missing field motion.kind");
+    let line = error_line(&with(PITCH), &["motion.kind=spin"]);
+    assert_eq!(
+        line,
+        "test.toml (--set): motion.kind: unknown variant `spin`, expected one of `pitch`, \
+         `plunge`, `ramp`, `history`"
+    );
+    let line = error_line(&with(PITCH), &["motion.kind=3"]);
+    assert!(line.contains("motion.kind: expected a string"), "{line}");
+}
+
+#[test]
+fn missing_motion_field_names_its_path() {
+    let line = error_line(&with(&PITCH.replace("k = 0.0814\n", "")), &[]);
+    assert_eq!(line, "test.toml:6:2: missing field motion.k");
+}
+
+#[test]
+fn time_keys_that_do_not_fit_the_motion_are_rejected() {
+    for (tables, key, reason) in [
+        (PITCH, "dt = 0.1", "applies to non-periodic motions"),
+        (PITCH, "duration = 50", "applies to non-periodic motions"),
+        (RAMP, "periods = 3", "applies to periodic motions"),
+        (
+            HISTORY,
+            "steps_per_period = 64",
+            "applies to periodic motions",
+        ),
+    ] {
+        let name = key.split(' ').next().expect("a key");
+        let line = error_line(&with(&format!("{tables}[time]\n{key}\n")), &[]);
+        assert!(line.contains(&format!(": time.{name}: {reason}")), "{line}");
+        assert!(line.starts_with("test.toml:"), "{line}");
+    }
+    let line = error_line(&with(PITCH), &["time.dt=0.1"]);
+    assert_eq!(
+        line,
+        "test.toml (--set): time.dt: applies to non-periodic motions (ramp, history); a pitch \
+         motion runs for `time.periods` periods of `time.steps_per_period` steps"
+    );
+}
+
+#[test]
+fn inner_iterations_belong_to_the_implicit_scheme() {
+    let line = error_line(
+        &with(PITCH),
+        &["time.scheme=ssprk3", "time.inner_iterations=10"],
+    );
+    assert!(
+        line.contains("time.inner_iterations: applies to the implicit scheme \"bdf2\" only"),
+        "{line}"
+    );
+    let line = error_line(&with(PITCH), &["time.scheme=euler"]);
+    assert!(line.contains("time.scheme"), "{line}");
+    assert!(line.contains("`bdf2` or `ssprk3`"), "{line}");
+}
+
+#[test]
+fn unknown_time_key_lists_the_keys() {
+    let line = error_line(&with(PITCH), &["time.step=0.1"]);
+    assert!(line.contains("unknown field `step` in [time]"), "{line}");
+    assert!(line.contains("steps_per_period, dt, duration"), "{line}");
+}
+
+#[test]
+fn unsteady_values_out_of_range_name_field_and_range() {
+    for (tables, overrides, expected) in [
+        (
+            PITCH,
+            &["motion.k=0"][..],
+            "motion.k = 0: the reduced frequency",
+        ),
+        (
+            PITCH,
+            &["motion.k=nan"],
+            "motion.k = nan: not a finite number",
+        ),
+        (
+            PITCH,
+            &["motion.alpha0_deg=-inf"],
+            "motion.alpha0_deg = -inf",
+        ),
+        (PITCH, &["motion.alpha0_deg=30"], "motion.alpha0_deg = 30"),
+        (
+            PITCH,
+            &["motion.alpha1_deg=25.5"],
+            "motion.alpha1_deg = 25.5: the angle of attack alpha0 +- alpha1",
+        ),
+        (PITCH, &["time.periods=0"], "time.periods = 0"),
+        (PITCH, &["time.periods=inf"], "time.periods = inf"),
+        (
+            PITCH,
+            &["time.steps_per_period=3"],
+            "time.steps_per_period = 3: ",
+        ),
+        (
+            PITCH,
+            &["time.inner_iterations=0"],
+            "time.inner_iterations = 0",
+        ),
+        (
+            PITCH,
+            &["time.inner_drop_orders=0"],
+            "time.inner_drop_orders = 0",
+        ),
+        (
+            RAMP,
+            &["motion.duration=0"],
+            "motion.duration = 0: the ramp duration",
+        ),
+        (
+            RAMP,
+            &["motion.alpha_end_deg=-31"],
+            "motion.alpha_end_deg = -31",
+        ),
+        (
+            RAMP,
+            &["motion.alpha_start_deg=nan"],
+            "motion.alpha_start_deg = nan",
+        ),
+        (
+            RAMP,
+            &["time.dt=-0.1"],
+            "time.dt = -0.1: the time step must be > 0",
+        ),
+        (
+            RAMP,
+            &["time.duration=inf"],
+            "time.duration = inf: not a finite number",
+        ),
+        (HISTORY, &["motion.file="], "motion.file = \"\": "),
+        (HISTORY, &["time.duration=0"], "time.duration = 0"),
+    ] {
+        let line = error_line(&with(tables), overrides);
+        assert!(line.contains(expected), "{overrides:?}: {line}");
+        assert!(line.starts_with("test.toml (--set): "), "{line}");
+    }
+    let line = error_line(&with(&PITCH.replace("0.0814", "-0.1")), &[]);
+    assert!(
+        line.starts_with("test.toml:10:1: motion.k = -0.1"),
+        "{line}"
+    );
+    let line = error_line(&with(&PITCH.replace("0.0814", "\"fast\"")), &[]);
+    assert_eq!(
+        line,
+        "test.toml:10:1: motion.k: invalid type: string \"fast\", expected f64"
+    );
+}
+
+#[test]
+fn history_file_is_resolved_against_the_scenario_folder() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("case.toml");
+    std::fs::write(&path, with(HISTORY)).expect("write");
+    let scenario = Scenario::from_file(&path).expect("valid");
+    assert_eq!(
+        scenario.unsteady.expect("unsteady").motion,
+        MotionConfig::History(HistoryMotion {
+            file: dir.path().join("history.csv"),
+        })
+    );
+}
+
+#[test]
+fn summary_shows_the_motion_and_time_stepping() {
+    let steady = Scenario::embedded_default().to_string();
+    assert!(steady.contains("steady run"), "{steady}");
+
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_k0814.toml");
+    let summary = Scenario::from_file(path).expect("valid").to_string();
+    for expected in [
+        "pitch about the pivot",
+        "alpha = 5 + 0.2 sin(omega t) deg, k = 0.0814",
+        "period 77.1890",
+        "BDF2 dual time stepping, 3 periods of 128 steps, dt = 0.603039",
+        "30 inner iterations",
+        "checkpoints every 50 steps, VTK snapshots never",
+    ] {
+        assert!(summary.contains(expected), "`{expected}` not in\n{summary}");
+    }
+
+    let ramp = parse(&with(RAMP)).expect("valid").to_string();
+    assert!(
+        ramp.contains("pitch ramp (q = alpha_dot): alpha from 0 to 1 deg over 10"),
+        "{ramp}"
+    );
+    assert!(ramp.contains("up to t = 60, dt = 0.100000"), "{ramp}");
+    let history = parse(&with(HISTORY)).expect("valid").to_string();
+    assert!(
+        history.contains("up to the history's last time"),
+        "{history}"
+    );
 }

@@ -1,13 +1,25 @@
 //! A serde deserializer over a parsed [`toml::Table`] whose errors keep their structure: the
 //! dotted path of the offending key and whether a key was unknown, missing or of the wrong
 //! type. (`toml`'s own errors carry that only inside their rendered text.)
+//!
+//! Enums are read from a string (a unit variant), from a table with one key naming the variant
+//! (`[motion.pitching]`), or from a table with a [`TAG`] key naming the variant whose other keys
+//! are the variant's fields (`[motion]` with `kind = "pitch"`). In the last form errors inside
+//! the variant carry the table's path, without the variant's name. A table that is neither
+//! (no tag, and not one key holding a table) is reported as missing its tag.
 
 use std::fmt;
 
 use serde::de::value::{MapAccessDeserializer, SeqDeserializer, StrDeserializer};
-use serde::de::{self, DeserializeOwned, DeserializeSeed, IntoDeserializer, MapAccess, Visitor};
+use serde::de::{
+    self, DeserializeOwned, DeserializeSeed, EnumAccess, IntoDeserializer, MapAccess,
+    VariantAccess, Visitor,
+};
 use serde::forward_to_deserialize_any;
 use toml::Value;
+
+/// The key that names the variant of an enum written as a table of the variant's fields.
+pub(super) const TAG: &str = "kind";
 
 /// What went wrong, and where in the document.
 #[derive(Debug)]
@@ -25,6 +37,8 @@ pub(super) enum DeErrorKind {
     UnknownField {
         field: String,
         expected: &'static [&'static str],
+        /// The variant, if the table is an enum's tagged table (see [`TAG`]).
+        variant: Option<&'static str>,
     },
     /// A required key is absent (the path names the table).
     MissingField(&'static str),
@@ -41,6 +55,7 @@ impl de::Error for DeError {
         Self::new(DeErrorKind::UnknownField {
             field: field.to_owned(),
             expected,
+            variant: None,
         })
     }
 
@@ -59,6 +74,17 @@ impl DeError {
 
     fn within(mut self, key: &str) -> Self {
         self.path.insert(0, key.to_owned());
+        self
+    }
+
+    /// Names `variant` in an unknown-field error about the tagged table itself, so that the
+    /// message can say which kind's fields were expected.
+    fn in_variant(mut self, variant: Option<&'static str>) -> Self {
+        if let (true, DeErrorKind::UnknownField { variant: slot, .. }) =
+            (self.path.is_empty(), &mut self.kind)
+        {
+            *slot = variant;
+        }
         self
     }
 }
@@ -164,7 +190,7 @@ impl<'de> de::Deserializer<'de> for ValueDeserializer<'_> {
     fn deserialize_enum<V: Visitor<'de>>(
         self,
         _name: &'static str,
-        _variants: &'static [&'static str],
+        variants: &'static [&'static str],
         visitor: V,
     ) -> Result<V::Value, DeError> {
         match self.0 {
@@ -172,10 +198,24 @@ impl<'de> de::Deserializer<'de> for ValueDeserializer<'_> {
                 let variant: StrDeserializer<'_, DeError> = s.as_str().into_deserializer();
                 visitor.visit_enum(variant)
             }
-            Value::Table(table) => visitor.visit_enum(MapAccessDeserializer::new(TableAccess {
-                entries: table.iter(),
-                value: None,
-            })),
+            Value::Table(table) => match table.get(TAG) {
+                Some(tag) => visitor.visit_enum(TaggedTable {
+                    tag: tag.clone(),
+                    variants,
+                    fields: table
+                        .iter()
+                        .filter(|(key, _)| key.as_str() != TAG)
+                        .map(|(key, value)| (key.clone(), value.clone()))
+                        .collect(),
+                }),
+                None if is_variant_table(table) => {
+                    visitor.visit_enum(MapAccessDeserializer::new(TableAccess {
+                        entries: table.iter(),
+                        value: None,
+                    }))
+                }
+                None => Err(<DeError as de::Error>::missing_field(TAG)),
+            },
             _ => self.deserialize_any(visitor),
         }
     }
@@ -183,6 +223,89 @@ impl<'de> de::Deserializer<'de> for ValueDeserializer<'_> {
     forward_to_deserialize_any! {
         bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
         unit unit_struct newtype_struct seq tuple tuple_struct map struct identifier ignored_any
+    }
+}
+
+/// Whether a table without a [`TAG`] is an enum written as one key naming the variant whose
+/// value is the table of the variant's fields; any other table is taken as a tagged table whose
+/// tag is missing.
+fn is_variant_table(table: &toml::Table) -> bool {
+    table.len() == 1 && table.values().all(Value::is_table)
+}
+
+/// An enum written as a table whose [`TAG`] names the variant and whose other keys are the
+/// variant's fields.
+struct TaggedTable {
+    tag: Value,
+    variants: &'static [&'static str],
+    fields: toml::Table,
+}
+
+impl<'de> EnumAccess<'de> for TaggedTable {
+    type Error = DeError;
+    type Variant = TaggedFields;
+
+    fn variant_seed<S: DeserializeSeed<'de>>(
+        self,
+        seed: S,
+    ) -> Result<(S::Value, TaggedFields), DeError> {
+        let Value::String(name) = &self.tag else {
+            return Err(<DeError as de::Error>::custom(format!(
+                "expected a string naming the kind, found {}",
+                self.tag.type_str()
+            ))
+            .within(TAG));
+        };
+        let deserializer: StrDeserializer<'_, DeError> = name.as_str().into_deserializer();
+        let variant = seed
+            .deserialize(deserializer)
+            .map_err(|error| error.within(TAG))?;
+        Ok((
+            variant,
+            TaggedFields {
+                variant: self.variants.iter().copied().find(|&known| known == name),
+                fields: self.fields,
+            },
+        ))
+    }
+}
+
+/// The fields of a [`TaggedTable`]'s variant.
+struct TaggedFields {
+    variant: Option<&'static str>,
+    fields: toml::Table,
+}
+
+impl<'de> VariantAccess<'de> for TaggedFields {
+    type Error = DeError;
+
+    fn unit_variant(self) -> Result<(), DeError> {
+        match self.fields.keys().next() {
+            Some(field) => {
+                Err(<DeError as de::Error>::unknown_field(field, &[]).in_variant(self.variant))
+            }
+            None => Ok(()),
+        }
+    }
+
+    fn newtype_variant_seed<S: DeserializeSeed<'de>>(self, seed: S) -> Result<S::Value, DeError> {
+        seed.deserialize(TableDeserializer(&self.fields))
+            .map_err(|error| error.in_variant(self.variant))
+    }
+
+    fn tuple_variant<V: Visitor<'de>>(self, _len: usize, _visitor: V) -> Result<V::Value, DeError> {
+        Err(<DeError as de::Error>::custom(
+            "a tuple variant cannot be written as a table of fields",
+        ))
+    }
+
+    fn struct_variant<V: Visitor<'de>>(
+        self,
+        _fields: &'static [&'static str],
+        visitor: V,
+    ) -> Result<V::Value, DeError> {
+        de::Deserializer::deserialize_any(TableDeserializer(&self.fields), visitor)
+            .map_err(|error| error.in_variant(self.variant))
     }
 }
 
@@ -233,7 +356,8 @@ mod tests {
         assert_eq!(error.path, ["inner"]);
         assert!(matches!(
             error.kind,
-            DeErrorKind::UnknownField { ref field, expected: &["x", "pair"] } if field == "y"
+            DeErrorKind::UnknownField { ref field, expected: &["x", "pair"], variant: None }
+                if field == "y"
         ));
     }
 
@@ -265,6 +389,44 @@ mod tests {
         assert_eq!(root.motion, Some(Motion::Pitching { amplitude: 0.2 }));
         let root = parse("motion = \"steady\"\n[inner]\nx = 1").expect("valid");
         assert_eq!(root.motion, Some(Motion::Steady));
+    }
+
+    #[test]
+    fn tagged_tables_name_their_variant_by_kind() {
+        let root =
+            parse("[inner]\nx = 1\n[motion]\nkind = \"pitching\"\namplitude = 0.2").expect("valid");
+        assert_eq!(root.motion, Some(Motion::Pitching { amplitude: 0.2 }));
+        let root = parse("[inner]\nx = 1\n[motion]\nkind = \"steady\"").expect("valid");
+        assert_eq!(root.motion, Some(Motion::Steady));
+    }
+
+    #[test]
+    fn errors_inside_tagged_tables_carry_the_table_path() {
+        let error = parse("[inner]\nx = 1\n[motion]\nkind = \"pitching\"\namplitude = \"big\"")
+            .expect_err("wrong type");
+        assert_eq!(error.path, ["motion", "amplitude"]);
+        let error = parse("[inner]\nx = 1\n[motion]\nkind = \"pitching\"\nperiod = 2")
+            .expect_err("unknown field");
+        assert_eq!(error.path, ["motion"]);
+        assert!(matches!(
+            error.kind,
+            DeErrorKind::UnknownField { ref field, expected: &["amplitude"], variant: Some("pitching") }
+                if field == "period"
+        ));
+        let error = parse("[inner]\nx = 1\n[motion]\nkind = \"steady\"\namplitude = 1")
+            .expect_err("fields on a unit variant");
+        assert_eq!(error.path, ["motion"]);
+        let error =
+            parse("[inner]\nx = 1\n[motion]\nkind = \"spinning\"").expect_err("unknown variant");
+        assert_eq!(error.path, ["motion", "kind"]);
+        let error = parse("[inner]\nx = 1\n[motion]\nkind = 3").expect_err("not a string");
+        assert_eq!(error.path, ["motion", "kind"]);
+        let error = parse("[inner]\nx = 1\n[motion]\nkind = \"pitching\"").expect_err("missing");
+        assert_eq!(error.path, ["motion"]);
+        assert!(matches!(error.kind, DeErrorKind::MissingField("amplitude")));
+        let error = parse("[inner]\nx = 1\n[motion]\namplitude = 1").expect_err("no kind");
+        assert_eq!(error.path, ["motion"]);
+        assert!(matches!(error.kind, DeErrorKind::MissingField("kind")));
     }
 
     #[test]

@@ -93,6 +93,15 @@ pub enum ScenarioErrorKind {
         /// What is wrong, as the deserializer says it.
         message: String,
     },
+    /// A key or table that does not fit the rest of the scenario, such as `time.dt` for a
+    /// periodic motion, `motion.k` for a ramp, or `[time]` without `[motion]`.
+    #[error("{path}: {reason}")]
+    Inapplicable {
+        /// Dotted path of the key or table.
+        path: String,
+        /// Why it does not apply and what applies instead.
+        reason: String,
+    },
     /// A value outside its allowed range.
     #[error(transparent)]
     Value(#[from] InvalidValue),
@@ -113,7 +122,7 @@ impl ScenarioErrorKind {
             Self::UnknownField { table, field, .. } | Self::MissingField { table, field } => {
                 Some(join_path(table, field))
             }
-            Self::Invalid { path, .. } => Some(path.clone()),
+            Self::Invalid { path, .. } | Self::Inapplicable { path, .. } => Some(path.clone()),
             Self::Value(invalid) => Some(invalid.path.to_owned()),
             Self::Read(_) | Self::Syntax(_) | Self::MalformedOverride { .. } => None,
         }

@@ -6,12 +6,17 @@
 //! 1. parse the text into a [`toml::Table`] (syntax errors carry line and column);
 //! 2. apply the `--set KEY=VALUE` overrides to that table, so an override goes through exactly
 //!    the checks a value written in the file does;
-//! 3. deserialize the table into [`Scenario`] (unknown keys, missing keys, wrong types);
+//! 3. deserialize the table (unknown keys, missing keys, wrong types) and resolve the tables
+//!    that depend on each other (`[time]` against `[motion]`: keys that do not fit the motion,
+//!    defaults that depend on it);
 //! 4. [`Scenario::validate`] the values (ranges, finiteness, consistency).
 //!
 //! The tables are `[case]`, `[flow]` (required) and `[geometry]`, `[grid]`, `[solver]`,
-//! `[output]` (optional, see [`schema`] for each field's default and range). A new table is a
-//! new field of [`Scenario`] with its own serde type, plus its checks in `validate`.
+//! `[output]`, `[motion]`, `[time]` (optional, see [`schema`] for each field's default and
+//! range). Without `[motion]` the run is steady and `[time]` is rejected; with `[motion]` and
+//! without `[time]` the time stepping takes its defaults. A new table is a new field of
+//! [`Scenario`] and of the file's raw form with its own serde type, plus its checks in
+//! `validate`.
 
 mod de;
 mod error;
@@ -26,8 +31,9 @@ use serde::Deserialize;
 
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use schema::{
-    CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, NacaSection, OGridSettings,
-    OutputConfig, Reconstruction, SolverConfig, TrailingEdge,
+    CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, HarmonicMotion, HistoryMotion,
+    MotionConfig, NacaSection, OGridSettings, OutputConfig, RampMotion, Reconstruction,
+    SolverConfig, TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady,
 };
 
 /// The default scenario (`scenarios/naca0012_steady.toml`): NACA 0012, M = 0.5,
@@ -37,38 +43,72 @@ pub const EMBEDDED_DEFAULT_TOML: &str = include_str!("../../scenarios/naca0012_s
 /// The origin named in errors about [`EMBEDDED_DEFAULT_TOML`].
 pub const EMBEDDED_DEFAULT_ORIGIN: &str = "<embedded default>";
 
-/// A validated scenario: one table per field.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// A validated scenario: one field per table, except [`Scenario::unsteady`], which holds
+/// `[motion]` and `[time]` together.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
     /// `[case]` (required).
     pub case: CaseConfig,
     /// `[flow]` (required).
     pub flow: FlowConfig,
     /// `[geometry]`; default NACA 0012, sharp trailing edge, quarter-chord pivot.
-    #[serde(default)]
     pub geometry: GeometryConfig,
     /// `[grid]`; default a generated 300 x 100 O-grid with the far field at 50 chords.
-    #[serde(default)]
     pub grid: GridConfig,
     /// `[solver]`; defaults in [`SolverConfig`].
-    #[serde(default)]
     pub solver: SolverConfig,
     /// `[output]`; default everything on.
-    #[serde(default)]
     pub output: OutputConfig,
+    /// `[motion]` with `[time]`; `None` (no `[motion]`) for a steady run.
+    pub unsteady: Option<Unsteady>,
+}
+
+/// A scenario file as written: [`Scenario`] before `[time]` is resolved against `[motion]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    case: CaseConfig,
+    flow: FlowConfig,
+    #[serde(default)]
+    geometry: GeometryConfig,
+    #[serde(default)]
+    grid: GridConfig,
+    #[serde(default)]
+    solver: SolverConfig,
+    #[serde(default)]
+    output: OutputConfig,
+    #[serde(default)]
+    motion: Option<MotionConfig>,
+    #[serde(default)]
+    time: Option<schema::TimeTable>,
+}
+
+impl ScenarioFile {
+    /// The scenario, with `[time]` checked against and completed for `[motion]`.
+    fn resolve(self) -> Result<Scenario, ScenarioErrorKind> {
+        let unsteady = validate::resolve_unsteady(self.motion, self.time)?;
+        Ok(Scenario {
+            case: self.case,
+            flow: self.flow,
+            geometry: self.geometry,
+            grid: self.grid,
+            solver: self.solver,
+            output: self.output,
+            unsteady,
+        })
+    }
 }
 
 impl Scenario {
-    /// Reads and validates the scenario file at `path`. A relative `grid.file` is resolved
-    /// against the folder holding `path`.
+    /// Reads and validates the scenario file at `path`. A relative `grid.file` or
+    /// `motion.file` is resolved against the folder holding `path`.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         Self::from_file_with_overrides::<&str>(path, &[])
     }
 
     /// Like [`Scenario::from_file`], with `--set KEY=VALUE` overrides applied to the file's
-    /// table before deserialization (a relative `grid.file` given by an override is resolved
-    /// against the scenario's folder as well).
+    /// table before deserialization (a relative `grid.file` or `motion.file` given by an
+    /// override is resolved against the scenario's folder as well).
     pub fn from_file_with_overrides<S: AsRef<str>>(
         path: impl AsRef<Path>,
         overrides: &[S],
@@ -81,15 +121,24 @@ impl Scenario {
             kind: ScenarioErrorKind::Read(error),
         })?;
         let mut scenario = Self::from_toml_str_with_overrides(&text, &origin, overrides)?;
-        if let (GridConfig::File(file), Some(folder)) = (&mut scenario.grid, path.parent()) {
-            *file = folder.join(&*file);
+        if let Some(folder) = path.parent() {
+            if let GridConfig::File(file) = &mut scenario.grid {
+                *file = folder.join(&*file);
+            }
+            if let Some(Unsteady {
+                motion: MotionConfig::History(history),
+                ..
+            }) = &mut scenario.unsteady
+            {
+                history.file = folder.join(&history.file);
+            }
         }
         Ok(scenario)
     }
 
     /// Parses and validates scenario `text`; `origin` (a file name, or
-    /// [`EMBEDDED_DEFAULT_ORIGIN`]) is named in errors. A relative `grid.file` is left
-    /// relative, that is, relative to the working directory.
+    /// [`EMBEDDED_DEFAULT_ORIGIN`]) is named in errors. A relative `grid.file` or `motion.file`
+    /// is left relative, that is, relative to the working directory.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
         Self::from_toml_str_with_overrides::<&str>(text, origin, &[])
     }
@@ -119,8 +168,9 @@ impl Scenario {
             .map(|argument| apply_override(&mut table, argument.as_ref()))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|kind| error(Location::CommandLine, kind))?;
-        de::from_table::<Self>(&table)
+        de::from_table::<ScenarioFile>(&table)
             .map_err(ScenarioErrorKind::from)
+            .and_then(ScenarioFile::resolve)
             .and_then(|scenario| scenario.validate().map(|()| scenario).map_err(Into::into))
             .map_err(|kind| error(locate(text, &set_keys, &kind), kind))
     }
@@ -136,7 +186,30 @@ impl From<de::DeError> for ScenarioErrorKind {
     fn from(error: de::DeError) -> Self {
         let path = error.path.join(".");
         match error.kind {
-            de::DeErrorKind::UnknownField { field, expected } => Self::UnknownField {
+            de::DeErrorKind::UnknownField {
+                field,
+                expected,
+                variant: Some(kind),
+            } => Self::Inapplicable {
+                path: if path.is_empty() {
+                    field
+                } else {
+                    format!("{path}.{field}")
+                },
+                reason: if expected.is_empty() {
+                    format!("kind = \"{kind}\" has no fields")
+                } else {
+                    format!(
+                        "not a field of kind = \"{kind}\", which has {}",
+                        expected.join(", ")
+                    )
+                },
+            },
+            de::DeErrorKind::UnknownField {
+                field,
+                expected,
+                variant: None,
+            } => Self::UnknownField {
                 table: path,
                 field,
                 expected: expected.iter().map(|&name| name.to_owned()).collect(),

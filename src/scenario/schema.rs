@@ -29,7 +29,9 @@ pub struct CaseConfig {
 pub struct FlowConfig {
     /// Free-stream Mach number `M_inf` (required), `0 < M < 1`.
     pub mach: f64,
-    /// Angle of attack in degrees (required), positive nose up, `|alpha| < 30`.
+    /// Angle of attack in degrees (required), positive nose up, `|alpha| < 30`: the angle of a
+    /// steady run. An unsteady run starts from the angle of its `[motion]` at `t = 0` instead
+    /// (the key stays required so that every scenario also describes a steady case).
     pub alpha_deg: f64,
     /// Ratio of specific heats; default 1.4, must be `> 1`.
     #[serde(default = "default_gamma")]
@@ -333,6 +335,250 @@ impl Default for OutputConfig {
         Self {
             vtk: true,
             plots: true,
+        }
+    }
+}
+
+/// `[motion]`: the prescribed motion of an unsteady run, chosen by the table's `kind`
+/// (`"pitch"`, `"plunge"`, `"ramp"`, `"history"`); the other keys are the fields of that kind
+/// and keys of another kind are rejected as unknown. Absent: a steady run.
+///
+/// An unsteady run starts from the converged steady flow at the motion's angle of attack at
+/// `t = 0`; `flow.alpha_deg` is still required but not used for it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionConfig {
+    /// `kind = "pitch"`: wind-tunnel pitching about the pivot, `alpha = theta`, `q = alpha_dot`
+    /// (no frame acceleration at constant speed).
+    Pitch(HarmonicMotion),
+    /// `kind = "plunge"`: the same angle-of-attack law produced by plunging at a fixed
+    /// attitude, `q = 0` (the frame accelerates, `a0 = -V alpha_dot n_L`).
+    Plunge(HarmonicMotion),
+    /// `kind = "ramp"`: the angle of attack moves from one value to another and then stays.
+    Ramp(RampMotion),
+    /// `kind = "history"`: a tabulated motion read from a CSV file.
+    History(HistoryMotion),
+}
+
+impl MotionConfig {
+    /// The `kind` as written in a scenario.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Pitch(_) => "pitch",
+            Self::Plunge(_) => "plunge",
+            Self::Ramp(_) => "ramp",
+            Self::History(_) => "history",
+        }
+    }
+
+    /// The harmonic law of the periodic kinds (pitch, plunge); `None` for ramp and history.
+    pub fn harmonic(&self) -> Option<&HarmonicMotion> {
+        match self {
+            Self::Pitch(harmonic) | Self::Plunge(harmonic) => Some(harmonic),
+            Self::Ramp(_) | Self::History(_) => None,
+        }
+    }
+}
+
+/// A harmonic angle-of-attack law `alpha(t) = alpha0 + alpha1 sin(omega t)` with
+/// `omega = 2 V k / c` (DESIGN.md section 1; c = 1, V = `flow.mach`, t in `c / a_inf`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HarmonicMotion {
+    /// Mean angle of attack in degrees (required), finite, with `|alpha0| + |alpha1| < 30`.
+    pub alpha0_deg: f64,
+    /// Amplitude in degrees (required), finite, may be 0 (a negative amplitude reverses the
+    /// phase).
+    pub alpha1_deg: f64,
+    /// Reduced frequency `k = omega c / (2 V)` (required), finite, `> 0`.
+    pub k: f64,
+}
+
+impl HarmonicMotion {
+    /// Angular frequency `omega = 2 V k / c` in rad per time unit `c / a_inf`, at speed `v`
+    /// (the Mach number).
+    pub fn omega(&self, v: f64) -> f64 {
+        2.0 * v * self.k
+    }
+
+    /// Period `T = 2 pi / omega = pi c / (V k)` in time units `c / a_inf`, at speed `v`.
+    pub fn period(&self, v: f64) -> f64 {
+        std::f64::consts::PI / (v * self.k)
+    }
+}
+
+/// A ramp of the angle of attack from `alpha_start_deg` at `t = 0` to `alpha_end_deg` at
+/// `t = duration`, held afterwards (the shape in between is the maneuver's).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RampMotion {
+    /// Angle of attack at the start, degrees (required), finite, `|alpha| < 30`.
+    pub alpha_start_deg: f64,
+    /// Angle of attack at the end, degrees (required), finite, `|alpha| < 30`.
+    pub alpha_end_deg: f64,
+    /// Ramp duration in time units `c / a_inf` (required), finite, `> 0`.
+    pub duration: f64,
+    /// `true` (default): a pitch ramp, `q = alpha_dot`; `false`: a plunge ramp, `q = 0`.
+    #[serde(default = "default_pitching")]
+    pub pitching: bool,
+}
+
+fn default_pitching() -> bool {
+    true
+}
+
+/// A tabulated motion.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HistoryMotion {
+    /// CSV file with the columns `t, alpha_deg, theta_deg` and optionally `v` (required,
+    /// non-empty). A relative path in a scenario file is resolved against the folder of that
+    /// file when the scenario is loaded. The file itself is read by the run, not by the
+    /// scenario layer.
+    pub file: PathBuf,
+}
+
+/// Physical-time integrator of an unsteady run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeScheme {
+    /// Second-order backward differences with implicit dual (pseudo-) time stepping.
+    Bdf2,
+    /// Explicit three-stage strong-stability-preserving Runge-Kutta (Shu-Osher), the reference
+    /// for the implicit scheme.
+    Ssprk3,
+}
+
+impl fmt::Display for TimeScheme {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Bdf2 => "BDF2 dual time stepping",
+            Self::Ssprk3 => "explicit SSP-RK3",
+        })
+    }
+}
+
+/// `[time]`, resolved against the motion: how far and in which steps an unsteady run goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeConfig {
+    /// Integrator (`time.scheme`); default [`TimeScheme::Bdf2`].
+    pub scheme: TimeScheme,
+    /// Length of the run and its time step.
+    pub span: TimeSpan,
+    /// Largest number of pseudo-time (Newton) iterations per physical step
+    /// (`time.inner_iterations`), bdf2 only; default 30, `> 0`.
+    pub inner_iterations: usize,
+    /// Inner residual drop in orders of magnitude that ends a physical step
+    /// (`time.inner_drop_orders`), bdf2 only; default 4, finite, `> 0`.
+    pub inner_drop_orders: f64,
+    /// Steps between checkpoints (`time.checkpoint_every`); default 50, 0 = none.
+    pub checkpoint_every: usize,
+    /// Steps between VTK snapshots (`time.vtk_every`); default 0 = none.
+    pub vtk_every: usize,
+}
+
+/// Default of [`TimeConfig::inner_iterations`].
+pub(super) const DEFAULT_INNER_ITERATIONS: usize = 30;
+/// Default of [`TimeConfig::inner_drop_orders`].
+pub(super) const DEFAULT_INNER_DROP_ORDERS: f64 = 4.0;
+/// Default of [`TimeConfig::checkpoint_every`].
+pub(super) const DEFAULT_CHECKPOINT_EVERY: usize = 50;
+/// Default number of periods of a periodic motion.
+pub(super) const DEFAULT_PERIODS: f64 = 3.0;
+/// Default number of steps per period of a periodic motion.
+pub(super) const DEFAULT_STEPS_PER_PERIOD: usize = 128;
+/// Default physical time step of a non-periodic motion.
+pub(super) const DEFAULT_DT: f64 = 0.1;
+/// Time a ramp run goes on after the ramp has ended, by default.
+pub(super) const DEFAULT_RAMP_SETTLING: f64 = 50.0;
+
+/// How long an unsteady run goes and in which steps; which form applies follows from the
+/// motion's kind, and `[time]` keys of the other form are rejected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeSpan {
+    /// Periodic motions (pitch, plunge): whole or fractional periods of equal steps,
+    /// `dt = T / steps_per_period`.
+    Periodic {
+        /// Number of periods (`time.periods`); default 3, finite, `> 0`.
+        periods: f64,
+        /// Steps per period (`time.steps_per_period`); default 128, `>= 4`.
+        steps_per_period: usize,
+    },
+    /// Non-periodic motions (ramp, history): a fixed step up to a total time.
+    Stepped {
+        /// Physical time step in `c / a_inf` (`time.dt`); default 0.1, finite, `> 0`.
+        dt: f64,
+        /// Total time in `c / a_inf` (`time.duration`), finite, `> 0`. Default for a ramp:
+        /// its duration plus 50; for a history, `None`: up to the history's last time.
+        duration: Option<f64>,
+    },
+}
+
+/// An unsteady run: `[motion]` and `[time]` (the latter defaulted when absent).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unsteady {
+    /// `[motion]`.
+    pub motion: MotionConfig,
+    /// `[time]`, resolved against the motion.
+    pub time: TimeConfig,
+}
+
+impl Unsteady {
+    /// The physical time step at speed `v` (the Mach number): `T / steps_per_period` for a
+    /// periodic motion, `time.dt` otherwise. `None` if a periodic span is paired with a
+    /// non-periodic motion, which a loaded scenario never is.
+    pub fn time_step(&self, v: f64) -> Option<f64> {
+        match (self.time.span, self.motion.harmonic()) {
+            (
+                TimeSpan::Periodic {
+                    steps_per_period, ..
+                },
+                Some(harmonic),
+            ) => Some(harmonic.period(v) / steps_per_period as f64),
+            (TimeSpan::Stepped { dt, .. }, _) => Some(dt),
+            (TimeSpan::Periodic { .. }, None) => None,
+        }
+    }
+}
+
+/// The `[time]` table as written, before it is resolved against the motion.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct TimeTable {
+    #[serde(default = "default_scheme")]
+    pub scheme: TimeScheme,
+    pub periods: Option<f64>,
+    pub steps_per_period: Option<usize>,
+    pub dt: Option<f64>,
+    pub duration: Option<f64>,
+    pub inner_iterations: Option<usize>,
+    pub inner_drop_orders: Option<f64>,
+    #[serde(default = "default_checkpoint_every")]
+    pub checkpoint_every: usize,
+    #[serde(default)]
+    pub vtk_every: usize,
+}
+
+fn default_scheme() -> TimeScheme {
+    TimeScheme::Bdf2
+}
+
+fn default_checkpoint_every() -> usize {
+    DEFAULT_CHECKPOINT_EVERY
+}
+
+impl Default for TimeTable {
+    fn default() -> Self {
+        Self {
+            scheme: default_scheme(),
+            periods: None,
+            steps_per_period: None,
+            dt: None,
+            duration: None,
+            inner_iterations: None,
+            inner_drop_orders: None,
+            checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
+            vtk_every: 0,
         }
     }
 }

@@ -2,11 +2,15 @@
 
 use std::fmt;
 
-use super::{GridConfig, OGridSettings, Reconstruction, Scenario, SolverConfig};
+use super::{
+    GridConfig, MotionConfig, OGridSettings, Reconstruction, Scenario, SolverConfig, TimeScheme,
+    TimeSpan, Unsteady,
+};
 
 impl fmt::Display for Scenario {
     /// Several lines, one per table: case, flow conditions, geometry, grid source and size,
-    /// solver settings, outputs.
+    /// solver settings, the motion and time stepping of an unsteady run (or "steady"),
+    /// outputs.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "case      {}", self.case.name)?;
         if !self.case.description.is_empty() {
@@ -30,6 +34,10 @@ impl fmt::Display for Scenario {
             GridConfig::File(path) => writeln!(f, "grid      Plot3D file {}", path.display())?,
         }
         write_solver(f, &self.solver)?;
+        match &self.unsteady {
+            Some(unsteady) => write_unsteady(f, unsteady, flow.mach)?,
+            None => writeln!(f, "motion    none: steady run")?,
+        }
         let yes_no = |on: bool| if on { "yes" } else { "no" };
         write!(
             f,
@@ -99,5 +107,79 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
         f,
         "          stop after {} iterations or a density residual drop of {} orders; {threads}",
         solver.max_iterations, solver.residual_drop_orders
+    )
+}
+
+fn write_unsteady(f: &mut fmt::Formatter<'_>, unsteady: &Unsteady, mach: f64) -> fmt::Result {
+    match &unsteady.motion {
+        MotionConfig::Pitch(harmonic) | MotionConfig::Plunge(harmonic) => {
+            let how = match unsteady.motion {
+                MotionConfig::Pitch(_) => "pitch about the pivot (q = alpha_dot)",
+                _ => "plunge at fixed attitude (q = 0)",
+            };
+            writeln!(
+                f,
+                "motion    {how}: alpha = {} + {} sin(omega t) deg, k = {}",
+                harmonic.alpha0_deg, harmonic.alpha1_deg, harmonic.k
+            )?;
+            writeln!(
+                f,
+                "          omega = {:.6} rad, period {:.4} (time units c/a_inf)",
+                harmonic.omega(mach),
+                harmonic.period(mach)
+            )?;
+        }
+        MotionConfig::Ramp(ramp) => {
+            let how = if ramp.pitching {
+                "pitch ramp (q = alpha_dot)"
+            } else {
+                "plunge ramp (q = 0)"
+            };
+            writeln!(
+                f,
+                "motion    {how}: alpha from {} to {} deg over {} (time units c/a_inf)",
+                ramp.alpha_start_deg, ramp.alpha_end_deg, ramp.duration
+            )?;
+        }
+        MotionConfig::History(history) => writeln!(
+            f,
+            "motion    tabulated history from {}",
+            history.file.display()
+        )?,
+    }
+    let time = &unsteady.time;
+    write!(f, "time      {}, ", time.scheme)?;
+    match time.span {
+        TimeSpan::Periodic {
+            periods,
+            steps_per_period,
+        } => write!(f, "{periods} periods of {steps_per_period} steps")?,
+        TimeSpan::Stepped { duration, .. } => match duration {
+            Some(duration) => write!(f, "up to t = {duration}")?,
+            None => f.write_str("up to the history's last time")?,
+        },
+    }
+    if let Some(dt) = unsteady.time_step(mach) {
+        write!(f, ", dt = {dt:.6}")?;
+    }
+    writeln!(f)?;
+    if time.scheme == TimeScheme::Bdf2 {
+        writeln!(
+            f,
+            "          per step at most {} inner iterations or an inner residual drop of {} \
+             orders",
+            time.inner_iterations, time.inner_drop_orders
+        )?;
+    }
+    let every = |steps: usize| match steps {
+        0 => "never".to_owned(),
+        1 => "every step".to_owned(),
+        n => format!("every {n} steps"),
+    };
+    writeln!(
+        f,
+        "          checkpoints {}, VTK snapshots {}",
+        every(time.checkpoint_every),
+        every(time.vtk_every)
     )
 }

@@ -1,11 +1,114 @@
-//! Range checks on a deserialized scenario.
+//! Range checks on a deserialized scenario, and the resolution of `[time]` against
+//! `[motion]`.
 
-use super::{GridConfig, InvalidValue, Scenario};
+use super::schema::{
+    DEFAULT_DT, DEFAULT_INNER_DROP_ORDERS, DEFAULT_INNER_ITERATIONS, DEFAULT_PERIODS,
+    DEFAULT_RAMP_SETTLING, DEFAULT_STEPS_PER_PERIOD, TimeTable,
+};
+use super::{
+    GridConfig, InvalidValue, MotionConfig, Scenario, ScenarioErrorKind, TimeConfig, TimeScheme,
+    TimeSpan, Unsteady,
+};
+
+/// Builds the unsteady part of a scenario from its `[motion]` and `[time]` tables: `[time]`
+/// without `[motion]` is rejected, `[time]` keys that do not fit the motion's kind or the
+/// scheme are rejected, absent keys take their defaults (which may depend on the motion).
+pub(super) fn resolve_unsteady(
+    motion: Option<MotionConfig>,
+    time: Option<TimeTable>,
+) -> Result<Option<Unsteady>, ScenarioErrorKind> {
+    let Some(motion) = motion else {
+        return match time {
+            Some(_) => Err(inapplicable(
+                "time",
+                "the [time] table sets up an unsteady run and needs a [motion] table; a \
+                 scenario without [motion] is steady"
+                    .to_owned(),
+            )),
+            None => Ok(None),
+        };
+    };
+    let table = time.unwrap_or_default();
+    let kind = motion.kind();
+    let span = match &motion {
+        MotionConfig::Pitch(_) | MotionConfig::Plunge(_) => {
+            reject_keys(
+                &[
+                    ("dt", table.dt.is_some()),
+                    ("duration", table.duration.is_some()),
+                ],
+                &format!(
+                    "applies to non-periodic motions (ramp, history); a {kind} motion runs for \
+                     `time.periods` periods of `time.steps_per_period` steps"
+                ),
+            )?;
+            TimeSpan::Periodic {
+                periods: table.periods.unwrap_or(DEFAULT_PERIODS),
+                steps_per_period: table.steps_per_period.unwrap_or(DEFAULT_STEPS_PER_PERIOD),
+            }
+        }
+        MotionConfig::Ramp(_) | MotionConfig::History(_) => {
+            reject_keys(
+                &[
+                    ("periods", table.periods.is_some()),
+                    ("steps_per_period", table.steps_per_period.is_some()),
+                ],
+                &format!(
+                    "applies to periodic motions (pitch, plunge); a {kind} motion runs for \
+                     `time.duration` in steps of `time.dt`"
+                ),
+            )?;
+            let default_duration = match &motion {
+                MotionConfig::Ramp(ramp) => Some(ramp.duration + DEFAULT_RAMP_SETTLING),
+                _ => None,
+            };
+            TimeSpan::Stepped {
+                dt: table.dt.unwrap_or(DEFAULT_DT),
+                duration: table.duration.or(default_duration),
+            }
+        }
+    };
+    if table.scheme == TimeScheme::Ssprk3 {
+        reject_keys(
+            &[
+                ("inner_iterations", table.inner_iterations.is_some()),
+                ("inner_drop_orders", table.inner_drop_orders.is_some()),
+            ],
+            "applies to the implicit scheme \"bdf2\" only; \"ssprk3\" is explicit and has no \
+             inner iterations",
+        )?;
+    }
+    let time = TimeConfig {
+        scheme: table.scheme,
+        span,
+        inner_iterations: table.inner_iterations.unwrap_or(DEFAULT_INNER_ITERATIONS),
+        inner_drop_orders: table.inner_drop_orders.unwrap_or(DEFAULT_INNER_DROP_ORDERS),
+        checkpoint_every: table.checkpoint_every,
+        vtk_every: table.vtk_every,
+    };
+    Ok(Some(Unsteady { motion, time }))
+}
+
+/// Rejects the first `[time]` key of `keys` that is present, with `reason`.
+fn reject_keys(keys: &[(&str, bool)], reason: &str) -> Result<(), ScenarioErrorKind> {
+    match keys.iter().find(|(_, present)| *present) {
+        Some((key, _)) => Err(inapplicable(&format!("time.{key}"), reason.to_owned())),
+        None => Ok(()),
+    }
+}
+
+fn inapplicable(path: &str, reason: String) -> ScenarioErrorKind {
+    ScenarioErrorKind::Inapplicable {
+        path: path.to_owned(),
+        reason,
+    }
+}
 
 impl Scenario {
     /// Checks every value against the range its field documents: finite numbers, the Mach
     /// number in (0, 1), cell counts, spacings, the CFL ramp, a usable case name, a non-empty
-    /// grid file path. Returns the first violation.
+    /// grid file path, the motion's angles, frequency and duration, the time stepping.
+    /// Returns the first violation.
     pub fn validate(&self) -> Result<(), InvalidValue> {
         let name = &self.case.name;
         if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
@@ -123,8 +226,121 @@ impl Scenario {
             solver.residual_drop_orders,
             solver.residual_drop_orders > 0.0,
             "the residual drop must be > 0 orders of magnitude",
-        )
+        )?;
+
+        match &self.unsteady {
+            Some(unsteady) => validate_unsteady(unsteady),
+            None => Ok(()),
+        }
     }
+}
+
+/// The ranges of `[motion]` and `[time]`.
+fn validate_unsteady(unsteady: &Unsteady) -> Result<(), InvalidValue> {
+    match &unsteady.motion {
+        MotionConfig::Pitch(harmonic) | MotionConfig::Plunge(harmonic) => {
+            real(
+                "motion.alpha0_deg",
+                harmonic.alpha0_deg,
+                harmonic.alpha0_deg.abs() < 30.0,
+                "the mean angle of attack must lie in (-30, 30) degrees",
+            )?;
+            real(
+                "motion.alpha1_deg",
+                harmonic.alpha1_deg,
+                harmonic.alpha0_deg.abs() + harmonic.alpha1_deg.abs() < 30.0,
+                &format!(
+                    "the angle of attack alpha0 +- alpha1 must stay in (-30, 30) degrees, so \
+                     |alpha1| < {} with alpha0 = {}",
+                    30.0 - harmonic.alpha0_deg.abs(),
+                    harmonic.alpha0_deg
+                ),
+            )?;
+            real(
+                "motion.k",
+                harmonic.k,
+                harmonic.k > 0.0,
+                "the reduced frequency k = omega c / (2 V) must be > 0",
+            )?;
+        }
+        MotionConfig::Ramp(ramp) => {
+            for (path, alpha) in [
+                ("motion.alpha_start_deg", ramp.alpha_start_deg),
+                ("motion.alpha_end_deg", ramp.alpha_end_deg),
+            ] {
+                real(
+                    path,
+                    alpha,
+                    alpha.abs() < 30.0,
+                    "the angle of attack must lie in (-30, 30) degrees",
+                )?;
+            }
+            real(
+                "motion.duration",
+                ramp.duration,
+                ramp.duration > 0.0,
+                "the ramp duration must be > 0 (time units c / a_inf)",
+            )?;
+        }
+        MotionConfig::History(history) => {
+            if history.file.as_os_str().is_empty() {
+                return Err(InvalidValue {
+                    path: "motion.file",
+                    value: "\"\"".to_owned(),
+                    allowed: "the motion history file path must not be empty".to_owned(),
+                });
+            }
+        }
+    }
+
+    let time = &unsteady.time;
+    match time.span {
+        TimeSpan::Periodic {
+            periods,
+            steps_per_period,
+        } => {
+            real(
+                "time.periods",
+                periods,
+                periods > 0.0,
+                "the number of periods must be > 0",
+            )?;
+            count(
+                "time.steps_per_period",
+                steps_per_period,
+                steps_per_period >= 4,
+                "the number of time steps per period must be >= 4",
+            )?;
+        }
+        TimeSpan::Stepped { dt, duration } => {
+            real(
+                "time.dt",
+                dt,
+                dt > 0.0,
+                "the time step must be > 0 (time units c / a_inf)",
+            )?;
+            if let Some(duration) = duration {
+                real(
+                    "time.duration",
+                    duration,
+                    duration > 0.0,
+                    "the run's duration must be > 0 (time units c / a_inf)",
+                )?;
+            }
+        }
+    }
+    count(
+        "time.inner_iterations",
+        time.inner_iterations,
+        time.inner_iterations > 0,
+        "the number of inner iterations per time step must be > 0",
+    )?;
+    real(
+        "time.inner_drop_orders",
+        time.inner_drop_orders,
+        time.inner_drop_orders > 0.0,
+        "the inner residual drop must be > 0 orders of magnitude",
+    )
 }
 
 /// Requires `value` to be finite and `in_range` to hold.
