@@ -21,8 +21,10 @@
 //! - [`loads`]: force and moment coefficients, surface pressure;
 //! - [`scenario`]: the user's input file, validated;
 //! - [`driver`]: runs a scenario and writes its results;
+//! - [`checkpoint`]: restart files of unsteady runs;
 //! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary.
 
+pub mod checkpoint;
 pub mod driver;
 pub mod flow;
 pub mod gas;
