@@ -124,7 +124,7 @@ fn write_unsteady(f: &mut fmt::Formatter<'_>, unsteady: &Unsteady, mach: f64) ->
             )?;
             writeln!(
                 f,
-                "          omega = {:.6} rad, period {:.4} (time units c/a_inf)",
+                "          omega = {:.6} rad per unit time, period {:.4} (time unit c/a_inf)",
                 harmonic.omega(mach),
                 harmonic.period(mach)
             )?;
