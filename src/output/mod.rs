@@ -1,5 +1,7 @@
-//! Outputs in the formats users already open: CSV, VTK (ParaView), PNG, JSON.
+//! Outputs in the formats users already open: CSV, VTK (ParaView), PNG, JSON; and the
+//! per-cycle analysis of periodic histories ([`cycles`]) for the JSON summary.
 
+pub mod cycles;
 pub mod error;
 pub mod plots;
 pub mod vtk;
