@@ -33,6 +33,10 @@ enum Command {
         /// Print no progress.
         #[arg(long, short)]
         quiet: bool,
+        /// Continue an unsteady run from the checkpoint in the output folder (the scenario
+        /// must be the same; more periods may be asked for).
+        #[arg(long)]
+        resume: bool,
     },
     /// Validate a scenario and print its setup without running it.
     Check {
@@ -101,10 +105,18 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             out,
             overrides,
             quiet,
+            resume,
         } => {
             let scenario = load(scenario.as_deref(), &overrides.set)?;
             let out_dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.case.name));
-            execute(&scenario, &out_dir, !quiet)
+            execute(
+                &scenario,
+                &out_dir,
+                RunOptions {
+                    progress: !quiet,
+                    resume,
+                },
+            )
         }
         Command::Check {
             scenario: path,
@@ -133,31 +145,15 @@ fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scenario, ScenarioE
     }
 }
 
-/// Runs the validated `scenario`, writing its results into `out_dir`, with a progress bar if
-/// `progress`, and prints the final coefficients.
-fn execute(scenario: &Scenario, out_dir: &Path, progress: bool) -> Result<(), Failure> {
-    let summary = match driver::run(scenario, out_dir, &RunOptions { progress }) {
+/// Runs the validated `scenario`, writing its results into `out_dir`, and prints the outcome.
+fn execute(scenario: &Scenario, out_dir: &Path, options: RunOptions) -> Result<(), Failure> {
+    let summary = match driver::run(scenario, out_dir, &options) {
         Ok(summary) => summary,
         Err(e) if e.is_input_error() => return Err(Failure::Input(e.to_string())),
         Err(e) => return Err(Failure::Runtime(e.into())),
     };
     let mut stdout = io::stdout().lock();
-    writeln!(
-        stdout,
-        "{}: Cl = {:.6}  Cd = {:.6}  Cm = {:.6}  ({} iterations, residual -{:.2} orders{}, {:.1} s)",
-        summary.case,
-        summary.cl,
-        summary.cd,
-        summary.cm,
-        summary.iterations,
-        summary.residual_drop_orders,
-        if summary.converged {
-            ""
-        } else {
-            ", NOT converged"
-        },
-        summary.wall_seconds
-    )?;
+    writeln!(stdout, "{}", summary.headline())?;
     writeln!(stdout, "results in {}", out_dir.display())?;
     Ok(())
 }

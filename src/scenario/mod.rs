@@ -61,6 +61,9 @@ pub struct Scenario {
     pub output: OutputConfig,
     /// `[motion]` with `[time]`; `None` (no `[motion]`) for a steady run.
     pub unsteady: Option<Unsteady>,
+    /// [`scenario_digest`](crate::checkpoint::scenario_digest) of the scenario table with the
+    /// overrides applied: what a checkpoint records to refuse a resume of another scenario.
+    pub digest: String,
 }
 
 /// A scenario file as written: [`Scenario`] before `[time]` is resolved against `[motion]`.
@@ -85,7 +88,7 @@ struct ScenarioFile {
 
 impl ScenarioFile {
     /// The scenario, with `[time]` checked against and completed for `[motion]`.
-    fn resolve(self) -> Result<Scenario, ScenarioErrorKind> {
+    fn resolve(self, digest: String) -> Result<Scenario, ScenarioErrorKind> {
         let unsteady = validate::resolve_unsteady(self.motion, self.time)?;
         Ok(Scenario {
             case: self.case,
@@ -95,6 +98,7 @@ impl ScenarioFile {
             solver: self.solver,
             output: self.output,
             unsteady,
+            digest,
         })
     }
 }
@@ -168,9 +172,10 @@ impl Scenario {
             .map(|argument| apply_override(&mut table, argument.as_ref()))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|kind| error(Location::CommandLine, kind))?;
+        let digest = crate::checkpoint::scenario_digest(&table.to_string());
         de::from_table::<ScenarioFile>(&table)
             .map_err(ScenarioErrorKind::from)
-            .and_then(ScenarioFile::resolve)
+            .and_then(|file| file.resolve(digest))
             .and_then(|scenario| scenario.validate().map(|()| scenario).map_err(Into::into))
             .map_err(|kind| error(locate(text, &set_keys, &kind), kind))
     }

@@ -1,5 +1,8 @@
-//! Running a scenario: build the grid and the discretisation, converge the flow, write the
-//! results (CSV, VTK, PNG, JSON) into the output folder.
+//! Running a scenario: build the grid and the discretisation, converge the flow (steady) or
+//! step it along the maneuver (unsteady, [`unsteady`]), write the results (CSV, VTK, PNG,
+//! JSON) into the output folder.
+
+pub mod unsteady;
 
 use std::fs;
 use std::io::Write;
@@ -17,22 +20,67 @@ use crate::geometry::plot3d::read_plot3d;
 use crate::geometry::{Grid, GridError, Metrics};
 use crate::kinematics::Kinematics;
 use crate::loads::{ForceCoefficients, surface_pressure};
+use crate::maneuver::ManeuverError;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::vtk::write_structured_grid;
 use crate::scenario::{self, GridConfig, Scenario};
 use crate::time::{IterationReport, SolverError, SteadySettings, SteadySolver};
+pub use unsteady::UnsteadySummary;
 
 /// How to run.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RunOptions {
     /// Show a progress bar on the terminal.
     pub progress: bool,
+    /// Continue an unsteady run from the checkpoint in the output folder.
+    pub resume: bool,
 }
 
 /// What a run produced.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunSummary {
+    /// A steady run.
+    Steady(SteadySummary),
+    /// An unsteady run.
+    Unsteady(Box<UnsteadySummary>),
+}
+
+impl RunSummary {
+    /// One line for the terminal.
+    pub fn headline(&self) -> String {
+        match self {
+            RunSummary::Steady(s) => format!(
+                "{}: Cl = {:.6}  Cd = {:.6}  Cm = {:.6}  ({} iterations, residual -{:.2} orders{}, {:.1} s)",
+                s.case,
+                s.cl,
+                s.cd,
+                s.cm,
+                s.iterations,
+                s.residual_drop_orders,
+                if s.converged { "" } else { ", NOT converged" },
+                s.wall_seconds
+            ),
+            RunSummary::Unsteady(u) => {
+                let mut line = format!(
+                    "{}: {} steps to t = {:.3}, Cl = {:.6}  Cm = {:.6}",
+                    u.case, u.steps, u.t_end, u.cl, u.cm
+                );
+                if let (Some(l), Some(m)) = (&u.cl_cycle, &u.cm_cycle) {
+                    line += &format!(
+                        "; last cycle: Cl {:.6} +- {:.6} ({:+.2} deg), Cm {:.6} +- {:.6} ({:+.2} deg)",
+                        l.mean, l.amplitude, l.phase_deg, m.mean, m.amplitude, m.phase_deg
+                    );
+                }
+                line + &format!(" ({:.1} s)", u.wall_seconds)
+            }
+        }
+    }
+}
+
+/// What a steady run produced (`summary.json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunSummary {
+pub struct SteadySummary {
     /// Scenario name.
     pub case: String,
     /// Free-stream Mach number.
@@ -78,6 +126,32 @@ pub enum DriverError {
         /// The output folder.
         out_dir: PathBuf,
     },
+    /// The motion could not be built (bad input).
+    #[error("{origin}: {error}")]
+    Motion {
+        /// Where the motion comes from.
+        origin: String,
+        /// The maneuver error.
+        error: ManeuverError,
+    },
+    /// A time step diverged; the last checkpoint remains.
+    #[error("time step {step} (t = {time:.4}) diverged: {error}; the last good checkpoint is {}", checkpoint.display())]
+    DivergedStep {
+        /// The step that failed, from 1.
+        step: usize,
+        /// The time it was to reach.
+        time: f64,
+        /// The solver error.
+        error: SolverError,
+        /// The checkpoint file.
+        checkpoint: PathBuf,
+    },
+    /// A checkpoint could not be written, read or used.
+    #[error("{message}")]
+    Resume {
+        /// What is wrong, naming the file.
+        message: String,
+    },
     /// Writing results failed.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -86,7 +160,7 @@ pub enum DriverError {
 impl DriverError {
     /// Whether the error comes from the user's input (exit status 2) rather than the run.
     pub fn is_input_error(&self) -> bool {
-        matches!(self, DriverError::Grid { .. })
+        matches!(self, DriverError::Grid { .. } | DriverError::Motion { .. })
     }
 }
 
@@ -198,14 +272,14 @@ impl From<&IterationReport> for HistoryRow {
     }
 }
 
-fn io_error(path: &Path, source: std::io::Error) -> OutputError {
+pub(crate) fn io_error(path: &Path, source: std::io::Error) -> OutputError {
     OutputError::Io {
         path: path.to_path_buf(),
         source,
     }
 }
 
-fn csv_error(path: &Path, e: csv::Error) -> OutputError {
+pub(crate) fn csv_error(path: &Path, e: csv::Error) -> OutputError {
     io_error(path, std::io::Error::other(e))
 }
 
@@ -222,7 +296,71 @@ pub fn run(
         .num_threads(scenario.solver.threads)
         .build()
         .map_err(|e| io_error(out_dir, std::io::Error::other(e)))?;
-    pool.install(|| run_steady(scenario, &grid, out_dir, options))
+    pool.install(|| match &scenario.unsteady {
+        None => run_steady(scenario, &grid, out_dir, options).map(RunSummary::Steady),
+        Some(unsteady) => {
+            let disc = build_discretisation(scenario, &grid);
+            unsteady::run_unsteady(scenario, unsteady, &grid, disc, out_dir, options)
+                .map(|s| RunSummary::Unsteady(Box::new(s)))
+        }
+    })
+}
+
+/// A progress bar of `len` steps labelled `what`, or a hidden one.
+pub(crate) fn progress_bar(options: &RunOptions, len: usize, what: &str) -> ProgressBar {
+    if !options.progress {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} {what} [{{bar:30}}] {{pos}}/{{len}}  {{msg}}"
+        ))
+        .expect("the progress template is valid")
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Writes a JSON value, pretty-printed, to `path`.
+pub(crate) fn write_json(path: &Path, value: &impl Serialize) -> Result<(), OutputError> {
+    let text = serde_json::to_string_pretty(value)
+        .map_err(|e| io_error(path, std::io::Error::other(e)))?;
+    let mut file = fs::File::create(path).map_err(|e| io_error(path, e))?;
+    writeln!(file, "{text}").map_err(|e| io_error(path, e))
+}
+
+/// Writes the flow field of a conservative state as a VTK structured grid: density,
+/// pressure, Cp, Mach number and the velocity relative to the body.
+pub(crate) fn write_field(
+    path: &Path,
+    grid: &Grid,
+    disc: &Discretisation,
+    state: &[[f64; 4]],
+    mach: f64,
+) -> Result<(), OutputError> {
+    let gas = disc.gas;
+    let prim: Vec<[f64; 4]> = state.iter().map(|u| gas.primitive(u)).collect();
+    let density: Vec<f64> = prim.iter().map(|w| w[0]).collect();
+    let pressure: Vec<f64> = prim.iter().map(|w| w[3]).collect();
+    let q_inf = 0.5 * mach * mach;
+    let cp: Vec<f64> = pressure.iter().map(|p| (p - gas.p_inf()) / q_inf).collect();
+    let local_mach: Vec<f64> = prim
+        .iter()
+        .map(|w| w[1].hypot(w[2]) / gas.sound_speed(w[0], w[3]))
+        .collect();
+    let velocity: Vec<[f64; 2]> = prim.iter().map(|w| [w[1], w[2]]).collect();
+    write_structured_grid(
+        path,
+        grid,
+        &[
+            ("density", &density),
+            ("pressure", &pressure),
+            ("cp", &cp),
+            ("mach", &local_mach),
+        ],
+        &[("velocity", &velocity)],
+    )
 }
 
 fn run_steady(
@@ -230,7 +368,7 @@ fn run_steady(
     grid: &Grid,
     out_dir: &Path,
     options: &RunOptions,
-) -> Result<RunSummary, DriverError> {
+) -> Result<SteadySummary, DriverError> {
     let disc = build_discretisation(scenario, grid);
     let settings = steady_settings(scenario);
     let kinematics = Kinematics::steady(scenario.flow.mach, scenario.flow.alpha_deg.to_radians());
@@ -239,17 +377,7 @@ fn run_steady(
     let history_path = out_dir.join("history.csv");
     let mut history =
         csv::Writer::from_path(&history_path).map_err(|e| csv_error(&history_path, e))?;
-    let bar = if options.progress {
-        let bar = ProgressBar::new(settings.max_iterations as u64);
-        bar.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} it  {msg}")
-                .expect("the progress template is valid")
-                .progress_chars("=> "),
-        );
-        bar
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = progress_bar(options, settings.max_iterations, "iterations");
 
     let start = Instant::now();
     let mut reports: Vec<IterationReport> = Vec::with_capacity(settings.max_iterations);
@@ -296,7 +424,7 @@ fn run_steady(
 
     let last = reports.last().copied();
     let coefficients = last.map_or(ForceCoefficients::default(), |r| r.coefficients);
-    let summary = RunSummary {
+    let summary = SteadySummary {
         case: scenario.case.name.clone(),
         mach: scenario.flow.mach,
         alpha_deg: scenario.flow.alpha_deg,
@@ -319,7 +447,7 @@ fn write_results(
     grid: &Grid,
     solver: &SteadySolver,
     reports: &[IterationReport],
-    summary: &RunSummary,
+    summary: &SteadySummary,
     out_dir: &Path,
 ) -> Result<(), OutputError> {
     let disc = solver.discretisation();
@@ -336,38 +464,12 @@ fn write_results(
     writer.flush().map_err(|e| io_error(&surface_path, e))?;
 
     if scenario.output.vtk {
-        let gas = disc.gas;
-        let prim: Vec<[f64; 4]> = solver.state().iter().map(|u| gas.primitive(u)).collect();
-        let density: Vec<f64> = prim.iter().map(|w| w[0]).collect();
-        let pressure: Vec<f64> = prim.iter().map(|w| w[3]).collect();
-        let q_inf = 0.5 * mach * mach;
-        let cp: Vec<f64> = pressure.iter().map(|p| (p - gas.p_inf()) / q_inf).collect();
-        let local_mach: Vec<f64> = prim
-            .iter()
-            .map(|w| w[1].hypot(w[2]) / gas.sound_speed(w[0], w[3]))
-            .collect();
-        let velocity: Vec<[f64; 2]> = prim.iter().map(|w| [w[1], w[2]]).collect();
-        write_structured_grid(
-            &out_dir.join("field.vts"),
-            grid,
-            &[
-                ("density", &density),
-                ("pressure", &pressure),
-                ("cp", &cp),
-                ("mach", &local_mach),
-            ],
-            &[("velocity", &velocity)],
-        )?;
+        write_field(&out_dir.join("field.vts"), grid, disc, solver.state(), mach)?;
     }
     if scenario.output.plots {
         plot_convergence(out_dir, reports, Some(&surface))?;
     }
-    let summary_path = out_dir.join("summary.json");
-    let text = serde_json::to_string_pretty(summary)
-        .map_err(|e| io_error(&summary_path, std::io::Error::other(e)))?;
-    let mut file = fs::File::create(&summary_path).map_err(|e| io_error(&summary_path, e))?;
-    writeln!(file, "{text}").map_err(|e| io_error(&summary_path, e))?;
-    Ok(())
+    write_json(&out_dir.join("summary.json"), summary)
 }
 
 /// `steady.png`: the surface Cp (negative up) beside the residual history.

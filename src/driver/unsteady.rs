@@ -1,0 +1,558 @@
+//! Running an unsteady scenario: steady start, then physical time steps along the prescribed
+//! maneuver, with the history written as it goes, checkpoints, VTK snapshots, loops and the
+//! per-cycle summary.
+//!
+//! The steady start is the converged flow at the initial speed and angle of attack with the
+//! rates at zero. A steady flow with the initial rates of a pitching motion is not a solution
+//! of the body-frame equations the undisturbed air satisfies (with `alpha_dot = q` and
+//! `a0 = 0` the undisturbed flow carries a pressure gradient `rho omega x W`), and measured on
+//! a 64 x 24 grid its lift at `q = 2.8e-4` moves by 0.06 with a far field at 50 chords and by
+//! 0.028 at 20 chords, an artefact of the domain. From rest the start is a transient that
+//! the per-cycle summary measures.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::ProgressBar;
+use serde::Serialize;
+
+use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
+use crate::checkpoint::Checkpoint;
+use crate::flow::Discretisation;
+use crate::geometry::Grid;
+use crate::kinematics::Kinematics;
+use crate::maneuver::{ForcedPitch, ForcedPlunge, Maneuver, PrescribedHistory, Ramp};
+use crate::output::OutputError;
+use crate::output::cycles::{CycleChange, CycleStats, cycle_changes, cycle_statistics};
+use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::scenario::{MotionConfig, Scenario, TimeScheme, TimeSpan, Unsteady};
+use crate::time::{Bdf2, DualTimeSettings, SolverError, SspRk3, SteadySolver};
+
+/// CFL number of the explicit scheme's sub-steps.
+const SSPRK3_CFL: f64 = 0.8;
+
+/// One row of the unsteady `history.csv`.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+struct StepRow {
+    step: usize,
+    t: f64,
+    s: f64,
+    alpha_deg: f64,
+    alpha_dot: f64,
+    q: f64,
+    cl: f64,
+    cd: f64,
+    cm: f64,
+    inner_iterations: usize,
+    inner_drop_orders: f64,
+}
+
+/// What an unsteady run produced (`summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UnsteadySummary {
+    /// Scenario name.
+    pub case: String,
+    /// The motion, in words.
+    pub motion: String,
+    /// Flight speed (Mach number).
+    pub mach: f64,
+    /// Physical time step, `c / a_inf`.
+    pub dt: f64,
+    /// Time steps run in total (including those before a resume).
+    pub steps: usize,
+    /// Final time.
+    pub t_end: f64,
+    /// Lift coefficient at the final time.
+    pub cl: f64,
+    /// Drag coefficient at the final time.
+    pub cd: f64,
+    /// Pitching-moment coefficient at the final time.
+    pub cm: f64,
+    /// Steady-start iterations.
+    pub steady_iterations: usize,
+    /// Mean inner iterations per step (BDF2).
+    pub mean_inner_iterations: f64,
+    /// Smallest inner residual drop of any step (BDF2).
+    pub min_inner_drop_orders: f64,
+    /// Wall-clock time of this invocation, seconds.
+    pub wall_seconds: f64,
+    /// Cl of the last complete cycle: mean, first-harmonic amplitude and phase against
+    /// `sin(omega t)` (periodic motions only), and their changes from the cycle before;
+    /// written flat with keys `cl_mean`, `cl_amplitude`, ... by [`UnsteadySummary::to_json`].
+    #[serde(skip)]
+    pub cl_cycle: Option<CycleSummary>,
+    /// The same for Cm (`cm_mean`, ...).
+    #[serde(skip)]
+    pub cm_cycle: Option<CycleSummary>,
+    /// Every complete cycle of Cl.
+    pub cl_cycles: Vec<CycleStats>,
+    /// Every complete cycle of Cm.
+    pub cm_cycles: Vec<CycleStats>,
+    /// Cycle-to-cycle changes of Cl.
+    pub cl_cycle_changes: Vec<CycleChange>,
+    /// Cycle-to-cycle changes of Cm.
+    pub cm_cycle_changes: Vec<CycleChange>,
+}
+
+impl UnsteadySummary {
+    /// The summary as written to `summary.json`: the fields, and the last cycles' statistics
+    /// of Cl and Cm as flat keys `cl_mean`, `cl_amplitude`, `cl_phase_deg`,
+    /// `cl_mean_cycle_change`, `cl_amplitude_cycle_change_pct`, `cl_phase_cycle_change_deg`
+    /// (and `cm_...`).
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut value = serde_json::to_value(self).unwrap_or_default();
+        if let Some(map) = value.as_object_mut() {
+            for (prefix, cycle) in [("cl", &self.cl_cycle), ("cm", &self.cm_cycle)] {
+                if let Some(c) = cycle {
+                    let mut put = |key: &str, v: Option<f64>| {
+                        map.insert(format!("{prefix}_{key}"), serde_json::json!(v));
+                    };
+                    put("mean", Some(c.mean));
+                    put("amplitude", Some(c.amplitude));
+                    put("phase_deg", Some(c.phase_deg));
+                    put("mean_cycle_change", c.mean_cycle_change);
+                    put("amplitude_cycle_change_pct", c.amplitude_cycle_change_pct);
+                    put("phase_cycle_change_deg", c.phase_cycle_change_deg);
+                }
+            }
+        }
+        value
+    }
+}
+
+/// The last complete cycle of a coefficient, flat for `summary.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CycleSummary {
+    /// Cycle mean.
+    pub mean: f64,
+    /// First-harmonic amplitude.
+    pub amplitude: f64,
+    /// First-harmonic phase against `sin(omega t)`, degrees.
+    pub phase_deg: f64,
+    /// Change of the mean from the cycle before.
+    pub mean_cycle_change: Option<f64>,
+    /// Relative change of the amplitude from the cycle before, percent.
+    pub amplitude_cycle_change_pct: Option<f64>,
+    /// Change of the phase from the cycle before, degrees.
+    pub phase_cycle_change_deg: Option<f64>,
+}
+
+/// The maneuver of a scenario's `[motion]` table, and for a prescribed history the last time
+/// of its table (where a run without `time.duration` ends).
+pub fn build_maneuver(
+    scenario: &Scenario,
+    unsteady: &Unsteady,
+) -> Result<(Box<dyn Maneuver + Sync>, Option<f64>), DriverError> {
+    let v = scenario.flow.mach;
+    let origin = format!("scenario `{}` [motion]", scenario.case.name);
+    let motion: Result<Box<dyn Maneuver + Sync>, _> = match &unsteady.motion {
+        MotionConfig::Pitch(h) => ForcedPitch::new(v, h.alpha0_deg, h.alpha1_deg, h.k)
+            .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
+        MotionConfig::Plunge(h) => ForcedPlunge::new(v, h.alpha0_deg, h.alpha1_deg, h.k)
+            .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
+        MotionConfig::Ramp(r) => Ramp::new(
+            v,
+            r.alpha_start_deg,
+            r.alpha_end_deg,
+            r.duration,
+            r.pitching,
+        )
+        .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
+        MotionConfig::History(h) => {
+            let history =
+                PrescribedHistory::from_csv(&h.file, v).map_err(|error| DriverError::Motion {
+                    origin: origin.clone(),
+                    error,
+                })?;
+            // Runs start at t = 0 on the table's own time axis.
+            let (_, last) = history.span();
+            let end = match unsteady.time.span {
+                TimeSpan::Stepped {
+                    duration: Some(d), ..
+                } => d,
+                _ => last,
+            };
+            history
+                .check_covers(0.0, end)
+                .map_err(|error| DriverError::Motion {
+                    origin: origin.clone(),
+                    error,
+                })?;
+            return Ok((Box::new(history), Some(last)));
+        }
+    };
+    motion
+        .map(|m| (m, None))
+        .map_err(|error| DriverError::Motion { origin, error })
+}
+
+/// The time step and the number of steps of a run.
+fn step_plan(scenario: &Scenario, unsteady: &Unsteady, history_end: Option<f64>) -> (f64, usize) {
+    let v = scenario.flow.mach;
+    match unsteady.time.span {
+        TimeSpan::Periodic {
+            periods,
+            steps_per_period,
+        } => {
+            let dt = unsteady.time_step(v).unwrap_or(1.0);
+            (dt, (periods * steps_per_period as f64).round() as usize)
+        }
+        TimeSpan::Stepped { dt, duration } => {
+            let end = duration.or(history_end).unwrap_or(dt);
+            (dt, (end / dt).ceil().max(1.0) as usize)
+        }
+    }
+}
+
+/// The time integrator of a run, behind one stepping call.
+enum Integrator {
+    Bdf2(Box<Bdf2>),
+    SspRk3(Box<SspRk3>),
+}
+
+impl Integrator {
+    fn state(&self) -> &[[f64; 4]] {
+        match self {
+            Integrator::Bdf2(b) => b.solver().state(),
+            Integrator::SspRk3(r) => r.state(),
+        }
+    }
+
+    fn previous_state(&self) -> &[[f64; 4]] {
+        match self {
+            Integrator::Bdf2(b) => b.previous_state(),
+            Integrator::SspRk3(_) => &[],
+        }
+    }
+
+    /// One physical step from `t` to `t + dt`; returns Cl, Cd, Cm, inner iterations and
+    /// inner residual drop.
+    fn step(
+        &mut self,
+        maneuver: &dyn Maneuver,
+        t: f64,
+        dt: f64,
+    ) -> Result<([f64; 3], usize, f64), SolverError> {
+        match self {
+            Integrator::Bdf2(b) => {
+                let r = b.step(&maneuver.kinematics(t + dt), dt)?;
+                let c = r.coefficients;
+                Ok(([c.cl, c.cd, c.cm], r.inner_iterations, r.inner_drop_orders))
+            }
+            Integrator::SspRk3(r) => {
+                let substeps = (dt / r.stable_time_step(SSPRK3_CFL)).ceil().max(1.0) as usize;
+                let h = dt / substeps as f64;
+                let mut c = Default::default();
+                for k in 0..substeps {
+                    c = r.step(|time| maneuver.kinematics(time), t + k as f64 * h, h);
+                }
+                let c: crate::loads::ForceCoefficients<f64> = c;
+                if ![c.cl, c.cd, c.cm].iter().all(|x| x.is_finite()) {
+                    return Err(SolverError::Diverged {
+                        iteration: substeps,
+                        i: 0,
+                        j: 0,
+                        what: "non-finite force coefficients",
+                    });
+                }
+                Ok(([c.cl, c.cd, c.cm], 0, 0.0))
+            }
+        }
+    }
+}
+
+/// Runs an unsteady scenario into `out_dir`.
+pub(super) fn run_unsteady(
+    scenario: &Scenario,
+    unsteady: &Unsteady,
+    grid: &Grid,
+    disc: Discretisation,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<UnsteadySummary, DriverError> {
+    let start = Instant::now();
+    let (maneuver, history_end) = build_maneuver(scenario, unsteady)?;
+    let (dt, steps) = step_plan(scenario, unsteady, history_end);
+    let checkpoint_path = out_dir.join("checkpoint.bin");
+    let history_path = out_dir.join("history.csv");
+
+    // Steady start at the initial kinematics (also on resume: it builds the solver).
+    let kin0 = maneuver.kinematics(0.0);
+    let at_rest = Kinematics::steady(kin0.v, kin0.alpha);
+    let mut steady = SteadySolver::new(disc, at_rest, super::steady_settings(scenario));
+    let mut steady_iterations = 0;
+    let resume = if options.resume {
+        let checkpoint = Checkpoint::load(&checkpoint_path).map_err(|e| DriverError::Resume {
+            message: e.to_string(),
+        })?;
+        if checkpoint.scenario_digest != scenario.digest
+            || checkpoint.ni != grid.ni
+            || checkpoint.nj != grid.nj
+        {
+            return Err(DriverError::Resume {
+                message: format!(
+                    "{}: written by another scenario or grid; run without --resume to start over",
+                    checkpoint_path.display()
+                ),
+            });
+        }
+        Some(checkpoint)
+    } else {
+        let bar = progress_bar(options, scenario.solver.max_iterations, "steady start");
+        loop {
+            let report = steady.iterate().map_err(|error| DriverError::Diverged {
+                error,
+                out_dir: out_dir.to_path_buf(),
+            })?;
+            steady_iterations = report.iteration;
+            bar.set_position(report.iteration as u64);
+            if steady.converged(&report) || report.iteration >= scenario.solver.max_iterations {
+                break;
+            }
+        }
+        bar.finish_and_clear();
+        None
+    };
+
+    let first_step = resume.as_ref().map_or(0, |c| c.step);
+    let mut integrator = match unsteady.time.scheme {
+        TimeScheme::Bdf2 => {
+            let settings = DualTimeSettings {
+                inner_iterations: unsteady.time.inner_iterations,
+                inner_drop_orders: unsteady.time.inner_drop_orders,
+            };
+            Integrator::Bdf2(Box::new(match &resume {
+                Some(c) => Bdf2::resume(steady, &c.state, &c.previous_state, settings),
+                None => Bdf2::new(steady, settings),
+            }))
+        }
+        TimeScheme::Ssprk3 => {
+            let state = resume
+                .as_ref()
+                .map_or_else(|| steady.state().to_vec(), |c| c.state.clone());
+            Integrator::SspRk3(Box::new(SspRk3::new(
+                steady.discretisation().clone(),
+                state,
+            )))
+        }
+    };
+    let disc_for_output = match &integrator {
+        Integrator::Bdf2(b) => b.solver().discretisation().clone(),
+        Integrator::SspRk3(_) => super::build_discretisation(scenario, grid),
+    };
+
+    let mut rows: Vec<StepRow> = if resume.is_some() {
+        read_history(&history_path, first_step)?
+    } else {
+        let c = disc_for_output.coefficients(integrator.state(), &at_rest);
+        vec![row(0, 0.0, &kin0, [c.cl, c.cd, c.cm], 0, 0.0)]
+    };
+    let mut history =
+        csv::Writer::from_path(&history_path).map_err(|e| csv_error(&history_path, e))?;
+    for r in &rows {
+        history
+            .serialize(r)
+            .map_err(|e| csv_error(&history_path, e))?;
+    }
+    history.flush().map_err(|e| io_error(&history_path, e))?;
+
+    let bar: ProgressBar = progress_bar(options, steps, "time steps");
+    bar.set_position(first_step as u64);
+    for n in first_step..steps {
+        let t = n as f64 * dt;
+        let (c, inner, drop) = integrator.step(maneuver.as_ref(), t, dt).map_err(|error| {
+            DriverError::DivergedStep {
+                step: n + 1,
+                time: t + dt,
+                error,
+                checkpoint: checkpoint_path.clone(),
+            }
+        })?;
+        let kin = maneuver.kinematics(t + dt);
+        let r = row(n + 1, t + dt, &kin, c, inner, drop);
+        history
+            .serialize(&r)
+            .map_err(|e| csv_error(&history_path, e))?;
+        history.flush().map_err(|e| io_error(&history_path, e))?;
+        bar.set_position((n + 1) as u64);
+        bar.set_message(format!(
+            "t = {:.3}  Cl {:.6}  inner {inner} (-{drop:.1})",
+            t + dt,
+            c[0]
+        ));
+        rows.push(r);
+        let every = unsteady.time.checkpoint_every;
+        if every > 0 && (n + 1).is_multiple_of(every) {
+            Checkpoint {
+                step: n + 1,
+                time: t + dt,
+                state: integrator.state().to_vec(),
+                previous_state: integrator.previous_state().to_vec(),
+                scenario_digest: scenario.digest.clone(),
+                ni: grid.ni,
+                nj: grid.nj,
+            }
+            .save(&checkpoint_path)
+            .map_err(|e| DriverError::Resume {
+                message: e.to_string(),
+            })?;
+        }
+        let vtk = unsteady.time.vtk_every;
+        if scenario.output.vtk && vtk > 0 && (n + 1).is_multiple_of(vtk) {
+            super::write_field(
+                &out_dir.join(format!("field_{:06}.vts", n + 1)),
+                grid,
+                &disc_for_output,
+                integrator.state(),
+                scenario.flow.mach,
+            )?;
+        }
+    }
+    bar.finish_and_clear();
+
+    let summary = summarise(
+        scenario,
+        maneuver.as_ref(),
+        dt,
+        &rows,
+        steady_iterations,
+        start,
+    )?;
+    if scenario.output.plots {
+        plot_loops(out_dir, &rows)?;
+    }
+    write_json(&out_dir.join("summary.json"), &summary.to_json())?;
+    Ok(summary)
+}
+
+fn row(step: usize, t: f64, kin: &Kinematics, c: [f64; 3], inner: usize, drop: f64) -> StepRow {
+    StepRow {
+        step,
+        t,
+        s: kin.v * t,
+        alpha_deg: kin.alpha.to_degrees(),
+        alpha_dot: kin.alpha_dot,
+        q: kin.q,
+        cl: c[0],
+        cd: c[1],
+        cm: c[2],
+        inner_iterations: inner,
+        inner_drop_orders: drop,
+    }
+}
+
+/// The rows of an earlier run's history up to `last_step`, to continue it.
+fn read_history(path: &PathBuf, last_step: usize) -> Result<Vec<StepRow>, DriverError> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| DriverError::Resume {
+        message: format!("{}: {e}", path.display()),
+    })?;
+    let mut rows = Vec::new();
+    for r in reader.deserialize::<StepRow>() {
+        let r = r.map_err(|e| DriverError::Resume {
+            message: format!("{}: {e}", path.display()),
+        })?;
+        if r.step <= last_step {
+            rows.push(r);
+        }
+    }
+    Ok(rows)
+}
+
+fn summarise(
+    scenario: &Scenario,
+    maneuver: &dyn Maneuver,
+    dt: f64,
+    rows: &[StepRow],
+    steady_iterations: usize,
+    start: Instant,
+) -> Result<UnsteadySummary, OutputError> {
+    let last = rows.last().cloned();
+    let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    let analyse = |y: Vec<f64>| -> (Vec<CycleStats>, Vec<CycleChange>, Option<CycleSummary>) {
+        let Some(period) = maneuver.period() else {
+            return (vec![], vec![], None);
+        };
+        let stats = cycle_statistics(&t, &y, period).unwrap_or_default();
+        let changes = cycle_changes(&stats);
+        let summary = stats.last().map(|s| {
+            let change = changes.last().filter(|c| c.cycle == s.cycle);
+            CycleSummary {
+                mean: s.mean,
+                amplitude: s.amplitude,
+                phase_deg: s.phase_deg,
+                mean_cycle_change: change.map(|c| c.mean_change),
+                amplitude_cycle_change_pct: change.and_then(|c| c.amplitude_change_percent),
+                phase_cycle_change_deg: change.map(|c| c.phase_change_deg),
+            }
+        });
+        (stats, changes, summary)
+    };
+    let (cl_cycles, cl_cycle_changes, cl_cycle) = analyse(rows.iter().map(|r| r.cl).collect());
+    let (cm_cycles, cm_cycle_changes, cm_cycle) = analyse(rows.iter().map(|r| r.cm).collect());
+    let stepped: Vec<&StepRow> = rows.iter().filter(|r| r.step > 0).collect();
+    let mean_inner = if stepped.is_empty() {
+        0.0
+    } else {
+        stepped
+            .iter()
+            .map(|r| r.inner_iterations as f64)
+            .sum::<f64>()
+            / stepped.len() as f64
+    };
+    let min_drop = stepped
+        .iter()
+        .map(|r| r.inner_drop_orders)
+        .fold(f64::INFINITY, f64::min);
+    Ok(UnsteadySummary {
+        case: scenario.case.name.clone(),
+        motion: maneuver.describe(),
+        mach: scenario.flow.mach,
+        dt,
+        steps: last.as_ref().map_or(0, |r| r.step),
+        t_end: last.as_ref().map_or(0.0, |r| r.t),
+        cl: last.as_ref().map_or(0.0, |r| r.cl),
+        cd: last.as_ref().map_or(0.0, |r| r.cd),
+        cm: last.as_ref().map_or(0.0, |r| r.cm),
+        steady_iterations,
+        mean_inner_iterations: mean_inner,
+        min_inner_drop_orders: if min_drop.is_finite() { min_drop } else { 0.0 },
+        wall_seconds: start.elapsed().as_secs_f64(),
+        cl_cycle,
+        cm_cycle,
+        cl_cycles,
+        cm_cycles,
+        cl_cycle_changes,
+        cm_cycle_changes,
+    })
+}
+
+/// `loops.png`: Cl(alpha) and Cm(alpha) loops, and Cl(t).
+fn plot_loops(out_dir: &Path, rows: &[StepRow]) -> Result<(), OutputError> {
+    let series = |label: &str, f: &dyn Fn(&StepRow) -> (f64, f64)| {
+        Series::new(label, rows.iter().map(f).collect(), SeriesStyle::Line)
+    };
+    let charts = [
+        Chart {
+            title: "Lift loop".into(),
+            x_label: "alpha [deg]".into(),
+            y_label: "Cl".into(),
+            series: vec![series("Cl", &|r| (r.alpha_deg, r.cl))],
+            ..Chart::default()
+        },
+        Chart {
+            title: "Moment loop (about the pivot, nose up positive)".into(),
+            x_label: "alpha [deg]".into(),
+            y_label: "Cm".into(),
+            series: vec![series("Cm", &|r| (r.alpha_deg, r.cm))],
+            ..Chart::default()
+        },
+        Chart {
+            title: "Lift history".into(),
+            x_label: "s = V t / c [chords travelled]".into(),
+            y_label: "Cl".into(),
+            series: vec![series("Cl", &|r| (r.s, r.cl))],
+            ..Chart::default()
+        },
+    ];
+    save_png(&out_dir.join("loops.png"), &charts, 3)
+}
