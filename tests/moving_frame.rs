@@ -5,7 +5,10 @@
 //! body (the inner boundary is a far field too) the semi-discrete equations must reproduce its
 //! time derivative up to a truncation error that falls at second order with the grid. A wrong
 //! sign in any frame term (Coriolis, centrifugal, angular or linear acceleration) leaves an
-//! error of order one instead.
+//! error of order one instead. That is checked on the plain discretisation
+//! (`uncorrected_residual`); the residual the solvers use subtracts this truncation error of
+//! the undisturbed flow, which makes it exact to round-off and the lift of a steady pull-up
+//! independent of the far-field radius.
 
 use aerosens::flow::{Discretisation, FluxScheme, InnerBoundary, Reconstruction};
 use aerosens::gas::Gas;
@@ -67,7 +70,14 @@ fn consistency_error(ni: usize, nj: usize, flow: &Kinematics, kin: &Kinematics) 
     let state = disc.free_stream(flow);
     let mut ws = disc.workspace();
     let mut res = vec![[0.0; 4]; state.len()];
-    disc.residual(&state, kin, &mut ws, &mut res);
+    disc.uncorrected_residual(
+        &state,
+        kin,
+        &mut ws,
+        &mut res,
+        InnerBoundary::FarField,
+        false,
+    );
     let (w, n) = (kin.wind_direction(), kin.lift_direction());
     let dw = [
         kin.v_dot * w[0] + kin.v * kin.alpha_dot * n[0],
@@ -134,4 +144,44 @@ fn a_wrong_relative_flow_is_detected() {
         error > 100.0 * right && error > 0.1 * size,
         "{error:e} vs {right:e}, {size:e}"
     );
+}
+
+/// With the background correction the undisturbed flow of the rotating frame is an exact
+/// discrete solution: `R + area dU/dt = 0` to round-off in every cell.
+#[test]
+fn corrected_residual_keeps_the_undisturbed_flow_exactly() {
+    let kin = general_motion();
+    let grid = annulus(64, 16);
+    let disc = frame_disc(&grid);
+    let state = disc.free_stream(&kin);
+    let mut ws = disc.workspace();
+    let mut corrected = vec![[0.0; 4]; state.len()];
+    let mut plain = vec![[0.0; 4]; state.len()];
+    disc.residual(&state, &kin, &mut ws, &mut corrected);
+    disc.uncorrected_residual(
+        &state,
+        &kin,
+        &mut ws,
+        &mut plain,
+        InnerBoundary::FarField,
+        false,
+    );
+    // corrected = plain - (plain + area dU/dt), so corrected + area dU/dt = 0 up to round-off
+    // of the sum; compare with the size of the fluxes.
+    let (w, n) = (kin.wind_direction(), kin.lift_direction());
+    let dw = [
+        kin.v_dot * w[0] + kin.v * kin.alpha_dot * n[0],
+        kin.v_dot * w[1] + kin.v * kin.alpha_dot * n[1],
+    ];
+    let mut worst = 0.0f64;
+    for (k, c) in disc.metrics.centroid.iter().enumerate() {
+        let u = kin.local_relative_wind(*c);
+        let du = [dw[0] - kin.q_dot * c[1], dw[1] + kin.q_dot * c[0]];
+        let exact = [0.0, du[0], du[1], u[0] * du[0] + u[1] * du[1]];
+        for q in 0..4 {
+            let a = disc.metrics.area[k];
+            worst = worst.max((corrected[k][q] + a * exact[q]).abs() / a.max(1.0));
+        }
+    }
+    assert!(worst < 1e-12, "{worst:e}");
 }

@@ -2,13 +2,13 @@
 //! maneuver, with the history written as it goes, checkpoints, VTK snapshots, loops and the
 //! per-cycle summary.
 //!
-//! The steady start is the converged flow at the initial speed and angle of attack with the
-//! rates at zero. A steady flow with the initial rates of a pitching motion is not a solution
-//! of the body-frame equations the undisturbed air satisfies (with `alpha_dot = q` and
-//! `a0 = 0` the undisturbed flow carries a pressure gradient `rho omega x W`), and measured on
-//! a 64 x 24 grid its lift at `q = 2.8e-4` moves by 0.06 with a far field at 50 chords and by
-//! 0.028 at 20 chords, an artefact of the domain. From rest the start is a transient that
-//! the per-cycle summary measures.
+//! The start is the converged steady flow at the initial speed, angle of attack and pitch
+//! rate with `alpha_dot = 0`: a steady pull-up, the one steady state with a pitch rate whose
+//! undisturbed air is at rest. Starting at rest instead, the sudden pitch rate of the first
+//! step sets the far field rotating at `q r` while the interior lags, and the lift of a
+//! 0.2-degree pitching case drifted by 15 % in the first cycle on a far field at 50 chords;
+//! from the pull-up the loops are periodic from the first cycle (64 x 24 grid, far field at 20
+//! and 50 chords within 0.3 %).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -278,8 +278,11 @@ pub(super) fn run_unsteady(
 
     // Steady start at the initial kinematics (also on resume: it builds the solver).
     let kin0 = maneuver.kinematics(0.0);
-    let at_rest = Kinematics::steady(kin0.v, kin0.alpha);
-    let mut steady = SteadySolver::new(disc, at_rest, super::steady_settings(scenario));
+    let start_kinematics = Kinematics {
+        q: kin0.q,
+        ..Kinematics::steady(kin0.v, kin0.alpha)
+    };
+    let mut steady = SteadySolver::new(disc, start_kinematics, super::steady_settings(scenario));
     let mut steady_iterations = 0;
     let resume = if options.resume {
         let checkpoint = Checkpoint::load(&checkpoint_path).map_err(|e| DriverError::Resume {
@@ -344,7 +347,7 @@ pub(super) fn run_unsteady(
     let mut rows: Vec<StepRow> = if resume.is_some() {
         read_history(&history_path, first_step)?
     } else {
-        let c = disc_for_output.coefficients(integrator.state(), &at_rest);
+        let c = disc_for_output.coefficients(integrator.state(), &start_kinematics);
         vec![row(0, 0.0, &kin0, [c.cl, c.cd, c.cm], 0, 0.0)]
     };
     let mut history =

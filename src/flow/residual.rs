@@ -81,6 +81,12 @@ pub struct Workspace<T> {
     pub wall_pressure: Vec<T>,
     /// Force coefficients of the state last evaluated.
     pub coefficients: ForceCoefficients<T>,
+    /// The discretisation error of the undisturbed relative flow of a rotating frame,
+    /// subtracted from the residual (see [`Discretisation::residual`]).
+    background: Vec<[T; 4]>,
+    /// The kinematics (real parts) `background` was computed for. Dual kinematics with the
+    /// same real parts are taken to carry the same seeds, as they do within one time step.
+    background_kinematics: Option<[f64; 7]>,
 }
 
 impl Discretisation {
@@ -150,6 +156,8 @@ impl Discretisation {
                 cd: T::cst(0.0),
                 cm: T::cst(0.0),
             },
+            background: vec![zero; ni * nj],
+            background_kinematics: None,
         }
     }
 
@@ -168,12 +176,101 @@ impl Discretisation {
 
     /// Evaluates the residual `res` of the conservative `state`, and leaves the wall pressure
     /// and force coefficients of that state in the workspace.
+    ///
+    /// In a rotating frame the undisturbed relative flow `W - omega z x r` is not uniform, and
+    /// its own discretisation error, integrated over a far field of tens of chords where its
+    /// speed grows like `q r`, is a spurious circulation of the size of the airfoil's. The
+    /// residual therefore subtracts that error, `R_0(U_inf; kin) + area dU_inf/dt` with `R_0`
+    /// the residual on the grid without body ([`Discretisation::uncorrected_residual`] with a
+    /// far field at `j = 0` and no vortex correction): the scheme stays consistent and second
+    /// order, and the undisturbed flow becomes an exact discrete solution. Without rotation
+    /// the correction is zero to round-off and is skipped.
     pub fn residual<T: Real>(
         &self,
         state: &[[T; 4]],
         kin: &Kinematics<T>,
         ws: &mut Workspace<T>,
         res: &mut [[T; 4]],
+    ) {
+        let rotating = kin.omega().value() != 0.0 || kin.omega_dot().value() != 0.0;
+        if rotating {
+            self.update_background(kin, ws);
+        }
+        self.uncorrected_residual(
+            state,
+            kin,
+            ws,
+            res,
+            self.inner_boundary,
+            self.vortex_correction,
+        );
+        if rotating {
+            res.par_iter_mut()
+                .zip(ws.background.par_iter())
+                .for_each(|(r, b)| {
+                    for q in 0..4 {
+                        r[q] -= b[q];
+                    }
+                });
+        }
+    }
+
+    /// Recomputes the background correction of [`Discretisation::residual`] if `kin` changed.
+    fn update_background<T: Real>(&self, kin: &Kinematics<T>, ws: &mut Workspace<T>) {
+        let key = [
+            kin.v,
+            kin.v_dot,
+            kin.alpha.value(),
+            kin.alpha_dot.value(),
+            kin.alpha_ddot.value(),
+            kin.q.value(),
+            kin.q_dot.value(),
+        ];
+        if ws.background_kinematics == Some(key) {
+            return;
+        }
+        let undisturbed = self.free_stream(kin);
+        let mut background = std::mem::take(&mut ws.background);
+        self.uncorrected_residual(
+            &undisturbed,
+            kin,
+            ws,
+            &mut background,
+            InnerBoundary::FarField,
+            false,
+        );
+        // dU/dt of the undisturbed flow at each centroid: rho = 1, p = p_inf,
+        // du/dt = dW/dt - omega_dot z x r with dW/dt = V_dot w + V alpha_dot n_L.
+        let (w, n) = (kin.wind_direction(), kin.lift_direction());
+        let dw = [
+            w[0] * kin.v_dot + n[0] * kin.alpha_dot * kin.v,
+            w[1] * kin.v_dot + n[1] * kin.alpha_dot * kin.v,
+        ];
+        for (k, b) in background.iter_mut().enumerate() {
+            let c = self.metrics.centroid[k];
+            let r = [c[0] - self.pivot[0], c[1] - self.pivot[1]];
+            let u = kin.local_relative_wind(r);
+            let du = [dw[0] - kin.q_dot * r[1], dw[1] + kin.q_dot * r[0]];
+            let area = self.metrics.area[k];
+            b[1] += du[0] * area;
+            b[2] += du[1] * area;
+            b[3] += (u[0] * du[0] + u[1] * du[1]) * area;
+        }
+        ws.background = background;
+        ws.background_kinematics = Some(key);
+    }
+
+    /// The residual without the background correction, with the given boundary at `j = 0`
+    /// and far-field vortex correction: the plain finite-volume discretisation of the
+    /// body-frame equations.
+    pub fn uncorrected_residual<T: Real>(
+        &self,
+        state: &[[T; 4]],
+        kin: &Kinematics<T>,
+        ws: &mut Workspace<T>,
+        res: &mut [[T; 4]],
+        inner_boundary: InnerBoundary,
+        vortex_correction: bool,
     ) {
         let (ni, nj) = (self.ni(), self.nj());
         let gas = self.gas;
@@ -195,11 +292,16 @@ impl Discretisation {
         let cl = ws.coefficients.cl;
         for i in 0..ni {
             let interior = ws.prim[ni + i];
-            ws.prim[i] = match self.inner_boundary {
+            ws.prim[i] = match inner_boundary {
                 InnerBoundary::SlipWall => slip_wall_ghost(&interior, self.wall_unit_normal[i]),
                 InnerBoundary::FarField => {
                     let n = self.wall_unit_normal[i];
-                    let exterior = self.exterior_state(kin, self.metrics.j_face_centre[i], cl);
+                    let exterior = self.exterior_state(
+                        kin,
+                        self.metrics.j_face_centre[i],
+                        cl,
+                        vortex_correction,
+                    );
                     far_field_state(&gas, &interior, &exterior, [-n[0], -n[1]])
                 }
             };
@@ -207,7 +309,12 @@ impl Discretisation {
 
         // Far field: characteristic state in both ghost rows.
         for i in 0..ni {
-            let exterior = self.exterior_state(kin, self.metrics.j_face_centre[nj * ni + i], cl);
+            let exterior = self.exterior_state(
+                kin,
+                self.metrics.j_face_centre[nj * ni + i],
+                cl,
+                vortex_correction,
+            );
             let interior = ws.prim[nj * ni + i];
             let b = far_field_state(&gas, &interior, &exterior, self.far_normal[i]);
             ws.prim[(nj + 1) * ni + i] = b;
@@ -237,7 +344,7 @@ impl Discretisation {
 
         // j-faces: the wall row carries the wall flux, the others the numerical flux.
         let wall_pressure = &ws.wall_pressure;
-        let inner = self.inner_boundary;
+        let inner = inner_boundary;
         ws.j_flux
             .par_chunks_mut(ni)
             .enumerate()
@@ -324,9 +431,15 @@ impl Discretisation {
 
     /// The exterior state of a far-field face centred at `x`: the undisturbed relative flow
     /// there, with the point-vortex perturbation of the current lift if enabled.
-    fn exterior_state<T: Real>(&self, kin: &Kinematics<T>, x: [f64; 2], cl: T) -> [T; 4] {
+    fn exterior_state<T: Real>(
+        &self,
+        kin: &Kinematics<T>,
+        x: [f64; 2],
+        cl: T,
+        vortex_correction: bool,
+    ) -> [T; 4] {
         let r = [x[0] - self.pivot[0], x[1] - self.pivot[1]];
-        if self.vortex_correction {
+        if vortex_correction {
             let offset = [x[0] - VORTEX_CENTRE[0], x[1] - VORTEX_CENTRE[1]];
             let w = vortex_corrected_free_stream(&self.gas, kin.v, kin.alpha, cl, offset);
             // The frame rotation adds its solid-body velocity to the steady vortex field.
