@@ -2,31 +2,27 @@
 //! quarter chord, alpha = 5 + 0.2 sin(2 V k t) deg, k = 0.0814, flow only, BDF2 dual time
 //! stepping. For 64, 128 and 256 steps per period: wall time per period and the Cl amplitude
 //! of the second period, so the step count that converges the amplitude within 0.5 % can be
-//! read off. Run with `cargo bench --bench unsteady`.
+//! read off. Run with `cargo bench --bench unsteady [-- STEPS ...]` (default 64 128 256).
 
 use std::time::Instant;
 
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::kinematics::Kinematics;
+use aerosens::maneuver::{ForcedPitch, Maneuver};
 use aerosens::scenario::Scenario;
 use aerosens::time::{Bdf2, DualTimeSettings, SteadySolver};
 
-const MACH: f64 = 0.5;
-const K: f64 = 0.0814;
+/// The reference motion.
+fn motion() -> ForcedPitch {
+    ForcedPitch::new(0.5, 5.0, 0.2, 0.0814).expect("valid reference motion")
+}
 
-fn pitch(t: f64) -> Kinematics {
-    let (a0, a1) = (5f64.to_radians(), 0.2f64.to_radians());
-    let w = 2.0 * MACH * K;
-    let alpha_dot = a1 * w * (w * t).cos();
-    let alpha_ddot = -a1 * w * w * (w * t).sin();
+/// The start: the steady pull-up at the initial pitch rate (as the unsteady driver does).
+fn start_kinematics() -> Kinematics {
+    let k = motion().kinematics(0.0);
     Kinematics {
-        v: MACH,
-        v_dot: 0.0,
-        alpha: a0 + a1 * (w * t).sin(),
-        alpha_dot,
-        alpha_ddot,
-        q: alpha_dot,
-        q_dot: alpha_ddot,
+        q: k.q,
+        ..Kinematics::steady(k.v, k.alpha)
     }
 }
 
@@ -44,12 +40,22 @@ fn main() {
     let grid = build_grid(&scenario).expect("default grid");
     let disc = build_discretisation(&scenario, &grid);
     let start = Instant::now();
-    let mut steady = SteadySolver::new(disc, pitch(0.0), steady_settings(&scenario));
+    let mut steady = SteadySolver::new(disc, start_kinematics(), steady_settings(&scenario));
     converge(&mut steady);
     println!("steady start: {:.1} s", start.elapsed().as_secs_f64());
-    let period = 2.0 * std::f64::consts::PI / (2.0 * MACH * K);
+    let maneuver = motion();
+    let period = maneuver.period().expect("periodic");
     let mut amplitudes = Vec::new();
-    for steps in [64usize, 128, 256] {
+    let counts: Vec<usize> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let counts = if counts.is_empty() {
+        vec![64, 128, 256]
+    } else {
+        counts
+    };
+    for &steps in &counts {
         let mut bdf2 = Bdf2::new(steady.clone(), DualTimeSettings::default());
         let dt = period / steps as f64;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -57,7 +63,7 @@ fn main() {
         let mut second_period_seconds = 0.0;
         for n in 1..=2 * steps {
             let t0 = Instant::now();
-            let report = bdf2.step(&pitch(n as f64 * dt), dt).expect("step");
+            let report = bdf2.step(&maneuver.kinematics(n as f64 * dt), dt).expect("step");
             if n > steps {
                 second_period_seconds += t0.elapsed().as_secs_f64();
                 lo = lo.min(report.coefficients.cl);
@@ -75,10 +81,10 @@ fn main() {
         );
         amplitudes.push(amplitude);
     }
-    let finest = amplitudes[2];
-    for (steps, a) in [64, 128].iter().zip(&amplitudes) {
+    let (finest, finest_steps) = (amplitudes[amplitudes.len() - 1], counts[counts.len() - 1]);
+    for (steps, a) in counts.iter().zip(&amplitudes) {
         println!(
-            "{steps} steps/period: amplitude differs from 256 by {:+.2} %",
+            "{steps} steps/period: amplitude differs from {finest_steps} by {:+.2} %",
             (a - finest) / finest * 100.0
         );
     }
