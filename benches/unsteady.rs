@@ -63,7 +63,9 @@ fn main() {
         let mut second_period_seconds = 0.0;
         for n in 1..=2 * steps {
             let t0 = Instant::now();
-            let report = bdf2.step(&maneuver.kinematics(n as f64 * dt), dt).expect("step");
+            let report = bdf2
+                .step(&maneuver.kinematics(n as f64 * dt), dt)
+                .expect("step");
             if n > steps {
                 second_period_seconds += t0.elapsed().as_secs_f64();
                 lo = lo.min(report.coefficients.cl);

@@ -234,6 +234,12 @@ pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
         residual_drop_orders: s.residual_drop_orders,
         first_order_iterations: s.first_order_iterations,
         krylov_dimension: s.krylov_dimension,
+        preconditioner: match s.preconditioner {
+            scenario::Preconditioner::BlockGaussSeidel => {
+                crate::time::Preconditioner::BlockGaussSeidel
+            }
+            scenario::Preconditioner::LuSgs => crate::time::Preconditioner::LuSgs,
+        },
         ..SteadySettings::default()
     }
 }

@@ -61,11 +61,11 @@ pub struct Discretisation {
     /// The boundary at `j = 0`.
     pub inner_boundary: InnerBoundary,
     /// Unit outward normals of the far-field faces.
-    far_normal: Vec<[f64; 2]>,
+    pub(crate) far_normal: Vec<[f64; 2]>,
     /// Unit normals of the wall faces (into the fluid).
-    wall_unit_normal: Vec<[f64; 2]>,
+    pub(crate) wall_unit_normal: Vec<[f64; 2]>,
     /// Linear-extrapolation weight of the wall pressure, `p_w = p_0 + w (p_0 - p_1)`.
-    wall_extrapolation: Vec<f64>,
+    pub(crate) wall_extrapolation: Vec<f64>,
 }
 
 /// Scratch arrays of one residual evaluation, allocated once per solver.
@@ -431,7 +431,7 @@ impl Discretisation {
 
     /// The exterior state of a far-field face centred at `x`: the undisturbed relative flow
     /// there, with the point-vortex perturbation of the current lift if enabled.
-    fn exterior_state<T: Real>(
+    pub(crate) fn exterior_state<T: Real>(
         &self,
         kin: &Kinematics<T>,
         x: [f64; 2],
@@ -452,14 +452,14 @@ impl Discretisation {
 
 /// The frame quantities the non-inertial source terms need, evaluated once per residual.
 #[derive(Debug, Clone, Copy)]
-struct FrameTerms<T> {
-    a0: [T; 2],
-    omega: T,
-    omega_dot: T,
+pub(crate) struct FrameTerms<T> {
+    pub(crate) a0: [T; 2],
+    pub(crate) omega: T,
+    pub(crate) omega_dot: T,
 }
 
 impl<T: Real> FrameTerms<T> {
-    fn new(kin: &Kinematics<T>) -> Self {
+    pub(crate) fn new(kin: &Kinematics<T>) -> Self {
         Self {
             a0: kin.frame_acceleration(),
             omega: kin.omega(),
@@ -472,7 +472,7 @@ impl<T: Real> FrameTerms<T> {
     /// `a_f = a0 + omega_dot z x r + 2 omega z x u - omega^2 r`, and only the non-Coriolis part
     /// does work.
     #[inline]
-    fn source(&self, w: &[T; 4], r: [f64; 2]) -> [T; 4] {
+    pub(crate) fn source(&self, w: &[T; 4], r: [f64; 2]) -> [T; 4] {
         let [rho, u, v, _] = *w;
         let om2 = self.omega * self.omega;
         let ax = self.a0[0] - self.omega_dot * r[1] - om2 * r[0];

@@ -32,8 +32,8 @@ use serde::Deserialize;
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use schema::{
     CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, HarmonicMotion, HistoryMotion,
-    MotionConfig, NacaSection, OGridSettings, OutputConfig, RampMotion, Reconstruction,
-    SolverConfig, TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady,
+    MotionConfig, NacaSection, OGridSettings, OutputConfig, Preconditioner, RampMotion,
+    Reconstruction, SolverConfig, TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady,
 };
 
 /// The default scenario (`scenarios/naca0012_steady.toml`): NACA 0012, M = 0.5,

@@ -258,6 +258,8 @@ pub struct SolverConfig {
     /// Krylov vectors of each Newton-GMRES step; default 20. 0 makes every iteration a
     /// single LU-SGS sweep pair.
     pub krylov_dimension: usize,
+    /// Preconditioner of the Newton-GMRES steps; default [`Preconditioner::BlockGaussSeidel`].
+    pub preconditioner: Preconditioner,
     /// Worker threads; default 0, meaning all cores.
     pub threads: usize,
 }
@@ -277,9 +279,23 @@ impl Default for SolverConfig {
             residual_drop_orders: steady.residual_drop_orders,
             first_order_iterations: steady.first_order_iterations,
             krylov_dimension: steady.krylov_dimension,
+            preconditioner: match steady.preconditioner {
+                crate::time::Preconditioner::BlockGaussSeidel => Preconditioner::BlockGaussSeidel,
+                crate::time::Preconditioner::LuSgs => Preconditioner::LuSgs,
+            },
             threads: 0,
         }
     }
+}
+
+/// Preconditioner of the implicit iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preconditioner {
+    /// Symmetric Gauss-Seidel with the first-order block Jacobian.
+    BlockGaussSeidel,
+    /// LU-SGS (scalar diagonal, no stored Jacobian).
+    LuSgs,
 }
 
 /// Numerical flux at a cell face.

@@ -93,9 +93,15 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
         solver.cfl,
         solver.cfl_growth,
         solver.cfl_max,
-        match solver.krylov_dimension {
-            0 => "LU-SGS".to_owned(),
-            m => format!("Newton-GMRES({m}) preconditioned by LU-SGS"),
+        {
+            let sweeps = match solver.preconditioner {
+                super::Preconditioner::BlockGaussSeidel => "block Gauss-Seidel",
+                super::Preconditioner::LuSgs => "LU-SGS",
+            };
+            match solver.krylov_dimension {
+                0 => format!("{sweeps} sweeps"),
+                m => format!("Newton-GMRES({m}) preconditioned by {sweeps}"),
+            }
         }
     )?;
     let threads = match solver.threads {

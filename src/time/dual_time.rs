@@ -2,7 +2,8 @@
 //! iteration of [`SteadySolver`] for the inner problems.
 //!
 //! Each physical step solves `area (3 U^(n+1) - 4 U^n + U^(n-1)) / (2 dt) + R(U^(n+1)) = 0`
-//! with the kinematics of `t^(n+1)`, iterating in pseudo time until the inner residual has
+//! with the kinematics of `t^(n+1)`, iterating in pseudo time until the inner residual (the
+//! norm over all four equations) has
 //! dropped by the requested orders or the iteration limit is reached, always from the largest
 //! pseudo-time CFL number. The first step of a
 //! run started from a steady flow takes `U^(-1) = U^0`, which keeps second order because
@@ -109,12 +110,17 @@ impl Bdf2 {
             inner_drop_orders: 0.0,
             krylov_iterations: 0,
         };
+        // The inner convergence is measured on all four equations together: a change of
+        // the kinematics first unbalances the momentum, not the mass.
+        let mut first = None;
         for _ in 0..self.settings.inner_iterations {
             let it = self.solver.iterate()?;
+            let norm = it.residual.iter().map(|r| r * r).sum::<f64>().sqrt();
+            let first = *first.get_or_insert(norm);
             report.inner_iterations += 1;
             report.krylov_iterations += it.krylov_iterations;
-            report.inner_drop_orders = it.drop_orders;
-            if it.drop_orders >= self.settings.inner_drop_orders {
+            report.inner_drop_orders = (first / norm).log10();
+            if report.inner_drop_orders >= self.settings.inner_drop_orders {
                 break;
             }
         }

@@ -8,4 +8,6 @@ pub mod steady;
 
 pub use dual_time::{Bdf2, DualTimeSettings, StepReport};
 pub use ssprk3::SspRk3;
-pub use steady::{IterationReport, PhysicalTime, SolverError, SteadySettings, SteadySolver};
+pub use steady::{
+    IterationReport, PhysicalTime, Preconditioner, SolverError, SteadySettings, SteadySolver,
+};

@@ -10,9 +10,10 @@
 //!
 //! With `krylov_dimension > 0` each iteration is instead an inexact Newton step of pseudo-time
 //! continuation, `(area/dt + dR/dU) dU = -R(U)`, solved by GMRES with the exact Jacobian-vector
-//! product `dR/dU v = (R(U + e v) - R(U)) / e` (finite difference of the one residual) and the
-//! LU-SGS sweeps above as right preconditioner (Luo, Baum and Lohner 1998). The CFL number can
-//! then grow without bound and convergence becomes nearly quadratic near the solution.
+//! product `dR/dU v = (R(U + e v) - R(U)) / e` (finite difference of the one residual), right
+//! preconditioned by symmetric block Gauss-Seidel sweeps of the first-order block Jacobian
+//! ([`Preconditioner::BlockGaussSeidel`], the default) or by the LU-SGS sweeps above (Luo,
+//! Baum and Lohner 1998).
 //!
 //! The same iteration converges the inner problems of dual time stepping: with a physical-time
 //! term `area (c U + h)` added to the residual (BDF2: `c = 3/(2 dt)`,
@@ -25,6 +26,7 @@ use num_dual::Dual64;
 use rayon::prelude::*;
 
 use crate::flow::flux::euler_flux;
+use crate::flow::jacobian::BlockJacobian;
 use crate::flow::reconstruction::Reconstruction;
 use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
@@ -53,6 +55,20 @@ pub struct SteadySettings {
     pub krylov_dimension: usize,
     /// Relative residual the GMRES solve stops at (inexact Newton forcing term); default 0.05.
     pub krylov_tolerance: f64,
+    /// The preconditioner (and, without Krylov vectors, the stationary iteration); default
+    /// [`Preconditioner::BlockGaussSeidel`].
+    pub preconditioner: Preconditioner,
+}
+
+/// How the implicit operator is approximately inverted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Preconditioner {
+    /// Symmetric Gauss-Seidel with the exact first-order block Jacobian
+    /// ([`BlockJacobian`]), assembled every iteration.
+    #[default]
+    BlockGaussSeidel,
+    /// LU-SGS: scalar diagonal, Rusanov off-diagonal blocks, no storage.
+    LuSgs,
 }
 
 impl Default for SteadySettings {
@@ -67,6 +83,7 @@ impl Default for SteadySettings {
             omega: 1.0,
             krylov_dimension: 20,
             krylov_tolerance: 0.05,
+            preconditioner: Preconditioner::default(),
         }
     }
 }
@@ -118,6 +135,7 @@ pub struct SteadySolver {
     delta: Vec<[f64; 4]>,
     workspace: Workspace<f64>,
     newton: Option<NewtonKrylov>,
+    jacobian: Option<BlockJacobian>,
     lambda_i: Vec<f64>,
     lambda_j: Vec<f64>,
     diagonal: Vec<f64>,
@@ -147,8 +165,11 @@ impl SteadySolver {
             rhs: vec![[0.0; 4]; n],
             pseudo_time: vec![0.0; n],
         });
+        let jacobian = (settings.preconditioner == Preconditioner::BlockGaussSeidel)
+            .then(|| BlockJacobian::new(ni, nj));
         Self {
             newton,
+            jacobian,
             disc,
             target,
             settings,
@@ -272,6 +293,9 @@ impl SteadySolver {
             return Err(self.diverged(k, "non-finite residual"));
         }
         self.spectral_radii();
+        if let Some(jacobian) = &mut self.jacobian {
+            jacobian.assemble(&self.disc, &self.state, &self.kinematics, &self.time_term);
+        }
         report.krylov_iterations = self.solve_increment();
         self.update()?;
         self.cfl = (self.cfl * self.settings.cfl_growth).min(self.settings.cfl_max);
@@ -371,9 +395,14 @@ impl SteadySolver {
             omega: self.settings.omega,
         };
         let state = &self.state;
+        let jacobian = self.jacobian.as_ref();
+        let precondition_cells = |v: &[[f64; 4]], out: &mut [[f64; 4]]| match jacobian {
+            Some(j) => j.apply(v, out),
+            None => sweep.apply(state, v, out),
+        };
         let Some(nk) = self.newton.as_mut() else {
             let rhs: Vec<[f64; 4]> = self.res.iter().map(|r| r.map(|x| -x)).collect();
-            sweep.apply(state, &rhs, &mut self.delta);
+            precondition_cells(&rhs, &mut self.delta);
             return 0;
         };
         for (b, r) in nk.rhs.iter_mut().zip(&self.res) {
@@ -428,7 +457,7 @@ impl SteadySolver {
             }
         };
         let precondition = |v: &[f64], out: &mut [f64]| {
-            sweep.apply(state, v.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
+            precondition_cells(v.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
         };
         let report = gmres.solve(
             rhs.as_flattened(),
