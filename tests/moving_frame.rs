@@ -56,6 +56,18 @@ fn general_motion() -> Kinematics {
     }
 }
 
+/// `dU/dt` of the exact relative flow at a point `c` from the pivot: `rho = 1`, `p = p_inf`,
+/// `du/dt = dW/dt - q_dot z x c` with `dW/dt = V_dot w + V alpha_dot n_L`.
+fn exact_rate(kin: &Kinematics, c: [f64; 2]) -> [f64; 4] {
+    let (w, n) = (kin.wind_direction(), kin.lift_direction());
+    let u = kin.local_relative_wind(c);
+    let du = [
+        kin.v_dot * w[0] + kin.v * kin.alpha_dot * n[0] - kin.q_dot * c[1],
+        kin.v_dot * w[1] + kin.v * kin.alpha_dot * n[1] + kin.q_dot * c[0],
+    ];
+    [0.0, du[0], du[1], u[0] * du[0] + u[1] * du[1]]
+}
+
 /// Mean over the interior cells of `|R/area + dU/dt|` for the relative flow of the motion
 /// `flow` seen from a frame moving as `kin` (exact when they are the same), and the mean of
 /// `|dU/dt|` itself (the size of the frame effects). The mean (L1 norm) is used because the
@@ -78,11 +90,6 @@ fn consistency_error(ni: usize, nj: usize, flow: &Kinematics, kin: &Kinematics) 
         InnerBoundary::FarField,
         false,
     );
-    let (w, n) = (kin.wind_direction(), kin.lift_direction());
-    let dw = [
-        kin.v_dot * w[0] + kin.v * kin.alpha_dot * n[0],
-        kin.v_dot * w[1] + kin.v * kin.alpha_dot * n[1],
-    ];
     let (mut err, mut size) = (0.0, 0.0);
     let interior = 2 * ni..(nj - 2) * ni;
     for (k, c) in disc
@@ -93,9 +100,7 @@ fn consistency_error(ni: usize, nj: usize, flow: &Kinematics, kin: &Kinematics) 
         .take(interior.end)
         .skip(interior.start)
     {
-        let u = kin.local_relative_wind(*c);
-        let du = [dw[0] - kin.q_dot * c[1], dw[1] + kin.q_dot * c[0]];
-        let exact = [0.0, du[0], du[1], u[0] * du[0] + u[1] * du[1]];
+        let exact = exact_rate(kin, *c);
         for q in 0..4 {
             let e = res[k][q] / disc.metrics.area[k] + exact[q];
             err += e.abs();
@@ -168,16 +173,9 @@ fn corrected_residual_keeps_the_undisturbed_flow_exactly() {
     );
     // corrected = plain - (plain + area dU/dt), so corrected + area dU/dt = 0 up to round-off
     // of the sum; compare with the size of the fluxes.
-    let (w, n) = (kin.wind_direction(), kin.lift_direction());
-    let dw = [
-        kin.v_dot * w[0] + kin.v * kin.alpha_dot * n[0],
-        kin.v_dot * w[1] + kin.v * kin.alpha_dot * n[1],
-    ];
     let mut worst = 0.0f64;
     for (k, c) in disc.metrics.centroid.iter().enumerate() {
-        let u = kin.local_relative_wind(*c);
-        let du = [dw[0] - kin.q_dot * c[1], dw[1] + kin.q_dot * c[0]];
-        let exact = [0.0, du[0], du[1], u[0] * du[0] + u[1] * du[1]];
+        let exact = exact_rate(&kin, *c);
         for q in 0..4 {
             let a = disc.metrics.area[k];
             worst = worst.max((corrected[k][q] + a * exact[q]).abs() / a.max(1.0));
