@@ -21,7 +21,7 @@ fn end_time() -> f64 {
     motion().period().expect("periodic") / 8.0
 }
 
-/// The steady flow at the initial kinematics of the pitching motion.
+/// The steady pull-up at the initial pitch rate, the start the unsteady driver uses.
 fn initial_flow() -> SteadySolver {
     let scenario = Scenario::from_toml_str_with_overrides(
         EMBEDDED_DEFAULT_TOML,
@@ -38,7 +38,12 @@ fn initial_flow() -> SteadySolver {
     .unwrap();
     let grid = build_grid(&scenario).unwrap();
     let disc = build_discretisation(&scenario, &grid);
-    let mut solver = SteadySolver::new(disc, pitch(0.0), steady_settings(&scenario));
+    let k0 = pitch(0.0);
+    let start = Kinematics {
+        q: k0.q,
+        ..Kinematics::steady(k0.v, k0.alpha)
+    };
+    let mut solver = SteadySolver::new(disc, start, steady_settings(&scenario));
     loop {
         let report = solver.iterate().unwrap();
         if report.drop_orders >= 12.0 {
@@ -67,8 +72,8 @@ fn bdf2_lift(steps: usize) -> f64 {
 
 #[test]
 fn bdf2_is_second_order() {
-    let reference = bdf2_lift(256);
-    let errors: Vec<f64> = [8, 16, 32]
+    let reference = bdf2_lift(512);
+    let errors: Vec<f64> = [16, 32, 64]
         .iter()
         .map(|&n| (bdf2_lift(n) - reference).abs())
         .collect();

@@ -5,9 +5,8 @@
 //! with the kinematics of `t^(n+1)`, iterating in pseudo time until the inner residual (the
 //! norm over all four equations) has
 //! dropped by the requested orders or the iteration limit is reached, always from the largest
-//! pseudo-time CFL number. The first step of a
-//! run started from a steady flow takes `U^(-1) = U^0`, which keeps second order because
-//! `dU/dt = 0` there.
+//! pseudo-time CFL number and from the predictor `2 U^n - U^(n-1)`. The first step is an
+//! implicit Euler step: its one local error of order `dt^2` keeps the run second order.
 
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
@@ -47,18 +46,19 @@ pub struct StepReport {
 /// BDF2 dual time stepping of the flow.
 pub struct Bdf2 {
     solver: SteadySolver,
+    /// The state one step earlier; empty before the first step.
     previous: Vec<[f64; 4]>,
     settings: DualTimeSettings,
 }
 
 impl Bdf2 {
-    /// Starts from the current state of `solver` (normally a converged steady flow), taken
-    /// also as the state one step earlier.
+    /// Starts from the current state of `solver` (normally a converged steady flow); the
+    /// first step is an implicit Euler step, which keeps the scheme second order whatever
+    /// `dU/dt` is at the start.
     pub fn new(solver: SteadySolver, settings: DualTimeSettings) -> Self {
-        let previous = solver.state().to_vec();
         Self {
             solver,
-            previous,
+            previous: Vec::new(),
             settings,
         }
     }
@@ -83,7 +83,7 @@ impl Bdf2 {
         &self.solver
     }
 
-    /// The state one step before the current one.
+    /// The state one step before the current one (empty before the first step).
     pub fn previous_state(&self) -> &[[f64; 4]] {
         &self.previous
     }
@@ -91,17 +91,30 @@ impl Bdf2 {
     /// Advances the flow by `dt` to the time at which the body has the kinematics `kin`.
     pub fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<StepReport, SolverError> {
         let current = self.solver.state().to_vec();
-        let history = current
-            .iter()
-            .zip(&self.previous)
-            .map(|(u, p)| std::array::from_fn(|q| (-4.0 * u[q] + p[q]) / (2.0 * dt)))
-            .collect();
+        let (coefficient, history) = if self.previous.is_empty() {
+            let history = current.iter().map(|u| u.map(|x| -x / dt)).collect();
+            (1.0 / dt, history)
+        } else {
+            let history = current
+                .iter()
+                .zip(&self.previous)
+                .map(|(u, p)| std::array::from_fn(|q| (-4.0 * u[q] + p[q]) / (2.0 * dt)))
+                .collect();
+            // Second-order predictor: the inner iteration starts from 2 U^n - U^(n-1).
+            let predicted: Vec<[f64; 4]> = current
+                .iter()
+                .zip(&self.previous)
+                .map(|(u, p)| std::array::from_fn(|q| 2.0 * u[q] - p[q]))
+                .collect();
+            self.solver.set_state(&predicted);
+            (1.5 / dt, history)
+        };
         self.solver.set_kinematics(*kin);
         // Every step starts its pseudo-time iteration alike, so a run resumed from a
         // checkpoint repeats the uninterrupted one.
         self.solver.set_cfl(self.solver.settings().cfl_max);
         self.solver.set_physical_time(Some(PhysicalTime {
-            coefficient: 1.5 / dt,
+            coefficient,
             history,
         }));
         let mut report = StepReport {
