@@ -20,11 +20,14 @@
 //! - [`kinematics`]: the motion of the body frame at one instant;
 //! - [`maneuver`]: prescribed motions (pitch, plunge, ramps, CSV histories) -> `Kinematics`;
 //! - [`loads`]: force and moment coefficients, surface pressure;
+//! - [`sensitivity`]: tangents of the flow to the motion parameters, stability derivatives;
+//! - [`aero_model`]: the `AeroModel` interface drivers fly with (CFD or reduced-order model);
 //! - [`scenario`]: the user's input file, validated;
 //! - [`driver`]: runs a scenario and writes its results;
 //! - [`checkpoint`]: restart files of unsteady runs;
 //! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary.
 
+pub mod aero_model;
 pub mod checkpoint;
 pub mod driver;
 pub mod flow;
@@ -36,4 +39,5 @@ pub mod maneuver;
 pub mod output;
 pub mod scalar;
 pub mod scenario;
+pub mod sensitivity;
 pub mod time;
