@@ -22,11 +22,28 @@ pub trait Real: DualNum<Primitive = f64> + Copy + Send + Sync {
     fn cst(x: f64) -> Self {
         Self::from(x)
     }
+
+    /// Whether the value and every tangent are zero (a seeded zero is not).
+    fn vanishes(&self) -> bool;
 }
 
-impl Real for f64 {}
-impl Real for Dual64 {}
-impl<const N: usize> Real for DualSVec64<N> {}
+impl Real for f64 {
+    fn vanishes(&self) -> bool {
+        *self == 0.0
+    }
+}
+
+impl Real for Dual64 {
+    fn vanishes(&self) -> bool {
+        self.re == 0.0 && self.eps == 0.0
+    }
+}
+
+impl<const N: usize> Real for DualSVec64<N> {
+    fn vanishes(&self) -> bool {
+        self.re == 0.0 && self.eps.0.is_none_or(|e| e.iter().all(|x| *x == 0.0))
+    }
+}
 
 /// The smaller of two scalars, chosen by real part.
 #[inline]

@@ -35,7 +35,7 @@ fn frame_disc(grid: &Grid) -> Discretisation {
         Gas::default(),
         Metrics::new(grid),
         FluxScheme::Hll,
-        Reconstruction::VanAlbada,
+        Reconstruction::default(),
         false,
         [0.0, 0.0],
     );

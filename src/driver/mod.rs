@@ -215,7 +215,9 @@ pub fn build_discretisation(scenario: &Scenario, grid: &Grid) -> Discretisation 
             scenario::Flux::Hllc => FluxScheme::Hllc,
         },
         match solver.reconstruction {
-            scenario::Reconstruction::Muscl => Reconstruction::VanAlbada,
+            scenario::Reconstruction::Muscl => Reconstruction::VanAlbada {
+                threshold: solver.limiter_threshold,
+            },
             scenario::Reconstruction::FirstOrder => Reconstruction::FirstOrder,
         },
         solver.vortex_correction,

@@ -66,6 +66,8 @@ pub struct Discretisation {
     pub(crate) wall_unit_normal: Vec<[f64; 2]>,
     /// Linear-extrapolation weight of the wall pressure, `p_w = p_0 + w (p_0 - p_1)`.
     pub(crate) wall_extrapolation: Vec<f64>,
+    /// Cell size `sqrt(area)`, which scales the limiter threshold.
+    cell_size: Vec<f64>,
 }
 
 /// Scratch arrays of one residual evaluation, allocated once per solver.
@@ -118,7 +120,9 @@ impl Discretisation {
                 d0 / (d1 - d0)
             })
             .collect();
+        let cell_size = metrics.area.iter().map(|a| a.sqrt()).collect();
         Self {
+            cell_size,
             gas,
             metrics,
             flux,
@@ -192,7 +196,8 @@ impl Discretisation {
         ws: &mut Workspace<T>,
         res: &mut [[T; 4]],
     ) {
-        let rotating = kin.omega().value() != 0.0 || kin.omega_dot().value() != 0.0;
+        // A seeded zero rate rotates the tangent: its correction is not zero.
+        let rotating = !kin.omega().vanishes() || !kin.omega_dot().vanishes();
         if rotating {
             self.update_background(kin, ws);
         }
@@ -325,6 +330,7 @@ impl Discretisation {
         let metrics = &self.metrics;
         let recon = self.reconstruction;
         let flux = self.flux;
+        let size = &self.cell_size;
 
         // i-faces: face (i, j) between cells i-1 and i; the line wraps around the body.
         ws.i_flux
@@ -333,11 +339,18 @@ impl Discretisation {
             .for_each(|(j, fluxes)| {
                 let row = &prim[(j + 1) * ni..(j + 2) * ni];
                 let normals = &metrics.i_normal[j * ni..(j + 1) * ni];
+                let size = &size[j * ni..(j + 1) * ni];
                 for i in 0..ni {
                     let im2 = (i + ni - 2) % ni;
                     let im1 = (i + ni - 1) % ni;
                     let ip1 = (i + 1) % ni;
-                    let (wl, wr) = recon.face_states(&row[im2], &row[im1], &row[i], &row[ip1]);
+                    let (wl, wr) = recon.face_states(
+                        &row[im2],
+                        &row[im1],
+                        &row[i],
+                        &row[ip1],
+                        [size[im1], size[i]],
+                    );
                     fluxes[i] = flux.flux(&gas, &wl, &wr, normals[i]);
                 }
             });
@@ -361,6 +374,7 @@ impl Discretisation {
                                     ghost,
                                     &prim[ni + i],
                                     &prim[2 * ni + i],
+                                    [size[i], size[i]],
                                 );
                                 flux.flux(&gas, &wl, &wr, normals[i])
                             }
@@ -376,7 +390,14 @@ impl Discretisation {
                     &prim[(j + 2) * ni..],
                 );
                 for i in 0..ni {
-                    let (wl, wr) = recon.face_states(&a[i], &b[i], &c[i], &d[i]);
+                    let (wl, wr) = recon.face_states(
+                        &a[i],
+                        &b[i],
+                        &c[i],
+                        &d[i],
+                        // The far-field ghost takes the size of the last cell.
+                        [size[(j - 1) * ni + i], size[j.min(nj - 1) * ni + i]],
+                    );
                     fluxes[i] = flux.flux(&gas, &wl, &wr, normals[i]);
                 }
             });

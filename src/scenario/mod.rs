@@ -33,7 +33,8 @@ pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use schema::{
     CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, HarmonicMotion, HistoryMotion,
     MotionConfig, NacaSection, OGridSettings, OutputConfig, Preconditioner, RampMotion,
-    Reconstruction, SolverConfig, TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady,
+    Reconstruction, SensitivityConfig, SolverConfig, TimeConfig, TimeScheme, TimeSpan,
+    TrailingEdge, Unsteady,
 };
 
 /// The default scenario (`scenarios/naca0012_steady.toml`): NACA 0012, M = 0.5,
@@ -59,6 +60,8 @@ pub struct Scenario {
     pub solver: SolverConfig,
     /// `[output]`; default everything on.
     pub output: OutputConfig,
+    /// `[sensitivities]`; default off.
+    pub sensitivities: SensitivityConfig,
     /// `[motion]` with `[time]`; `None` (no `[motion]`) for a steady run.
     pub unsteady: Option<Unsteady>,
     /// [`scenario_digest`](crate::checkpoint::scenario_digest) of the scenario table with the
@@ -81,6 +84,8 @@ struct ScenarioFile {
     #[serde(default)]
     output: OutputConfig,
     #[serde(default)]
+    sensitivities: SensitivityConfig,
+    #[serde(default)]
     motion: Option<MotionConfig>,
     #[serde(default)]
     time: Option<schema::TimeTable>,
@@ -97,6 +102,7 @@ impl ScenarioFile {
             grid: self.grid,
             solver: self.solver,
             output: self.output,
+            sensitivities: self.sensitivities,
             unsteady,
             digest,
         })

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
+use crate::sensitivity::TangentSettings;
 use crate::time::SteadySettings;
 
 /// `[case]`: what the run is called.
@@ -240,6 +241,10 @@ pub struct SolverConfig {
     pub flux: Flux,
     /// Face reconstruction; default [`Reconstruction::Muscl`].
     pub reconstruction: Reconstruction,
+    /// The constant `K` of the limiter threshold `(K h)^3` for cells of size `h`
+    /// (Venkatakrishnan's scaling): differences of smooth flow pass unlimited; default 1,
+    /// `>= 0` (0: the plain van Albada limiter).
+    pub limiter_threshold: f64,
     /// Far-field point-vortex correction of the far-field state; default `true`.
     pub vortex_correction: bool,
     /// CFL number of the first iteration; default 10, `> 0`.
@@ -271,6 +276,7 @@ impl Default for SolverConfig {
         Self {
             flux: Flux::Hll,
             reconstruction: Reconstruction::Muscl,
+            limiter_threshold: crate::flow::reconstruction::DEFAULT_LIMITER_THRESHOLD,
             vortex_correction: true,
             cfl: steady.cfl,
             cfl_max: steady.cfl_max,
@@ -332,6 +338,47 @@ impl fmt::Display for Reconstruction {
         f.write_str(match self {
             Self::Muscl => "MUSCL",
             Self::FirstOrder => "first order",
+        })
+    }
+}
+
+/// `[sensitivities]`: the tangent equations for the five motion parameters, which give the
+/// stability derivatives (DESIGN.md sections 5 and 6). Off, they cost nothing.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensitivityConfig {
+    /// Solve the tangents and write the derivatives; default `false`. Needs the implicit
+    /// scheme `time.scheme = "bdf2"` in an unsteady run.
+    pub enabled: bool,
+    /// Defect of each tangent equation relative to its forcing at which a solve stops;
+    /// default 1e-9, in `(0, 1)`.
+    pub tolerance: f64,
+    /// Krylov vectors per GMRES cycle of the tangent solve; default 30, `> 0`.
+    pub krylov_dimension: usize,
+    /// GMRES cycles per solve at most; default 40, `> 0`.
+    pub max_cycles: usize,
+}
+
+impl Default for SensitivityConfig {
+    /// The solver's own defaults, [`TangentSettings::default`].
+    fn default() -> Self {
+        let t = TangentSettings::default();
+        Self {
+            enabled: false,
+            tolerance: t.tolerance,
+            krylov_dimension: t.krylov_dimension,
+            max_cycles: t.max_cycles,
+        }
+    }
+}
+
+impl SensitivityConfig {
+    /// The tangent-solver settings, `None` when off.
+    pub fn settings(&self) -> Option<TangentSettings> {
+        self.enabled.then_some(TangentSettings {
+            tolerance: self.tolerance,
+            krylov_dimension: self.krylov_dimension,
+            max_cycles: self.max_cycles,
         })
     }
 }

@@ -74,6 +74,9 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
         "solver    {} flux, {} reconstruction",
         solver.flux, solver.reconstruction
     )?;
+    if solver.reconstruction == Reconstruction::Muscl {
+        write!(f, " (limiter threshold K = {})", solver.limiter_threshold)?;
+    }
     if solver.reconstruction == Reconstruction::Muscl && solver.first_order_iterations > 0 {
         write!(
             f,

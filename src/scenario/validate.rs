@@ -195,6 +195,12 @@ impl Scenario {
 
         let solver = &self.solver;
         real(
+            "solver.limiter_threshold",
+            solver.limiter_threshold,
+            solver.limiter_threshold >= 0.0,
+            "the limiter threshold constant K must be >= 0",
+        )?;
+        real(
             "solver.cfl",
             solver.cfl,
             solver.cfl > 0.0,
@@ -228,6 +234,37 @@ impl Scenario {
             "the residual drop must be > 0 orders of magnitude",
         )?;
 
+        let sensitivities = &self.sensitivities;
+        real(
+            "sensitivities.tolerance",
+            sensitivities.tolerance,
+            sensitivities.tolerance > 0.0 && sensitivities.tolerance < 1.0,
+            "the relative tolerance of the tangent solve must lie in (0, 1)",
+        )?;
+        count(
+            "sensitivities.krylov_dimension",
+            sensitivities.krylov_dimension,
+            sensitivities.krylov_dimension > 0,
+            "the number of Krylov vectors must be > 0",
+        )?;
+        count(
+            "sensitivities.max_cycles",
+            sensitivities.max_cycles,
+            sensitivities.max_cycles > 0,
+            "the number of GMRES cycles must be > 0",
+        )?;
+        if let Some(unsteady) = &self.unsteady
+            && sensitivities.enabled
+            && unsteady.time.scheme == TimeScheme::Ssprk3
+        {
+            return Err(InvalidValue {
+                path: "sensitivities.enabled",
+                value: "true".to_owned(),
+                allowed: "the tangents are integrated with the implicit scheme only; set \
+                          time.scheme = \"bdf2\" or turn the sensitivities off"
+                    .to_owned(),
+            });
+        }
         match &self.unsteady {
             Some(unsteady) => validate_unsteady(unsteady),
             None => Ok(()),

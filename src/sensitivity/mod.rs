@@ -2,5 +2,7 @@
 //! give (DESIGN.md sections 5 and 6).
 
 pub mod derivatives;
+pub mod tangent;
 
 pub use derivatives::{Coefficient, Parameter, StabilityDerivatives};
+pub use tangent::{TangentReport, TangentSettings, TangentSolver, TangentTime};

@@ -10,6 +10,7 @@
 
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
+use crate::sensitivity::tangent::{TangentFields, TangentReport, TangentSolver, TangentTime};
 use crate::time::steady::{PhysicalTime, SolverError, SteadySolver};
 
 /// Settings of the inner iterations.
@@ -41,6 +42,90 @@ pub struct StepReport {
     pub inner_drop_orders: f64,
     /// GMRES iterations summed over the inner iterations.
     pub krylov_iterations: usize,
+    /// The tangent solve at the end of the step, when sensitivities are on.
+    pub tangents: Option<TangentReport>,
+}
+
+/// The tangents carried along with the flow: the same BDF2 (BDF1 first step) applied to the
+/// tangent equations, solved once the flow of the step has converged.
+pub struct Sensitivities {
+    solver: TangentSolver,
+    current: TangentFields,
+    previous: Option<TangentFields>,
+}
+
+impl Sensitivities {
+    /// Tangents starting from `initial` (normally the steady tangents of the start).
+    pub fn new(solver: TangentSolver, initial: TangentFields) -> Self {
+        Self {
+            solver,
+            current: initial,
+            previous: None,
+        }
+    }
+
+    /// Tangents resumed from two saved time levels.
+    pub fn resume(solver: TangentSolver, current: TangentFields, previous: TangentFields) -> Self {
+        Self {
+            solver,
+            current,
+            previous: Some(previous),
+        }
+    }
+
+    /// The tangents at the current time level.
+    pub fn current(&self) -> &TangentFields {
+        &self.current
+    }
+
+    /// The tangents one step earlier (`None` before the first step).
+    pub fn previous(&self) -> Option<&TangentFields> {
+        self.previous.as_ref()
+    }
+
+    /// Advances the tangents to the converged flow of `flow` at `kin`.
+    fn step(&mut self, flow: &SteadySolver, kin: &Kinematics, dt: f64) -> TangentReport {
+        let (coefficient, history, mut guess) = match &self.previous {
+            None => (
+                1.0 / dt,
+                self.current.clone().map(|v| scaled(&v, -1.0 / dt)),
+                self.current.clone(),
+            ),
+            Some(previous) => (
+                1.5 / dt,
+                std::array::from_fn(|g| {
+                    combine(&self.current[g], -2.0 / dt, &previous[g], 0.5 / dt)
+                }),
+                std::array::from_fn(|g| combine(&self.current[g], 2.0, &previous[g], -1.0)),
+            ),
+        };
+        let time = TangentTime {
+            coefficient,
+            history,
+        };
+        let report = self.solver.solve(
+            flow.discretisation(),
+            flow.state(),
+            kin,
+            Some(&time),
+            flow.time_term(),
+            &mut guess,
+        );
+        self.previous = Some(std::mem::replace(&mut self.current, guess));
+        report
+    }
+}
+
+fn scaled(v: &[[f64; 4]], s: f64) -> Vec<[f64; 4]> {
+    v.iter().map(|x| x.map(|y| s * y)).collect()
+}
+
+/// `a x + b y`.
+fn combine(x: &[[f64; 4]], a: f64, y: &[[f64; 4]], b: f64) -> Vec<[f64; 4]> {
+    x.iter()
+        .zip(y)
+        .map(|(x, y)| std::array::from_fn(|c| a * x[c] + b * y[c]))
+        .collect()
 }
 
 /// BDF2 dual time stepping of the flow.
@@ -49,6 +134,7 @@ pub struct Bdf2 {
     /// The state one step earlier; empty before the first step.
     previous: Vec<[f64; 4]>,
     settings: DualTimeSettings,
+    sensitivities: Option<Sensitivities>,
 }
 
 impl Bdf2 {
@@ -60,7 +146,19 @@ impl Bdf2 {
             solver,
             previous: Vec::new(),
             settings,
+            sensitivities: None,
         }
+    }
+
+    /// Carries the tangents along with the flow from now on.
+    pub fn with_sensitivities(mut self, sensitivities: Sensitivities) -> Self {
+        self.sensitivities = Some(sensitivities);
+        self
+    }
+
+    /// The tangents, when carried.
+    pub fn sensitivities(&self) -> Option<&Sensitivities> {
+        self.sensitivities.as_ref()
     }
 
     /// Starts from a saved pair of time levels (a restart).
@@ -75,6 +173,7 @@ impl Bdf2 {
             solver,
             previous: previous.to_vec(),
             settings,
+            sensitivities: None,
         }
     }
 
@@ -122,6 +221,7 @@ impl Bdf2 {
             inner_iterations: 0,
             inner_drop_orders: 0.0,
             krylov_iterations: 0,
+            tangents: None,
         };
         // The inner convergence is measured on all four equations together: a change of
         // the kinematics first unbalances the momentum, not the mass.
@@ -139,6 +239,9 @@ impl Bdf2 {
         }
         self.previous = current;
         report.coefficients = self.solver.current_coefficients();
+        if let Some(s) = &mut self.sensitivities {
+            report.tangents = Some(s.step(&self.solver, kin, dt));
+        }
         Ok(report)
     }
 }

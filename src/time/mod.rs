@@ -6,7 +6,7 @@ pub mod krylov;
 pub mod ssprk3;
 pub mod steady;
 
-pub use dual_time::{Bdf2, DualTimeSettings, StepReport};
+pub use dual_time::{Bdf2, DualTimeSettings, Sensitivities, StepReport};
 pub use ssprk3::SspRk3;
 pub use steady::{
     IterationReport, PhysicalTime, Preconditioner, SolverError, SteadySettings, SteadySolver,

@@ -247,6 +247,12 @@ impl SteadySolver {
         self.cfl = cfl;
     }
 
+    /// The pseudo- and physical-time term `area / dtau + c area` of each cell in the last
+    /// iteration (the diagonal added to the block Jacobian).
+    pub fn time_term(&self) -> &[f64] {
+        &self.time_term
+    }
+
     /// The settings.
     pub fn settings(&self) -> &SteadySettings {
         &self.settings
