@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 /// Format version written by [`Checkpoint::save`], the only one [`Checkpoint::load`] reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The first bytes of every checkpoint file.
 const MAGIC: [u8; 8] = *b"AEROCKPT";
@@ -50,6 +50,12 @@ pub struct Checkpoint {
     /// The flow one step earlier, `ni * nj` cells, for BDF2; empty if the scheme keeps no
     /// earlier level (explicit SSP-RK3) or none exists yet (step 0).
     pub previous_state: Vec<[f64; 4]>,
+    /// The five tangents of the flow at `time` (order of
+    /// [`Parameter::ALL`](crate::sensitivity::Parameter::ALL)), `ni * nj` cells each; empty
+    /// when the sensitivities are off.
+    pub tangents: Vec<Vec<[f64; 4]>>,
+    /// The tangents one step earlier, like `previous_state`.
+    pub previous_tangents: Vec<Vec<[f64; 4]>>,
     /// [`scenario_digest`] of the scenario that produced the run.
     pub scenario_digest: String,
     /// Cells around the airfoil.

@@ -35,6 +35,12 @@ fn sample() -> Checkpoint {
         time: 154.987_654_321_012_34,
         state: (0..ni * nj).map(|i| cell(i, 0.0)).collect(),
         previous_state: (0..ni * nj).map(|i| cell(i, 1e-9)).collect(),
+        tangents: (0..5)
+            .map(|g| (0..ni * nj).map(|i| cell(i, g as f64)).collect())
+            .collect(),
+        previous_tangents: (0..5)
+            .map(|g| (0..ni * nj).map(|i| cell(i, -(g as f64))).collect())
+            .collect(),
         scenario_digest: scenario_digest("[case]\nname = \"x\"\n"),
         ni,
         nj,
@@ -50,6 +56,15 @@ fn assert_identical(a: &Checkpoint, b: &Checkpoint) {
     assert_eq!(a.time.to_bits(), b.time.to_bits());
     assert_eq!(bits(&a.state), bits(&b.state));
     assert_eq!(bits(&a.previous_state), bits(&b.previous_state));
+    for (x, y) in [
+        (&a.tangents, &b.tangents),
+        (&a.previous_tangents, &b.previous_tangents),
+    ] {
+        assert_eq!(x.len(), y.len());
+        for (x, y) in x.iter().zip(y) {
+            assert_eq!(bits(x), bits(y));
+        }
+    }
     assert_eq!(a.scenario_digest, b.scenario_digest);
 }
 

@@ -319,3 +319,59 @@ fn diverging_run_names_the_iteration_and_the_cell() {
     );
     assert!(out.join("history.csv").is_file());
 }
+
+/// With the sensitivities on, a steady run writes the fifteen derivatives to summary.json
+/// (keys `cl_alpha`, ..., `cm_qdot`) and to derivatives.csv beside the thin-airfoil guide, and
+/// prints the main ones; the lift slope is that of a thin airfoil within tens of percent.
+#[test]
+fn steady_run_with_sensitivities_writes_the_derivatives() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    let output = run_on_a_tiny_grid(
+        &out,
+        &["sensitivities.enabled=true", "grid.ni=48", "grid.nj=16"],
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        stdout.contains("Cl_alpha = ") && stdout.contains("Cm_q = "),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for c in ["cl", "cd", "cm"] {
+        for g in ["alpha", "alphadot", "alphaddot", "q", "qdot"] {
+            assert!(
+                summary[format!("{c}_{g}")].is_number(),
+                "{c}_{g} in {summary}"
+            );
+        }
+    }
+    let cl_alpha = summary["cl_alpha"].as_f64().unwrap();
+    assert!((5.0..10.0).contains(&cl_alpha), "Cl_alpha {cl_alpha}");
+    let table = std::fs::read_to_string(out.join("derivatives.csv")).unwrap();
+    assert_eq!(
+        table.lines().next(),
+        Some("derivative,value,thin_airfoil_guide")
+    );
+    assert_eq!(table.lines().count(), 16);
+    assert!(table.contains("cl_q,"));
+}
+
+/// The explicit scheme does not carry tangents: asking for both is bad input.
+#[test]
+fn sensitivities_with_the_explicit_scheme_are_bad_input() {
+    assert_rejected(
+        "[case]\nname = \"x\"\n[flow]\nmach = 0.5\nalpha_deg = 5.0\n\
+         [motion]\nkind = \"pitch\"\nalpha0_deg = 5.0\nalpha1_deg = 0.2\nk = 0.08\n\
+         [time]\nscheme = \"ssprk3\"\nperiods = 1.0\nsteps_per_period = 16\n\
+         [sensitivities]\nenabled = true\n",
+        &[],
+        &["sensitivities.enabled", "bdf2"],
+    );
+}

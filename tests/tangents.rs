@@ -448,13 +448,66 @@ fn unsteady_tangents_are_the_derivatives_of_the_maneuver() {
                     .map(|d| (d[0][k] / d[1][k]).log2())
                     .collect();
                 eprintln!("    orders {orders:.2?}");
-                // Second order, up to the noise of the finite differences (about 1e-7).
+                // At least second order (up to the scatter of the finite differences: their
+                // noise floor, about 1e-7 relative, makes the last ratio larger once the
+                // discrepancy reaches it).
                 assert!(
-                    orders.iter().all(|o| (o - 2.0).abs() < 0.3),
+                    orders.iter().all(|o| *o > 1.7),
                     "{:?}: {orders:?}",
                     p.parameter
                 );
+                assert!(
+                    discrepancy[2][k] < 3e-6,
+                    "{:?}: {discrepancy:?}",
+                    p.parameter
+                );
             }
+        }
+    }
+}
+
+/// Validation (DESIGN.md rung 3 for the derivatives): the steady lift slope at M = 0.5,
+/// alpha = 1.25 deg on the fine grid of the reference family (600 x 200, far field at 50
+/// chords), referenced like the published data (section chord 1.00893, reference length 1),
+/// within 2 % of the slope derived from the published converged lift, 8.24 per radian.
+/// Run with `cargo test --release --test tangents -- --ignored --nocapture`.
+#[test]
+#[ignore = "validation run: tens of minutes on two cores"]
+fn lift_slope_matches_the_published_data_on_the_fine_grid() {
+    const PUBLISHED_SLOPE: f64 = 8.24;
+    const CHORD: f64 = 1.008930411365;
+    for (ni, nj) in [(300, 100), (600, 200)] {
+        let h = 0.002 * 300.0 / ni as f64;
+        let overrides = [
+            format!("grid.ni={ni}"),
+            format!("grid.nj={nj}"),
+            format!("grid.wall_spacing={h}"),
+            format!("grid.leading_edge_spacing={h}"),
+            format!("grid.trailing_edge_spacing={h}"),
+        ];
+        let refs: Vec<&str> = overrides.iter().map(String::as_str).collect();
+        let scenario = Scenario::from_toml_str_with_overrides(
+            EMBEDDED_DEFAULT_TOML,
+            EMBEDDED_DEFAULT_ORIGIN,
+            &refs,
+        )
+        .unwrap();
+        let grid = build_grid(&scenario).unwrap();
+        let disc = build_discretisation(&scenario, &grid);
+        let kin = Kinematics::steady(0.5, 1.25f64.to_radians());
+        let mut flow = SteadySolver::new(disc, kin, steady_settings(&scenario));
+        loop {
+            let report = flow.iterate().unwrap();
+            if flow.converged(&report) {
+                break;
+            }
+        }
+        let (report, _) = steady_tangents(&flow);
+        let slope = report.coefficient_tangents.cl[0] * CHORD;
+        let error = (slope - PUBLISHED_SLOPE) / PUBLISHED_SLOPE * 100.0;
+        println!("{ni}x{nj}: Cl_alpha = {slope:.4} per rad ({error:+.2} % from {PUBLISHED_SLOPE})");
+        if ni == 600 {
+            assert!(error.abs() < 2.0, "{slope}");
         }
     }
 }

@@ -81,6 +81,38 @@ fn forced_pitching_becomes_periodic() {
         .lines()
         .count();
     assert_eq!(rows, 1 + 1 + 4 * 16, "header, start and 64 steps");
+
+    // The scenario has the sensitivities on: every derivative's last-cycle statistics, the
+    // per-step table and the loops.
+    for c in ["cl", "cd", "cm"] {
+        for g in ["alpha", "alphadot", "alphaddot", "q", "qdot"] {
+            for stat in ["mean", "min", "max", "cycle_change", "cycle_change_pct"] {
+                let key = format!("{c}_{g}_{stat}");
+                assert!(s[&key].is_number(), "{key}: {}", s[&key]);
+            }
+            let (lo, mean, hi) = (
+                s[format!("{c}_{g}_min")].as_f64().unwrap(),
+                s[format!("{c}_{g}_mean")].as_f64().unwrap(),
+                s[format!("{c}_{g}_max")].as_f64().unwrap(),
+            );
+            assert!(lo <= mean && mean <= hi, "{c}_{g}: {lo} {mean} {hi}");
+        }
+    }
+    // Signs of the thin-airfoil guide (DESIGN.md section 5).
+    let d = |k: &str| s[k].as_f64().unwrap();
+    println!(
+        "Cl_alpha {:.3}, Cl_q {:.3}, Cm_q {:.3}, Cm_q + Cm_alphadot {:.3}",
+        d("cl_alpha_mean"),
+        d("cl_q_mean"),
+        d("cm_q_mean"),
+        d("cm_q_mean") + d("cm_alphadot_mean")
+    );
+    assert!(d("cl_alpha_mean") > 0.0 && d("cl_q_mean") > 0.0);
+    assert!(d("cm_q_mean") < 0.0 && d("cm_q_mean") + d("cm_alphadot_mean") < 0.0);
+    let derivatives = std::fs::read_to_string(out.join("derivatives.csv")).unwrap();
+    assert_eq!(derivatives.lines().count(), 1 + 1 + 4 * 16);
+    assert!(derivatives.starts_with("step,t,s,alpha_deg,cl,cm,cl_alpha,cl_alphadot,"));
+    assert!(out.join("derivatives_cl.png").is_file() && out.join("derivatives_cm.png").is_file());
 }
 
 /// A run continued from its checkpoint with more periods repeats the uninterrupted run
@@ -91,6 +123,7 @@ fn resumed_runs_repeat_uninterrupted_ones() {
     let whole = dir.path().join("whole");
     assert_success(&run(&whole, &["time.periods=2", "time.checkpoint_every=8"]));
     let reference = std::fs::read_to_string(whole.join("history.csv")).unwrap();
+    let reference_derivatives = std::fs::read_to_string(whole.join("derivatives.csv")).unwrap();
 
     let extended = dir.path().join("extended");
     assert_success(&run(
@@ -102,6 +135,10 @@ fn resumed_runs_repeat_uninterrupted_ones() {
     assert_eq!(
         std::fs::read_to_string(extended.join("history.csv")).unwrap(),
         reference
+    );
+    assert_eq!(
+        std::fs::read_to_string(extended.join("derivatives.csv")).unwrap(),
+        reference_derivatives
     );
 
     let killed = dir.path().join("killed");
@@ -121,6 +158,10 @@ fn resumed_runs_repeat_uninterrupted_ones() {
     assert_eq!(
         std::fs::read_to_string(killed.join("history.csv")).unwrap(),
         reference
+    );
+    assert_eq!(
+        std::fs::read_to_string(killed.join("derivatives.csv")).unwrap(),
+        reference_derivatives
     );
 }
 

@@ -2,6 +2,7 @@
 //! step it along the maneuver (unsteady, [`unsteady`]), write the results (CSV, VTK, PNG,
 //! JSON) into the output folder.
 
+pub mod derivatives;
 pub mod unsteady;
 
 use std::fs;
@@ -25,6 +26,8 @@ use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::vtk::write_structured_grid;
 use crate::scenario::{self, GridConfig, Scenario};
+use crate::sensitivity::TangentSolver;
+use crate::sensitivity::tangent::zero_tangents;
 use crate::time::{IterationReport, SolverError, SteadySettings, SteadySolver};
 pub use unsteady::UnsteadySummary;
 
@@ -50,17 +53,19 @@ impl RunSummary {
     /// One line for the terminal.
     pub fn headline(&self) -> String {
         match self {
-            RunSummary::Steady(s) => format!(
-                "{}: Cl = {:.6}  Cd = {:.6}  Cm = {:.6}  ({} iterations, residual -{:.2} orders{}, {:.1} s)",
-                s.case,
-                s.cl,
-                s.cd,
-                s.cm,
-                s.iterations,
-                s.residual_drop_orders,
-                if s.converged { "" } else { ", NOT converged" },
-                s.wall_seconds
-            ),
+            RunSummary::Steady(s) => {
+                format!(
+                    "{}: Cl = {:.6}  Cd = {:.6}  Cm = {:.6}  ({} iterations, residual -{:.2} orders{}, {:.1} s)",
+                    s.case,
+                    s.cl,
+                    s.cd,
+                    s.cm,
+                    s.iterations,
+                    s.residual_drop_orders,
+                    if s.converged { "" } else { ", NOT converged" },
+                    s.wall_seconds
+                ) + &steady_derivative_line(s)
+            }
             RunSummary::Unsteady(u) => {
                 let mut line = format!(
                     "{}: {} steps to t = {:.3}, Cl = {:.6}  Cm = {:.6}",
@@ -75,6 +80,18 @@ impl RunSummary {
                 line + &format!(" ({:.1} s)", u.wall_seconds)
             }
         }
+    }
+}
+
+/// The steady derivatives for the terminal, when computed.
+fn steady_derivative_line(s: &SteadySummary) -> String {
+    let get = |k: &str| s.derivatives.get(k).copied();
+    match (get("cl_alpha"), get("cm_alpha"), get("cl_q"), get("cm_q")) {
+        (Some(cla), Some(cma), Some(clq), Some(cmq)) => format!(
+            "\n  Cl_alpha = {cla:.4}  Cm_alpha = {cma:.4}  Cl_q = {clq:.4}  Cm_q = {cmq:.4} \
+             (per rad, per q c/(2V); all fifteen in derivatives.csv)"
+        ),
+        _ => String::new(),
     }
 }
 
@@ -105,6 +122,16 @@ pub struct SteadySummary {
     pub converged: bool,
     /// Wall-clock time of the iterations, seconds.
     pub wall_seconds: f64,
+    /// With sensitivities on: the steady tangent solve's wall-clock time, seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tangent_seconds: Option<f64>,
+    /// With sensitivities on: GMRES iterations of the steady tangent solve.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tangent_krylov_iterations: Option<usize>,
+    /// With sensitivities on: the steady stability derivatives, non-dimensional, as flat keys
+    /// `cl_alpha`, `cl_alphadot`, ..., `cm_qdot`.
+    #[serde(flatten)]
+    pub derivatives: std::collections::BTreeMap<String, f64>,
 }
 
 /// What can stop a run.
@@ -432,6 +459,24 @@ fn run_steady(
 
     let last = reports.last().copied();
     let coefficients = last.map_or(ForceCoefficients::default(), |r| r.coefficients);
+    let tangents = scenario.sensitivities.settings().map(|settings| {
+        let start = Instant::now();
+        let disc = solver.discretisation();
+        let mut tangent_solver = TangentSolver::new(disc, settings);
+        let mut fields = zero_tangents(solver.state().len());
+        let report = tangent_solver.solve(
+            disc,
+            solver.state(),
+            solver.kinematics(),
+            None,
+            solver.time_term(),
+            &mut fields,
+        );
+        (report, start.elapsed().as_secs_f64())
+    });
+    let derivatives = tangents
+        .as_ref()
+        .map(|(r, _)| r.derivatives(scenario.flow.mach));
     let summary = SteadySummary {
         case: scenario.case.name.clone(),
         mach: scenario.flow.mach,
@@ -445,7 +490,13 @@ fn run_steady(
         iterations: reports.len(),
         converged: last.is_some_and(|r| solver.converged(&r)),
         wall_seconds,
+        tangent_seconds: tangents.as_ref().map(|(_, s)| *s),
+        tangent_krylov_iterations: tangents.as_ref().map(|(r, _)| r.krylov_iterations),
+        derivatives: derivatives.map_or_else(Default::default, |d| d.named().into_iter().collect()),
     };
+    if let Some(d) = &derivatives {
+        derivatives::write_steady(&out_dir.join("derivatives.csv"), d, scenario.flow.mach)?;
+    }
     write_results(scenario, grid, &solver, &reports, &summary, out_dir)?;
     Ok(summary)
 }

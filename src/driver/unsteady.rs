@@ -16,6 +16,7 @@ use std::time::Instant;
 use indicatif::ProgressBar;
 use serde::Serialize;
 
+use super::derivatives::{self, DerivativeRow, DerivativeWriter};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use crate::checkpoint::Checkpoint;
 use crate::flow::Discretisation;
@@ -26,7 +27,9 @@ use crate::output::OutputError;
 use crate::output::cycles::{CycleChange, CycleStats, cycle_changes, cycle_statistics};
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::scenario::{MotionConfig, Scenario, TimeScheme, TimeSpan, Unsteady};
-use crate::time::{Bdf2, DualTimeSettings, SolverError, SspRk3, SteadySolver};
+use crate::sensitivity::tangent::TangentFields;
+use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver};
+use crate::time::{Bdf2, DualTimeSettings, Sensitivities, SolverError, SspRk3, SteadySolver};
 
 /// CFL number of the explicit scheme's sub-steps.
 const SSPRK3_CFL: f64 = 0.8;
@@ -92,6 +95,10 @@ pub struct UnsteadySummary {
     pub cl_cycle_changes: Vec<CycleChange>,
     /// Cycle-to-cycle changes of Cm.
     pub cm_cycle_changes: Vec<CycleChange>,
+    /// With sensitivities on: each derivative's last-cycle statistics, flat keys
+    /// `cl_alpha_mean`, `cl_alpha_min`, `cl_alpha_max`, `cl_alpha_cycle_change`, ...
+    #[serde(skip)]
+    pub derivatives: Option<serde_json::Map<String, serde_json::Value>>,
 }
 
 impl UnsteadySummary {
@@ -114,6 +121,9 @@ impl UnsteadySummary {
                     put("amplitude_cycle_change_pct", c.amplitude_cycle_change_pct);
                     put("phase_cycle_change_deg", c.phase_cycle_change_deg);
                 }
+            }
+            if let Some(d) = &self.derivatives {
+                map.extend(d.clone());
             }
         }
         value
@@ -225,19 +235,32 @@ impl Integrator {
         }
     }
 
-    /// One physical step from `t` to `t + dt`; returns Cl, Cd, Cm, inner iterations and
-    /// inner residual drop.
-    fn step(
-        &mut self,
-        maneuver: &dyn Maneuver,
-        t: f64,
-        dt: f64,
-    ) -> Result<([f64; 3], usize, f64), SolverError> {
+    /// The tangents at the current and the previous time level, when carried (empty lists
+    /// otherwise), as a checkpoint stores them.
+    fn tangents(&self) -> [Vec<Vec<[f64; 4]>>; 2] {
+        match self {
+            Integrator::Bdf2(b) => b.sensitivities().map_or([vec![], vec![]], |s| {
+                [
+                    s.current().to_vec(),
+                    s.previous().map_or(vec![], |p| p.to_vec()),
+                ]
+            }),
+            Integrator::SspRk3(_) => [vec![], vec![]],
+        }
+    }
+
+    /// One physical step from `t` to `t + dt`.
+    fn step(&mut self, maneuver: &dyn Maneuver, t: f64, dt: f64) -> Result<Step, SolverError> {
         match self {
             Integrator::Bdf2(b) => {
                 let r = b.step(&maneuver.kinematics(t + dt), dt)?;
                 let c = r.coefficients;
-                Ok(([c.cl, c.cd, c.cm], r.inner_iterations, r.inner_drop_orders))
+                Ok(Step {
+                    coefficients: [c.cl, c.cd, c.cm],
+                    inner_iterations: r.inner_iterations,
+                    inner_drop_orders: r.inner_drop_orders,
+                    tangents: r.tangents,
+                })
             }
             Integrator::SspRk3(r) => {
                 let substeps = (dt / r.stable_time_step(SSPRK3_CFL)).ceil().max(1.0) as usize;
@@ -255,10 +278,53 @@ impl Integrator {
                         what: "non-finite force coefficients",
                     });
                 }
-                Ok(([c.cl, c.cd, c.cm], 0, 0.0))
+                Ok(Step {
+                    coefficients: [c.cl, c.cd, c.cm],
+                    inner_iterations: 0,
+                    inner_drop_orders: 0.0,
+                    tangents: None,
+                })
             }
         }
     }
+}
+
+/// What one physical step produced.
+struct Step {
+    coefficients: [f64; 3],
+    inner_iterations: usize,
+    inner_drop_orders: f64,
+    tangents: Option<TangentReport>,
+}
+
+/// The steady tangents of the converged start, the initial state of the tangents.
+fn steady_tangents(
+    steady: &SteadySolver,
+    settings: TangentSettings,
+) -> (TangentReport, TangentFields) {
+    let disc = steady.discretisation();
+    let mut solver = TangentSolver::new(disc, settings);
+    let mut tangents = crate::sensitivity::tangent::zero_tangents(steady.state().len());
+    let report = solver.solve(
+        disc,
+        steady.state(),
+        steady.kinematics(),
+        None,
+        steady.time_term(),
+        &mut tangents,
+    );
+    (report, tangents)
+}
+
+/// Five tangent fields from a checkpoint's list.
+fn tangent_fields(list: &[Vec<[f64; 4]>], path: &Path) -> Result<TangentFields, DriverError> {
+    <[Vec<[f64; 4]>; 5]>::try_from(list.to_vec()).map_err(|_| DriverError::Resume {
+        message: format!(
+            "{}: holds no tangents (written with the sensitivities off); run without --resume \
+             to start over",
+            path.display()
+        ),
+    })
 }
 
 /// Runs an unsteady scenario into `out_dir`.
@@ -316,6 +382,11 @@ pub(super) fn run_unsteady(
         bar.finish_and_clear();
         None
     };
+    let tangent_settings = scenario.sensitivities.settings();
+    let start_tangents = match (&tangent_settings, &resume) {
+        (Some(settings), None) => Some(steady_tangents(&steady, *settings)),
+        _ => None,
+    };
 
     let first_step = resume.as_ref().map_or(0, |c| c.step);
     let mut integrator = match unsteady.time.scheme {
@@ -324,9 +395,25 @@ pub(super) fn run_unsteady(
                 inner_iterations: unsteady.time.inner_iterations,
                 inner_drop_orders: unsteady.time.inner_drop_orders,
             };
-            Integrator::Bdf2(Box::new(match &resume {
+            let sensitivities = match (tangent_settings, &resume, start_tangents.clone()) {
+                (Some(t), Some(c), _) => Some(Sensitivities::resume(
+                    TangentSolver::new(steady.discretisation(), t),
+                    tangent_fields(&c.tangents, &checkpoint_path)?,
+                    tangent_fields(&c.previous_tangents, &checkpoint_path)?,
+                )),
+                (Some(t), None, Some((_, initial))) => Some(Sensitivities::new(
+                    TangentSolver::new(steady.discretisation(), t),
+                    initial,
+                )),
+                _ => None,
+            };
+            let bdf2 = match &resume {
                 Some(c) => Bdf2::resume(steady, &c.state, &c.previous_state, settings),
                 None => Bdf2::new(steady, settings),
+            };
+            Integrator::Bdf2(Box::new(match sensitivities {
+                Some(s) => bdf2.with_sensitivities(s),
+                None => bdf2,
             }))
         }
         TimeScheme::Ssprk3 => {
@@ -350,6 +437,26 @@ pub(super) fn run_unsteady(
         let c = disc_for_output.coefficients(integrator.state(), &start_kinematics);
         vec![row(0, 0.0, &kin0, [c.cl, c.cd, c.cm], 0, 0.0)]
     };
+    let derivatives_path = out_dir.join("derivatives.csv");
+    let mut derivative_rows: Vec<DerivativeRow> = match (&tangent_settings, &resume) {
+        (Some(_), Some(_)) => derivatives::read_rows(&derivatives_path, first_step)
+            .map_err(|message| DriverError::Resume { message })?,
+        (Some(_), None) => start_tangents
+            .iter()
+            .map(|(report, _)| {
+                let c = &rows[0];
+                DerivativeRow::new(0, 0.0, kin0.v, c.alpha_deg, [c.cl, c.cm], report)
+            })
+            .collect(),
+        _ => vec![],
+    };
+    let mut derivative_writer = match tangent_settings {
+        Some(_) => Some(DerivativeWriter::create(
+            &derivatives_path,
+            &derivative_rows,
+        )?),
+        None => None,
+    };
     let mut history =
         csv::Writer::from_path(&history_path).map_err(|e| csv_error(&history_path, e))?;
     for r in &rows {
@@ -363,7 +470,7 @@ pub(super) fn run_unsteady(
     bar.set_position(first_step as u64);
     for n in first_step..steps {
         let t = n as f64 * dt;
-        let (c, inner, drop) = integrator.step(maneuver.as_ref(), t, dt).map_err(|error| {
+        let step = integrator.step(maneuver.as_ref(), t, dt).map_err(|error| {
             DriverError::DivergedStep {
                 step: n + 1,
                 time: t + dt,
@@ -371,8 +478,18 @@ pub(super) fn run_unsteady(
                 checkpoint: checkpoint_path.clone(),
             }
         })?;
+        let (c, inner, drop) = (
+            step.coefficients,
+            step.inner_iterations,
+            step.inner_drop_orders,
+        );
         let kin = maneuver.kinematics(t + dt);
         let r = row(n + 1, t + dt, &kin, c, inner, drop);
+        if let (Some(w), Some(report)) = (&mut derivative_writer, &step.tangents) {
+            let d = DerivativeRow::new(n + 1, t + dt, kin.v, r.alpha_deg, [c[0], c[2]], report);
+            w.append(&d)?;
+            derivative_rows.push(d);
+        }
         history
             .serialize(&r)
             .map_err(|e| csv_error(&history_path, e))?;
@@ -386,11 +503,14 @@ pub(super) fn run_unsteady(
         rows.push(r);
         let every = unsteady.time.checkpoint_every;
         if every > 0 && (n + 1).is_multiple_of(every) {
+            let [tangents, previous_tangents] = integrator.tangents();
             Checkpoint {
                 step: n + 1,
                 time: t + dt,
                 state: integrator.state().to_vec(),
                 previous_state: integrator.previous_state().to_vec(),
+                tangents,
+                previous_tangents,
                 scenario_digest: scenario.digest.clone(),
                 ni: grid.ni,
                 nj: grid.nj,
@@ -413,7 +533,7 @@ pub(super) fn run_unsteady(
     }
     bar.finish_and_clear();
 
-    let summary = summarise(
+    let mut summary = summarise(
         scenario,
         maneuver.as_ref(),
         dt,
@@ -421,8 +541,17 @@ pub(super) fn run_unsteady(
         steady_iterations,
         start,
     )?;
+    if tangent_settings.is_some() {
+        summary.derivatives = Some(derivatives::unsteady_keys(
+            &derivative_rows,
+            maneuver.period(),
+        ));
+    }
     if scenario.output.plots {
         plot_loops(out_dir, &rows)?;
+        if tangent_settings.is_some() {
+            derivatives::plot_loops(out_dir, &derivative_rows, maneuver.period())?;
+        }
     }
     write_json(&out_dir.join("summary.json"), &summary.to_json())?;
     Ok(summary)
@@ -526,6 +655,7 @@ fn summarise(
         cm_cycles,
         cl_cycle_changes,
         cm_cycle_changes,
+        derivatives: None,
     })
 }
 

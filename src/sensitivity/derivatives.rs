@@ -116,6 +116,26 @@ impl StabilityDerivatives {
     }
 }
 
+/// The loose theory guide of DESIGN.md section 5 for a quarter-chord pivot: thin airfoil,
+/// incompressible, with the Prandtl-Glauert factor `1 / sqrt(1 - M^2)` on the circulatory
+/// `Cl_alpha = Cl_q = 2 pi`; apparent mass `Cl_alphadot = pi`, `Cl_qdot = pi / 2`;
+/// `Cm_q = Cm_alphadot = -pi / 4`, `Cm_qdot = -3 pi / 16`, `Cm_alpha = 0`. `None` where the
+/// guide gives nothing (drag, `alpha_ddot`). Thickness and compressibility move the values by
+/// tens of percent: a check of signs and magnitudes only.
+pub fn thin_airfoil_guide(coefficient: Coefficient, g: Parameter, mach: f64) -> Option<f64> {
+    use std::f64::consts::PI;
+    let beta = (1.0 - mach * mach).sqrt();
+    match (coefficient, g) {
+        (Coefficient::Cl, Parameter::Alpha | Parameter::Q) => Some(2.0 * PI / beta),
+        (Coefficient::Cl, Parameter::AlphaDot) => Some(PI),
+        (Coefficient::Cl, Parameter::QDot) => Some(PI / 2.0),
+        (Coefficient::Cm, Parameter::Alpha) => Some(0.0),
+        (Coefficient::Cm, Parameter::AlphaDot | Parameter::Q) => Some(-PI / 4.0),
+        (Coefficient::Cm, Parameter::QDot) => Some(-3.0 * PI / 16.0),
+        _ => None,
+    }
+}
+
 /// The three force coefficients.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Coefficient {

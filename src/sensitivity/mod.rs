@@ -4,5 +4,5 @@
 pub mod derivatives;
 pub mod tangent;
 
-pub use derivatives::{Coefficient, Parameter, StabilityDerivatives};
+pub use derivatives::{Coefficient, Parameter, StabilityDerivatives, thin_airfoil_guide};
 pub use tangent::{TangentReport, TangentSettings, TangentSolver, TangentTime};

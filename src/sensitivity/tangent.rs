@@ -12,14 +12,15 @@
 //! `dR/dU U_g + dR/dp_g` for all five parameters at once is the dual part of one evaluation
 //! of the generic residual with the five-direction dual number `DualSVec64<5>`, seeded with
 //! `U + sum_g eps_g U_g` and `p_g + eps_g`: nothing is differentiated by hand, so the tangents
-//! are the exact derivatives of the discrete solution. The linear system is solved by
-//! restarted GMRES on all five tangents stacked, with the exact Jacobian-vector product (the
-//! same dual evaluation with unseeded parameters) and a block lower-triangular
-//! preconditioner: the first-order block Jacobian's Gauss-Seidel sweep on each tangent, and
-//! the exact lag coupling between them.
+//! are the exact derivatives of the discrete solution. The defect of each equation is one
+//! evaluation with a one-direction dual (`U + eps U_g`, `p_g + eps`); each equation is solved
+//! in turn, a lagging tangent after the one it lags, by restarted GMRES with the exact
+//! Jacobian-vector product (the same evaluation with unseeded parameters) preconditioned by
+//! the block Gauss-Seidel sweep of the first-order block Jacobian. The force-coefficient
+//! derivatives come from one five-direction evaluation of the force integral.
 
 use nalgebra::{Const, SVector, U1};
-use num_dual::{Derivative, DualSVec64};
+use num_dual::{Derivative, Dual64, DualSVec64};
 use rayon::prelude::*;
 
 use crate::flow::jacobian::BlockJacobian;
@@ -44,7 +45,7 @@ pub fn zero_tangents(n: usize) -> TangentFields {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentSettings {
     /// The defect of every tangent equation must fall below this fraction of the norm of its
-    /// forcing (`dR/dp_g`, lag and history terms); default 1e-9.
+    /// forcing (`dR/dp_g`, lag and history terms); default 1e-11.
     pub tolerance: f64,
     /// Krylov vectors per GMRES cycle; default 30.
     pub krylov_dimension: usize,
@@ -55,7 +56,7 @@ pub struct TangentSettings {
 impl Default for TangentSettings {
     fn default() -> Self {
         Self {
-            tolerance: 1e-9,
+            tolerance: 1e-11,
             krylov_dimension: 30,
             max_cycles: 40,
         }
@@ -114,7 +115,7 @@ pub fn seeded_kinematics(kin: &Kinematics) -> Kinematics<Dual5> {
 }
 
 /// Kinematics as duals with no tangent.
-fn constant_kinematics(kin: &Kinematics) -> Kinematics<Dual5> {
+fn constant_kinematics(kin: &Kinematics) -> Kinematics<Dual64> {
     Kinematics {
         v: kin.v,
         v_dot: kin.v_dot,
@@ -136,12 +137,6 @@ fn seed_state(state: &[[f64; 4]], fields: [&[[f64; 4]]; 5], out: &mut [[Dual5; 4
     });
 }
 
-/// Views a flat stacked vector (five blocks of `4 n`) as five cell fields.
-fn blocks(v: &[f64]) -> [&[[f64; 4]]; 5] {
-    let n4 = v.len() / 5;
-    std::array::from_fn(|g| v[g * n4..(g + 1) * n4].as_chunks::<4>().0)
-}
-
 fn norm(v: &[[f64; 4]]) -> f64 {
     v.par_iter()
         .map(|x| x.iter().map(|y| y * y).sum::<f64>())
@@ -152,29 +147,43 @@ fn norm(v: &[[f64; 4]]) -> f64 {
 /// Solves the tangent equations of one flow state; owns its scratch space.
 pub struct TangentSolver {
     settings: TangentSettings,
-    seeded: Workspace<Dual5>,
-    plain: Workspace<Dual5>,
-    dual_state: Vec<[Dual5; 4]>,
-    dual_res: Vec<[Dual5; 4]>,
+    /// One workspace per parameter: each caches the background correction of its own seed.
+    seeded: Vec<Workspace<Dual64>>,
+    plain: Workspace<Dual64>,
+    dual_state: Vec<[Dual64; 4]>,
+    dual_res: Vec<[Dual64; 4]>,
     jacobian: BlockJacobian,
     gmres: Gmres,
-    scratch: Vec<[f64; 4]>,
+    defect: Vec<[f64; 4]>,
+    rhs: Vec<[f64; 4]>,
+    correction: Vec<[f64; 4]>,
 }
+
+/// The order of the solves: each lagging tangent after the one it lags.
+const SOLVE_ORDER: [Parameter; 5] = [
+    Parameter::Alpha,
+    Parameter::Q,
+    Parameter::AlphaDot,
+    Parameter::QDot,
+    Parameter::AlphaDdot,
+];
 
 impl TangentSolver {
     /// Scratch space for `disc`.
     pub fn new(disc: &Discretisation, settings: TangentSettings) -> Self {
         let n = disc.metrics.area.len();
-        let zero = [Dual5::from(0.0); 4];
+        let zero = [Dual64::from(0.0); 4];
         Self {
             settings,
-            seeded: disc.workspace(),
+            seeded: (0..5).map(|_| disc.workspace()).collect(),
             plain: disc.workspace(),
             dual_state: vec![zero; n],
             dual_res: vec![zero; n],
             jacobian: BlockJacobian::new(disc.ni(), disc.nj()),
-            gmres: Gmres::new(20 * n, settings.krylov_dimension),
-            scratch: vec![[0.0; 4]; n],
+            gmres: Gmres::new(4 * n, settings.krylov_dimension),
+            defect: vec![[0.0; 4]; n],
+            rhs: vec![[0.0; 4]; n],
+            correction: vec![[0.0; 4]; n],
         }
     }
 
@@ -189,6 +198,12 @@ impl TangentSolver {
     /// solver's pseudo- and physical-time term ([`SteadySolver::time_term`]), which holds the
     /// same physical-time coefficient as `time`.
     ///
+    /// The five equations are solved one after the other, each lagging tangent after the one
+    /// it lags (whose term is then known), by restarted GMRES with the exact
+    /// Jacobian-vector product (a one-direction dual evaluation) and the block Gauss-Seidel
+    /// sweep of the first-order Jacobian. Solving them stacked instead couples forcings of
+    /// very different sizes (`dR/dq_dot` grows with the far-field radius) and stalls GMRES.
+    ///
     /// [`SteadySolver::time_term`]: crate::time::SteadySolver::time_term
     pub fn solve(
         &mut self,
@@ -199,183 +214,115 @@ impl TangentSolver {
         time_term: &[f64],
         tangents: &mut TangentFields,
     ) -> TangentReport {
-        let n = state.len();
         let area = &disc.metrics.area;
         let c_time = time.map_or(0.0, |t| t.coefficient);
         self.jacobian.assemble(disc, state, kin, time_term);
-        let seeded_kin = seeded_kinematics(kin);
         let plain_kin = constant_kinematics(kin);
-
-        // Norm of each forcing dR/dp_g: the residual with seeded parameters only.
-        let zeros = vec![[0.0; 4]; n];
-        seed_state(state, [&zeros[..]; 5], &mut self.dual_state);
-        disc.residual(
-            &self.dual_state,
-            &seeded_kin,
-            &mut self.seeded,
-            &mut self.dual_res,
-        );
-        let parameter_forcing: [f64; 5] = std::array::from_fn(|g| {
-            self.dual_res
-                .par_iter()
-                .map(|r| r.iter().map(|x| parts(x)[g].powi(2)).sum::<f64>())
-                .sum::<f64>()
-                .sqrt()
-        });
-
-        let mut x = vec![0.0; 20 * n];
-        let mut defect = vec![0.0; 20 * n];
-        let mut rhs = vec![0.0; 20 * n];
-        let mut correction = vec![0.0; 20 * n];
         let mut report = TangentReport {
             cycles: 0,
             krylov_iterations: 0,
-            relative_defect: f64::INFINITY,
+            relative_defect: 0.0,
             coefficient_tangents: ForceCoefficients::default(),
         };
-        loop {
-            for (g, t) in tangents.iter().enumerate() {
-                x[g * 4 * n..(g + 1) * 4 * n].copy_from_slice(t.as_flattened());
-            }
-            // Defect of every equation at the current tangents, and the size of its forcing.
-            seed_state(state, blocks(&x), &mut self.dual_state);
+        for g in SOLVE_ORDER {
+            let i = g.index();
+            let seeded_kin = one_parameter_kinematics(kin, g);
+            let history = time.map(|t| &t.history[i][..]);
+            let mut v = std::mem::take(&mut tangents[i]);
+            let v = &mut v[..];
+            let lag = g.lag().map(|l| &tangents[l.index()][..]);
+            // The forcing: the defect at a zero tangent.
+            self.correction.fill([0.0; 4]);
+            seed_one(state, &self.correction, &mut self.dual_state);
             disc.residual(
                 &self.dual_state,
                 &seeded_kin,
-                &mut self.seeded,
+                &mut self.seeded[i],
                 &mut self.dual_res,
             );
-            let mut reference = [0.0; 5];
-            for g in Parameter::ALL {
-                let i = g.index();
-                let lag = g.lag().map(|l| &tangents[l.index()]);
-                let history = time.map(|t| &t.history[i]);
-                let out = defect[i * 4 * n..(i + 1) * 4 * n].as_chunks_mut::<4>().0;
-                let (res, v) = (&self.dual_res, &tangents[i]);
-                out.par_iter_mut().enumerate().for_each(|(k, d)| {
-                    *d = std::array::from_fn(|c| {
-                        let mut time_part = c_time * v[k][c];
-                        if let Some(h) = history {
-                            time_part += h[k][c];
-                        }
-                        if let Some(l) = lag {
-                            time_part += l[k][c];
-                        }
-                        area[k] * time_part + parts(&res[k][c])[i]
-                    });
-                });
-                let mut forcing = parameter_forcing[i];
-                if let Some(l) = lag {
-                    forcing += scaled_norm(l, area, &mut self.scratch);
+            defect(
+                area,
+                0.0,
+                &self.correction,
+                history,
+                lag,
+                &self.dual_res,
+                &mut self.defect,
+            );
+            let forcing = norm(&self.defect);
+            let reference = if forcing > 0.0 { forcing } else { 1.0 };
+            let mut cycles = 0;
+            loop {
+                seed_one(state, v, &mut self.dual_state);
+                disc.residual(
+                    &self.dual_state,
+                    &seeded_kin,
+                    &mut self.seeded[i],
+                    &mut self.dual_res,
+                );
+                defect(
+                    area,
+                    c_time,
+                    v,
+                    history,
+                    lag,
+                    &self.dual_res,
+                    &mut self.defect,
+                );
+                let relative = norm(&self.defect) / reference;
+                if relative <= self.settings.tolerance || cycles >= self.settings.max_cycles {
+                    report.relative_defect = report.relative_defect.max(relative);
+                    break;
                 }
-                if let Some(h) = history {
-                    forcing += scaled_norm(h, area, &mut self.scratch);
+                for (r, d) in self.rhs.iter_mut().zip(&self.defect) {
+                    *r = d.map(|x| -x);
                 }
-                reference[i] = if forcing > 0.0 { forcing } else { 1.0 };
-            }
-            let relative: [f64; 5] = std::array::from_fn(|g| {
-                norm(defect[g * 4 * n..(g + 1) * 4 * n].as_chunks::<4>().0) / reference[g]
-            });
-            report.relative_defect = relative.iter().cloned().fold(0.0, f64::max);
-            if report.relative_defect <= self.settings.tolerance
-                || report.cycles >= self.settings.max_cycles
-            {
-                break;
-            }
-            // GMRES on the system scaled so that every tangent's forcing has norm one.
-            for g in 0..5 {
-                let s = -1.0 / reference[g];
-                for (r, d) in rhs[g * 4 * n..(g + 1) * 4 * n]
-                    .iter_mut()
-                    .zip(&defect[g * 4 * n..(g + 1) * 4 * n])
-                {
-                    *r = s * d;
-                }
-            }
-            let target = self.settings.tolerance / report.relative_defect;
-            let Self {
-                plain,
-                dual_state,
-                dual_res,
-                jacobian,
-                gmres,
-                ..
-            } = self;
-            let unscaled = |z: &[f64], out: &mut [f64]| {
-                for g in 0..5 {
-                    for (o, zi) in out[g * 4 * n..(g + 1) * 4 * n]
-                        .iter_mut()
-                        .zip(&z[g * 4 * n..(g + 1) * 4 * n])
-                    {
-                        *o = zi * reference[g];
-                    }
-                }
-            };
-            let mut delta = vec![0.0; 20 * n];
-            let apply = |z: &[f64], out: &mut [f64]| {
-                unscaled(z, &mut delta);
-                seed_state(state, blocks(&delta), dual_state);
-                disc.residual(dual_state, &plain_kin, plain, dual_res);
-                let d = blocks(&delta);
-                for g in Parameter::ALL {
-                    let i = g.index();
-                    let lag = g.lag().map(|l| d[l.index()]);
-                    let out = out[i * 4 * n..(i + 1) * 4 * n].as_chunks_mut::<4>().0;
-                    let s = 1.0 / reference[i];
-                    let (res, di) = (&*dual_res, d[i]);
+                let target = (self.settings.tolerance / relative).min(0.5);
+                let Self {
+                    plain,
+                    dual_state,
+                    dual_res,
+                    jacobian,
+                    gmres,
+                    correction,
+                    ..
+                } = self;
+                let apply = |z: &[f64], out: &mut [f64]| {
+                    let z = z.as_chunks::<4>().0;
+                    seed_one(state, z, dual_state);
+                    disc.residual(dual_state, &plain_kin, plain, dual_res);
+                    let out = out.as_chunks_mut::<4>().0;
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
                         *o = std::array::from_fn(|c| {
-                            let mut time_part = c_time * di[k][c];
-                            if let Some(l) = lag {
-                                time_part += l[k][c];
-                            }
-                            s * (area[k] * time_part + parts(&res[k][c])[i])
+                            area[k] * c_time * z[k][c] + dual_res[k][c].eps
                         });
                     });
-                }
-            };
-            let mut unscaled_rhs = vec![0.0; 20 * n];
-            let precondition = |z: &[f64], out: &mut [f64]| {
-                unscaled(z, &mut unscaled_rhs);
-                for g in Parameter::ALL {
-                    let i = g.index();
-                    let (done, rest) = out.split_at_mut(i * 4 * n);
-                    let block = rest[..4 * n].as_chunks_mut::<4>().0;
-                    let b = unscaled_rhs[i * 4 * n..(i + 1) * 4 * n]
-                        .as_chunks_mut::<4>()
-                        .0;
-                    if let Some(l) = g.lag() {
-                        // The lag block is already solved (and scaled): undo its scale.
-                        let j = l.index();
-                        let prev = done[j * 4 * n..(j + 1) * 4 * n].as_chunks::<4>().0;
-                        for ((b, p), a) in b.iter_mut().zip(prev).zip(area) {
-                            for c in 0..4 {
-                                b[c] -= a * p[c] * reference[j];
-                            }
-                        }
+                };
+                let precondition = |z: &[f64], out: &mut [f64]| {
+                    jacobian.apply(z.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
+                };
+                let k = gmres.solve(
+                    self.rhs.as_flattened(),
+                    correction.as_flattened_mut(),
+                    target,
+                    apply,
+                    precondition,
+                );
+                cycles += 1;
+                report.krylov_iterations += k.iterations;
+                for (x, d) in v.iter_mut().zip(correction.iter()) {
+                    for c in 0..4 {
+                        x[c] += d[c];
                     }
-                    jacobian.apply(b, block);
-                    let s = 1.0 / reference[i];
-                    for x in block.as_flattened_mut() {
-                        *x *= s;
-                    }
-                }
-            };
-            let k = gmres.solve(&rhs, &mut correction, target.min(0.5), apply, precondition);
-            report.cycles += 1;
-            report.krylov_iterations += k.iterations;
-            for (g, t) in tangents.iter_mut().enumerate() {
-                let s = reference[g];
-                for (v, dz) in t
-                    .as_flattened_mut()
-                    .iter_mut()
-                    .zip(&correction[g * 4 * n..(g + 1) * 4 * n])
-                {
-                    *v += s * dz;
                 }
             }
+            report.cycles += cycles;
+            tangents[i] = v.to_vec();
         }
-        let dual = disc.coefficients(&self.dual_state, &seeded_kin);
+        let mut dual5 = vec![[Dual5::from(0.0); 4]; 2 * disc.ni()];
+        let fields: [&[[f64; 4]]; 5] = std::array::from_fn(|g| &tangents[g][..2 * disc.ni()]);
+        seed_state(&state[..2 * disc.ni()], fields, &mut dual5);
+        let dual = disc.coefficients(&dual5, &seeded_kinematics(kin));
         report.coefficient_tangents = ForceCoefficients {
             cl: parts(&dual.cl),
             cd: parts(&dual.cd),
@@ -385,10 +332,53 @@ impl TangentSolver {
     }
 }
 
-/// `|area v|`.
-fn scaled_norm(v: &[[f64; 4]], area: &[f64], scratch: &mut [[f64; 4]]) -> f64 {
-    for ((s, x), a) in scratch.iter_mut().zip(v).zip(area) {
-        *s = x.map(|y| y * a);
+/// Kinematics with only parameter `g` seeded.
+fn one_parameter_kinematics(kin: &Kinematics, g: Parameter) -> Kinematics<Dual64> {
+    let seed = |x: f64, p: Parameter| {
+        if p == g {
+            Dual64::from(x).derivative()
+        } else {
+            Dual64::from(x)
+        }
+    };
+    Kinematics {
+        v: kin.v,
+        v_dot: kin.v_dot,
+        alpha: seed(kin.alpha, Parameter::Alpha),
+        alpha_dot: seed(kin.alpha_dot, Parameter::AlphaDot),
+        alpha_ddot: seed(kin.alpha_ddot, Parameter::AlphaDdot),
+        q: seed(kin.q, Parameter::Q),
+        q_dot: seed(kin.q_dot, Parameter::QDot),
     }
-    norm(scratch)
+}
+
+/// Fills `out` with `U + eps v`.
+fn seed_one(state: &[[f64; 4]], v: &[[f64; 4]], out: &mut [[Dual64; 4]]) {
+    out.par_iter_mut()
+        .zip(state.par_iter().zip(v.par_iter()))
+        .for_each(|(d, (u, v))| *d = std::array::from_fn(|c| Dual64::new(u[c], v[c])));
+}
+
+/// The defect of one tangent equation, `area (c v + h + v_lag) + eps-part of R`, into `out`.
+fn defect(
+    area: &[f64],
+    c_time: f64,
+    v: &[[f64; 4]],
+    history: Option<&[[f64; 4]]>,
+    lag: Option<&[[f64; 4]]>,
+    res: &[[Dual64; 4]],
+    out: &mut [[f64; 4]],
+) {
+    out.par_iter_mut().enumerate().for_each(|(k, d)| {
+        *d = std::array::from_fn(|c| {
+            let mut t = c_time * v[k][c];
+            if let Some(h) = history {
+                t += h[k][c];
+            }
+            if let Some(l) = lag {
+                t += l[k][c];
+            }
+            area[k] * t + res[k][c].eps
+        });
+    });
 }

@@ -1,0 +1,94 @@
+//! Cost of the sensitivities on the reference case (NACA 0012, 300 x 100, M = 0.5, pitching
+//! about the quarter chord, alpha = 5 + 0.2 sin(2 V k t) deg, k = 0.0814): wall time of
+//! BDF2 steps with the five tangents against the same steps of the flow alone, measured in
+//! the same run from the same steady start, and the same ratio for the steady start itself.
+//! Run with `cargo bench --bench sensitivities [-- STEPS STEPS_PER_PERIOD]` (default 8 128).
+
+use std::time::Instant;
+
+use aerosens::driver::{build_discretisation, build_grid, steady_settings};
+use aerosens::kinematics::Kinematics;
+use aerosens::maneuver::{ForcedPitch, Maneuver};
+use aerosens::scenario::Scenario;
+use aerosens::sensitivity::tangent::zero_tangents;
+use aerosens::sensitivity::{TangentSettings, TangentSolver};
+use aerosens::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver};
+
+fn main() {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let steps = args.first().copied().unwrap_or(8);
+    let per_period = args.get(1).copied().unwrap_or(128);
+    let scenario = Scenario::embedded_default();
+    let grid = build_grid(&scenario).expect("default grid");
+    let disc = build_discretisation(&scenario, &grid);
+    let maneuver = ForcedPitch::new(0.5, 5.0, 0.2, 0.0814).expect("reference motion");
+    let k0 = maneuver.kinematics(0.0);
+    let start = Kinematics {
+        q: k0.q,
+        ..Kinematics::steady(k0.v, k0.alpha)
+    };
+
+    let t0 = Instant::now();
+    let mut steady = SteadySolver::new(disc, start, steady_settings(&scenario));
+    loop {
+        let report = steady.iterate().expect("steady flow converges");
+        if steady.converged(&report) {
+            break;
+        }
+    }
+    let steady_seconds = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let disc = steady.discretisation();
+    let mut fields = zero_tangents(steady.state().len());
+    let mut solver = TangentSolver::new(disc, TangentSettings::default());
+    let report = solver.solve(
+        disc,
+        steady.state(),
+        steady.kinematics(),
+        None,
+        steady.time_term(),
+        &mut fields,
+    );
+    let tangent_seconds = t0.elapsed().as_secs_f64();
+    println!(
+        "steady start: flow {steady_seconds:.1} s, five tangents {tangent_seconds:.1} s \
+         ({} GMRES iterations); (flow + tangents) / flow = {:.2}",
+        report.krylov_iterations,
+        (steady_seconds + tangent_seconds) / steady_seconds
+    );
+
+    let dt = maneuver.period().expect("periodic") / per_period as f64;
+    let run = |with_tangents: bool| {
+        let mut bdf2 = Bdf2::new(steady.clone(), DualTimeSettings::default());
+        if with_tangents {
+            let solver = TangentSolver::new(steady.discretisation(), TangentSettings::default());
+            bdf2 = bdf2.with_sensitivities(Sensitivities::new(solver, fields.clone()));
+        }
+        let (mut seconds, mut inner, mut krylov) = (0.0, 0, 0);
+        for n in 1..=steps {
+            let t = Instant::now();
+            let r = bdf2
+                .step(&maneuver.kinematics(n as f64 * dt), dt)
+                .expect("step");
+            seconds += t.elapsed().as_secs_f64();
+            inner += r.inner_iterations;
+            krylov += r.tangents.map_or(0, |t| t.krylov_iterations);
+        }
+        (seconds, inner, krylov)
+    };
+    let (flow, inner, _) = run(false);
+    let (both, _, tangent_krylov) = run(true);
+    println!(
+        "{steps} BDF2 steps at {per_period} steps/period: flow {:.2} s/step ({:.1} inner \
+         iterations), flow + tangents {:.2} s/step ({:.1} tangent GMRES iterations); \
+         (flow + tangents) / flow = {:.2}",
+        flow / steps as f64,
+        inner as f64 / steps as f64,
+        both / steps as f64,
+        tangent_krylov as f64 / steps as f64,
+        both / flow
+    );
+}
