@@ -20,4 +20,11 @@ pub trait AeroModel {
     /// Advances by `dt` to the instant at which the body has the kinematics `kin`, and returns
     /// the loads there.
     fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads>;
+
+    /// Returns the model to its state before the last [`step`](AeroModel::step), so that a
+    /// coupled driver can take the step again with corrected kinematics (sub-iterations). One
+    /// level only. Models that cannot return an error, the default.
+    fn undo_step(&mut self) -> anyhow::Result<()> {
+        anyhow::bail!("this aerodynamic model cannot repeat a step")
+    }
 }

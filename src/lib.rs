@@ -22,14 +22,18 @@
 //! - [`loads`]: force and moment coefficients, surface pressure;
 //! - [`sensitivity`]: tangents of the flow to the motion parameters, stability derivatives;
 //! - [`aero_model`]: the `AeroModel` interface drivers fly with (CFD or reduced-order model);
+//! - [`cfd_model`]: the CFD (BDF2 dual time stepping) behind that interface;
+//! - [`dynamics`]: pitch-plane rigid-body dynamics, plant backends and their coupling to the flow;
 //! - [`scenario`]: the user's input file, validated;
 //! - [`driver`]: runs a scenario and writes its results;
 //! - [`checkpoint`]: restart files of unsteady runs;
 //! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary.
 
 pub mod aero_model;
+pub mod cfd_model;
 pub mod checkpoint;
 pub mod driver;
+pub mod dynamics;
 pub mod flow;
 pub mod gas;
 pub mod geometry;
