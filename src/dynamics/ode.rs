@@ -6,13 +6,19 @@
 //! builds a solver over `ode_solvers::Vector4` and integrates in local time from 0 to `dt`
 //! (integrating from `t` to `t + dt` in global time invites an extra step from rounding),
 //! reading the state at the end from the sparse output (the accepted steps).
+//!
+//! The system is made autonomous, with the local time as a fifth state `tau' = 1`: Dop853 of
+//! `ode_solvers` 0.6.2 evaluates its twelfth stage at `t` instead of `t + h` (its `c_12` is 0,
+//! Hairer's is 1), which is harmless when the right-hand side does not depend on `t` but
+//! wrong when it does (`y' = cos t` stalls in steps of 1e-4 and stops as "stiff"), and the
+//! load ramp makes it depend on time.
 //! With the tolerances below the wind-off spring-mass-damper is reproduced to about 1e-11 at
 //! any step size, so with aerodynamics the accuracy is that of the loads, not of the plant.
 //!
 //! Stops are perfectly inelastic, resolved at the macro step: a step that ends beyond a stop
 //! ends on it, with the pitch rate into the stop removed.
 
-use ode_solvers::{Dop853, OutputType, System, Vector4};
+use ode_solvers::{Dop853, OutputType, System, Vector5};
 
 use super::section::{Section, SectionLoads, SectionState};
 use super::{Plant, PlantError, check_finite};
@@ -36,7 +42,8 @@ impl OdePlant {
     }
 }
 
-/// The first-order system `y = (h, theta, h_dot, theta_dot)` over one step of length `dt`.
+/// The first-order system `y = (h, theta, h_dot, theta_dot, tau)` over one step of length
+/// `dt`, `tau` the local time.
 struct StepEquations<'a> {
     section: &'a Section,
     start: SectionLoads,
@@ -44,22 +51,24 @@ struct StepEquations<'a> {
     dt: f64,
 }
 
-impl System<f64, Vector4<f64>> for StepEquations<'_> {
-    fn system(&self, t: f64, y: &Vector4<f64>, dy: &mut Vector4<f64>) {
-        let loads = self.start.lerp(&self.end, t / self.dt);
+impl System<f64, Vector5<f64>> for StepEquations<'_> {
+    fn system(&self, _t: f64, y: &Vector5<f64>, dy: &mut Vector5<f64>) {
+        let loads = self.start.lerp(&self.end, y[4] / self.dt);
         let [h_ddot, theta_ddot] = self.section.acceleration(&from_vector(y), &loads);
         dy[0] = y[2];
         dy[1] = y[3];
         dy[2] = h_ddot;
         dy[3] = theta_ddot;
+        dy[4] = 1.0;
     }
 }
 
-fn to_vector(s: &SectionState) -> Vector4<f64> {
-    Vector4::new(s.h, s.theta, s.h_dot, s.theta_dot)
+/// The state at local time 0.
+fn to_vector(s: &SectionState) -> Vector5<f64> {
+    Vector5::new(s.h, s.theta, s.h_dot, s.theta_dot, 0.0)
 }
 
-fn from_vector(y: &Vector4<f64>) -> SectionState {
+fn from_vector(y: &Vector5<f64>) -> SectionState {
     SectionState {
         h: y[0],
         theta: y[1],
