@@ -123,6 +123,10 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             overrides,
         } => {
             let scenario = load(Some(&path), &overrides.set)?;
+            if let Some(free) = &scenario.free_response {
+                driver::free::load_section(&scenario, free)
+                    .map_err(|e| Failure::Input(e.to_string()))?;
+            }
             let quality = check_grid(&scenario)?;
             let mut stdout = io::stdout().lock();
             writeln!(stdout, "{scenario}")?;

@@ -1,7 +1,8 @@
-//! Running a scenario: build the grid and the discretisation, converge the flow (steady) or
-//! step it along the maneuver (unsteady, [`unsteady`]), write the results (CSV, VTK, PNG,
-//! JSON) into the output folder.
+//! Running a scenario: build the grid and the discretisation, converge the flow (steady),
+//! step it along the maneuver (unsteady, [`unsteady`]) or couple it to a rigid body (free
+//! response, [`free`]), write the results (CSV, VTK, PNG, JSON) into the output folder.
 
+pub mod free;
 pub mod unsteady;
 
 use std::fs;
@@ -26,6 +27,7 @@ use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::vtk::write_structured_grid;
 use crate::scenario::{self, GridConfig, Scenario};
 use crate::time::{IterationReport, SolverError, SteadySettings, SteadySolver};
+pub use free::FreeSummary;
 pub use unsteady::UnsteadySummary;
 
 /// How to run.
@@ -44,6 +46,8 @@ pub enum RunSummary {
     Steady(SteadySummary),
     /// An unsteady run.
     Unsteady(Box<UnsteadySummary>),
+    /// A free response.
+    Free(Box<FreeSummary>),
 }
 
 impl RunSummary {
@@ -74,6 +78,7 @@ impl RunSummary {
                 }
                 line + &format!(" ({:.1} s)", u.wall_seconds)
             }
+            RunSummary::Free(f) => f.headline(),
         }
     }
 }
@@ -152,6 +157,29 @@ pub enum DriverError {
         /// What is wrong, naming the file.
         message: String,
     },
+    /// The rigid-body model file is unusable (bad input).
+    #[error(transparent)]
+    Model(crate::dynamics::ModelError),
+    /// The rigid-body model does not fit the scenario (bad input).
+    #[error("{origin}: {message}")]
+    DynamicsInput {
+        /// The scenario table the problem comes from.
+        origin: String,
+        /// What does not fit, naming the model file.
+        message: String,
+    },
+    /// A coupled step of a free response failed; the history so far is in the output folder.
+    #[error("coupled step {step} (t = {time:.4}) failed: {error}; the history so far is in {}", out_dir.display())]
+    CoupledStep {
+        /// The step that failed, from 1.
+        step: usize,
+        /// The time it was to reach.
+        time: f64,
+        /// What failed.
+        error: crate::dynamics::CouplingError,
+        /// The output folder.
+        out_dir: PathBuf,
+    },
     /// Writing results failed.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -160,7 +188,13 @@ pub enum DriverError {
 impl DriverError {
     /// Whether the error comes from the user's input (exit status 2) rather than the run.
     pub fn is_input_error(&self) -> bool {
-        matches!(self, DriverError::Grid { .. } | DriverError::Motion { .. })
+        matches!(
+            self,
+            DriverError::Grid { .. }
+                | DriverError::Motion { .. }
+                | DriverError::Model(_)
+                | DriverError::DynamicsInput { .. }
+        )
     }
 }
 
@@ -295,6 +329,10 @@ pub fn run(
     out_dir: &Path,
     options: &RunOptions,
 ) -> Result<RunSummary, DriverError> {
+    if let Some(free) = &scenario.free_response {
+        // Bad model input fails before the grid is built and anything is written.
+        free::load_section(scenario, free)?;
+    }
     let grid = build_grid(scenario)?;
     fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;
 
@@ -302,9 +340,14 @@ pub fn run(
         .num_threads(scenario.solver.threads)
         .build()
         .map_err(|e| io_error(out_dir, std::io::Error::other(e)))?;
-    pool.install(|| match &scenario.unsteady {
-        None => run_steady(scenario, &grid, out_dir, options).map(RunSummary::Steady),
-        Some(unsteady) => {
+    pool.install(|| match (&scenario.unsteady, &scenario.free_response) {
+        (None, Some(free)) => {
+            let disc = build_discretisation(scenario, &grid);
+            free::run_free(scenario, free, &grid, disc, out_dir, options)
+                .map(|s| RunSummary::Free(Box::new(s)))
+        }
+        (None, None) => run_steady(scenario, &grid, out_dir, options).map(RunSummary::Steady),
+        (Some(unsteady), _) => {
             let disc = build_discretisation(scenario, &grid);
             unsteady::run_unsteady(scenario, unsteady, &grid, disc, out_dir, options)
                 .map(|s| RunSummary::Unsteady(Box::new(s)))

@@ -12,14 +12,17 @@
 //! 4. [`Scenario::validate`] the values (ranges, finiteness, consistency).
 //!
 //! The tables are `[case]`, `[flow]` (required) and `[geometry]`, `[grid]`, `[solver]`,
-//! `[output]`, `[motion]`, `[time]` (optional, see [`schema`] for each field's default and
-//! range). Without `[motion]` the run is steady and `[time]` is rejected; with `[motion]` and
-//! without `[time]` the time stepping takes its defaults. A new table is a new field of
+//! `[output]`, `[motion]`, `[time]`, `[dynamics]` (optional, see [`schema`] and
+//! [`DynamicsConfig`] for each field's default and range). Without `[motion]` or `[dynamics]`
+//! the run is steady and `[time]` is rejected; with `[motion]` (prescribed) or `[dynamics]` (a
+//! free response; the two exclude each other) and without `[time]` the time stepping takes its
+//! defaults. A new table is a new field of
 //! [`Scenario`] and of the file's raw form with its own serde type, plus its checks in
 //! `validate`.
 
 mod de;
 mod error;
+mod free_response;
 pub mod schema;
 mod summary;
 mod validate;
@@ -30,6 +33,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
+pub use free_response::{DynamicsConfig, FreeResponse, PlantBackend};
 pub use schema::{
     CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, HarmonicMotion, HistoryMotion,
     MotionConfig, NacaSection, OGridSettings, OutputConfig, Preconditioner, RampMotion,
@@ -61,6 +65,8 @@ pub struct Scenario {
     pub output: OutputConfig,
     /// `[motion]` with `[time]`; `None` (no `[motion]`) for a steady run.
     pub unsteady: Option<Unsteady>,
+    /// `[dynamics]` with `[time]`: a free response; `None` without `[dynamics]`.
+    pub free_response: Option<FreeResponse>,
     /// [`scenario_digest`](crate::checkpoint::scenario_digest) of the scenario table with the
     /// overrides applied: what a checkpoint records to refuse a resume of another scenario.
     pub digest: String,
@@ -84,12 +90,20 @@ struct ScenarioFile {
     motion: Option<MotionConfig>,
     #[serde(default)]
     time: Option<schema::TimeTable>,
+    #[serde(default)]
+    dynamics: Option<DynamicsConfig>,
 }
 
 impl ScenarioFile {
     /// The scenario, with `[time]` checked against and completed for `[motion]`.
     fn resolve(self, digest: String) -> Result<Scenario, ScenarioErrorKind> {
-        let unsteady = validate::resolve_unsteady(self.motion, self.time)?;
+        let (unsteady, free_response) = match self.dynamics {
+            None => (validate::resolve_unsteady(self.motion, self.time)?, None),
+            Some(dynamics) => (
+                None,
+                Some(free_response::resolve(dynamics, self.motion, self.time)?),
+            ),
+        };
         Ok(Scenario {
             case: self.case,
             flow: self.flow,
@@ -98,14 +112,15 @@ impl ScenarioFile {
             solver: self.solver,
             output: self.output,
             unsteady,
+            free_response,
             digest,
         })
     }
 }
 
 impl Scenario {
-    /// Reads and validates the scenario file at `path`. A relative `grid.file` or
-    /// `motion.file` is resolved against the folder holding `path`.
+    /// Reads and validates the scenario file at `path`. A relative `grid.file`, `motion.file`
+    /// or `dynamics.model` is resolved against the folder holding `path`.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         Self::from_file_with_overrides::<&str>(path, &[])
     }
@@ -135,6 +150,9 @@ impl Scenario {
             }) = &mut scenario.unsteady
             {
                 history.file = folder.join(&history.file);
+            }
+            if let Some(free) = &mut scenario.free_response {
+                free.dynamics.model = folder.join(&free.dynamics.model);
             }
         }
         Ok(scenario)

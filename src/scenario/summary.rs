@@ -34,9 +34,10 @@ impl fmt::Display for Scenario {
             GridConfig::File(path) => writeln!(f, "grid      Plot3D file {}", path.display())?,
         }
         write_solver(f, &self.solver)?;
-        match &self.unsteady {
-            Some(unsteady) => write_unsteady(f, unsteady, flow.mach)?,
-            None => writeln!(f, "motion    none: steady run")?,
+        match (&self.unsteady, &self.free_response) {
+            (Some(unsteady), _) => write_unsteady(f, unsteady, flow.mach)?,
+            (None, Some(free)) => write!(f, "{free}")?,
+            (None, None) => writeln!(f, "motion    none: steady run")?,
         }
         let yes_no = |on: bool| if on { "yes" } else { "no" };
         write!(

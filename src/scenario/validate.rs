@@ -228,6 +228,9 @@ impl Scenario {
             "the residual drop must be > 0 orders of magnitude",
         )?;
 
+        if let Some(free) = &self.free_response {
+            super::free_response::validate(free)?;
+        }
         match &self.unsteady {
             Some(unsteady) => validate_unsteady(unsteady),
             None => Ok(()),
@@ -293,7 +296,11 @@ fn validate_unsteady(unsteady: &Unsteady) -> Result<(), InvalidValue> {
         }
     }
 
-    let time = &unsteady.time;
+    validate_time(&unsteady.time)
+}
+
+/// The ranges of `[time]`.
+pub(super) fn validate_time(time: &TimeConfig) -> Result<(), InvalidValue> {
     match time.span {
         TimeSpan::Periodic {
             periods,
@@ -344,7 +351,12 @@ fn validate_unsteady(unsteady: &Unsteady) -> Result<(), InvalidValue> {
 }
 
 /// Requires `value` to be finite and `in_range` to hold.
-fn real(path: &'static str, value: f64, in_range: bool, allowed: &str) -> Result<(), InvalidValue> {
+pub(super) fn real(
+    path: &'static str,
+    value: f64,
+    in_range: bool,
+    allowed: &str,
+) -> Result<(), InvalidValue> {
     if value.is_finite() && in_range {
         return Ok(());
     }
