@@ -16,7 +16,7 @@ use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 
 use super::motion::{SectionMotion, section_loads};
-use super::section::{SectionLoads, SectionState};
+use super::section::SectionLoads;
 use super::{Plant, PlantError};
 
 /// Sub-iteration settings.
@@ -96,24 +96,24 @@ impl<A: AeroModel> Coupling<A> {
         settings: CouplingSettings,
     ) -> Self {
         let state = plant.state();
+        // The loads depend on the state only (speed and flight-path angle), not on the rates.
         let at_rest = SectionMotion {
             state,
             ..SectionMotion::default()
         };
         let loads = section_loads(&coefficients, &at_rest.kinematics(v_inf), state.theta);
-        let mut coupling = Self {
+        let motion = plant.motion(&loads);
+        Self {
             plant,
             aero,
             v_inf,
             settings,
             t: 0.0,
-            motion: at_rest,
+            motion,
             coefficients,
             loads,
             previous_loads: None,
-        };
-        coupling.motion = coupling.motion_at(state, &loads, None);
-        coupling
+        }
     }
 
     /// Time reached.
@@ -146,21 +146,13 @@ impl<A: AeroModel> Coupling<A> {
         &self.aero
     }
 
-    /// The motion at `state` under `loads`, accelerations from the equations of motion; with
-    /// the step length `dt`, the plunge jerk from the change of `h_ddot` since the current
-    /// motion.
-    fn motion_at(
-        &self,
-        state: SectionState,
-        loads: &SectionLoads,
-        dt: Option<f64>,
-    ) -> SectionMotion {
-        let [h_ddot, theta_ddot] = self.plant.section().acceleration(&state, loads);
+    /// The plant's motion under `loads`, with the plunge jerk from the change of `h_ddot`
+    /// over the step `dt` since the current motion.
+    fn plant_motion(&self, loads: &SectionLoads, dt: f64) -> SectionMotion {
+        let motion = self.plant.motion(loads);
         SectionMotion {
-            state,
-            h_ddot,
-            h_dddot: dt.map_or(0.0, |dt| (h_ddot - self.motion.h_ddot) / dt),
-            theta_ddot,
+            h_dddot: (motion.h_ddot - self.motion.h_ddot) / dt,
+            ..motion
         }
     }
 
@@ -173,7 +165,7 @@ impl<A: AeroModel> Coupling<A> {
             .previous_loads
             .map_or(start_loads, |previous| start_loads.lerp(&previous, -1.0));
         self.plant.step(&start_loads, &predicted_loads, dt)?;
-        let mut flown = self.motion_at(self.plant.state(), &predicted_loads, Some(dt));
+        let mut flown = self.plant_motion(&predicted_loads, dt);
         let mut sub_iterations = 0;
         loop {
             let kin = flown.kinematics(self.v_inf);
@@ -185,7 +177,7 @@ impl<A: AeroModel> Coupling<A> {
             let end_loads = section_loads(&c, &kin, flown.state.theta);
             self.plant.set_state(&start);
             self.plant.step(&start_loads, &end_loads, dt)?;
-            let corrected = self.motion_at(self.plant.state(), &end_loads, Some(dt));
+            let corrected = self.plant_motion(&end_loads, dt);
             let correction = (corrected.state.theta - flown.state.theta)
                 .abs()
                 .max((corrected.state.h - flown.state.h).abs());

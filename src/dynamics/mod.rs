@@ -27,8 +27,8 @@ pub use coupling::{CoupledStep, Coupling, CouplingError, CouplingSettings};
 pub use model::{FreePitchRig, ModelError, RigidBodyModel, TypicalSection};
 pub use section::{Plunge, Section, SectionLoads, SectionState};
 
-/// A structural integrator: holds the state of a [`Section`] and advances it under applied
-/// loads, one macro (flow) step at a time.
+/// A structural integrator: holds the state of a [`Section`], advances it under applied loads
+/// one macro (flow) step at a time, and gives the motion (hence the kinematics) it is in.
 ///
 /// Within a step the loads vary linearly from `start` to `end`; a backend that holds the load
 /// constant over its step applies the mean, which gives the exact impulse of that ramp.
@@ -46,6 +46,21 @@ pub trait Plant {
     /// Advances by `dt` under loads going linearly from `start` to `end`.
     fn step(&mut self, start: &SectionLoads, end: &SectionLoads, dt: f64)
     -> Result<(), PlantError>;
+
+    /// The motion at the current state under `loads`: the accelerations from the equations
+    /// of motion, the plunge jerk left 0 (a state does not hold it; the coupling supplies it).
+    /// Its [`SectionMotion::kinematics`](motion::SectionMotion::kinematics) is what the flow
+    /// is advanced with.
+    fn motion(&self, loads: &SectionLoads) -> motion::SectionMotion {
+        let state = self.state();
+        let [h_ddot, theta_ddot] = self.section().acceleration(&state, loads);
+        motion::SectionMotion {
+            state,
+            h_ddot,
+            h_dddot: 0.0,
+            theta_ddot,
+        }
+    }
 }
 
 /// Which plant backend integrates the section.
