@@ -16,9 +16,8 @@
 //! [`DynamicsConfig`] for each field's default and range). Without `[motion]` or `[dynamics]`
 //! the run is steady and `[time]` is rejected; with `[motion]` (prescribed) or `[dynamics]` (a
 //! free response; the two exclude each other) and without `[time]` the time stepping takes its
-//! defaults. A new table is a new field of
-//! [`Scenario`] and of the file's raw form with its own serde type, plus its checks in
-//! `validate`.
+//! defaults. A new table is a new field of [`Scenario`] and of the file's raw form with its own
+//! serde type, plus its checks in `validate`.
 
 mod de;
 mod error;
