@@ -8,9 +8,12 @@ use serde_json::{Map, Value, json};
 use super::{csv_error, io_error};
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::sensitivity::tangent::TangentFields;
 use crate::sensitivity::{
     Coefficient, Parameter, StabilityDerivatives, TangentReport, thin_airfoil_guide,
 };
+use crate::sensitivity::{TangentSettings, TangentSolver};
+use crate::time::SteadySolver;
 
 /// The derivatives at one time step, with what their solve cost.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,6 +57,25 @@ impl DerivativeRow {
             relative_defect: report.relative_defect,
         }
     }
+}
+
+/// The steady tangents of the converged start, the initial state of the tangents.
+pub fn steady_tangents(
+    steady: &SteadySolver,
+    settings: TangentSettings,
+) -> (TangentReport, TangentFields) {
+    let disc = steady.discretisation();
+    let mut solver = TangentSolver::new(disc, settings);
+    let mut tangents = crate::sensitivity::tangent::zero_tangents(steady.state().len());
+    let report = solver.solve(
+        disc,
+        steady.state(),
+        steady.kinematics(),
+        None,
+        steady.time_term(),
+        &mut tangents,
+    );
+    (report, tangents)
 }
 
 /// Column names of `derivatives.csv`.

@@ -28,7 +28,7 @@ use crate::output::cycles::{CycleChange, CycleStats, cycle_changes, cycle_statis
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::scenario::{MotionConfig, Scenario, TimeScheme, TimeSpan, Unsteady};
 use crate::sensitivity::tangent::TangentFields;
-use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver};
+use crate::sensitivity::{TangentReport, TangentSolver};
 use crate::time::{Bdf2, DualTimeSettings, Sensitivities, SolverError, SspRk3, SteadySolver};
 
 /// CFL number of the explicit scheme's sub-steps.
@@ -297,25 +297,6 @@ struct Step {
     tangents: Option<TangentReport>,
 }
 
-/// The steady tangents of the converged start, the initial state of the tangents.
-fn steady_tangents(
-    steady: &SteadySolver,
-    settings: TangentSettings,
-) -> (TangentReport, TangentFields) {
-    let disc = steady.discretisation();
-    let mut solver = TangentSolver::new(disc, settings);
-    let mut tangents = crate::sensitivity::tangent::zero_tangents(steady.state().len());
-    let report = solver.solve(
-        disc,
-        steady.state(),
-        steady.kinematics(),
-        None,
-        steady.time_term(),
-        &mut tangents,
-    );
-    (report, tangents)
-}
-
 /// Five tangent fields from a checkpoint's list.
 fn tangent_fields(list: &[Vec<[f64; 4]>], path: &Path) -> Result<TangentFields, DriverError> {
     <[Vec<[f64; 4]>; 5]>::try_from(list.to_vec()).map_err(|_| DriverError::Resume {
@@ -384,7 +365,7 @@ pub(super) fn run_unsteady(
     };
     let tangent_settings = scenario.sensitivities.settings();
     let start_tangents = match (&tangent_settings, &resume) {
-        (Some(settings), None) => Some(steady_tangents(&steady, *settings)),
+        (Some(settings), None) => Some(derivatives::steady_tangents(&steady, *settings)),
         _ => None,
     };
 

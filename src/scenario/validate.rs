@@ -265,6 +265,9 @@ impl Scenario {
                     .to_owned(),
             });
         }
+        if let Some(free) = &self.free_response {
+            super::free_response::validate(free)?;
+        }
         match &self.unsteady {
             Some(unsteady) => validate_unsteady(unsteady),
             None => Ok(()),
@@ -330,7 +333,11 @@ fn validate_unsteady(unsteady: &Unsteady) -> Result<(), InvalidValue> {
         }
     }
 
-    let time = &unsteady.time;
+    validate_time(&unsteady.time)
+}
+
+/// The ranges of `[time]`.
+pub(super) fn validate_time(time: &TimeConfig) -> Result<(), InvalidValue> {
     match time.span {
         TimeSpan::Periodic {
             periods,
@@ -381,7 +388,12 @@ fn validate_unsteady(unsteady: &Unsteady) -> Result<(), InvalidValue> {
 }
 
 /// Requires `value` to be finite and `in_range` to hold.
-fn real(path: &'static str, value: f64, in_range: bool, allowed: &str) -> Result<(), InvalidValue> {
+pub(super) fn real(
+    path: &'static str,
+    value: f64,
+    in_range: bool,
+    allowed: &str,
+) -> Result<(), InvalidValue> {
     if value.is_finite() && in_range {
         return Ok(());
     }

@@ -83,6 +83,12 @@ impl Sensitivities {
         self.previous.as_ref()
     }
 
+    /// Puts back two saved time levels (to take a step again).
+    pub fn restore(&mut self, current: TangentFields, previous: Option<TangentFields>) {
+        self.current = current;
+        self.previous = previous;
+    }
+
     /// Advances the tangents to the converged flow of `flow` at `kin`.
     fn step(&mut self, flow: &SteadySolver, kin: &Kinematics, dt: f64) -> TangentReport {
         let (coefficient, history, mut guess) = match &self.previous {
@@ -159,6 +165,16 @@ impl Bdf2 {
     /// The tangents, when carried.
     pub fn sensitivities(&self) -> Option<&Sensitivities> {
         self.sensitivities.as_ref()
+    }
+
+    /// The tangents, when carried, to restore them.
+    pub fn sensitivities_mut(&mut self) -> Option<&mut Sensitivities> {
+        self.sensitivities.as_mut()
+    }
+
+    /// Takes the carried tangents out (to move them to another integrator).
+    pub fn take_sensitivities(&mut self) -> Option<Sensitivities> {
+        self.sensitivities.take()
     }
 
     /// Starts from a saved pair of time levels (a restart).
