@@ -25,7 +25,8 @@
 //! - [`scenario`]: the user's input file, validated;
 //! - [`driver`]: runs a scenario and writes its results;
 //! - [`checkpoint`]: restart files of unsteady runs;
-//! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary.
+//! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary;
+//! - [`rom`]: the reduced-order model linear in the five parameters, and its model files.
 
 pub mod aero_model;
 pub mod checkpoint;
@@ -37,6 +38,7 @@ pub mod kinematics;
 pub mod loads;
 pub mod maneuver;
 pub mod output;
+pub mod rom;
 pub mod scalar;
 pub mod scenario;
 pub mod sensitivity;
