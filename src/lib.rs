@@ -26,11 +26,13 @@
 //! - [`driver`]: runs a scenario and writes its results;
 //! - [`checkpoint`]: restart files of unsteady runs;
 //! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary;
-//! - [`rom`]: the reduced-order model linear in the five parameters, and its model files.
+//! - [`rom`]: the reduced-order model linear in the five parameters, and its model files;
+//! - [`export`]: derived models for other tools (the JSBSim aerodynamics section).
 
 pub mod aero_model;
 pub mod checkpoint;
 pub mod driver;
+pub mod export;
 pub mod flow;
 pub mod gas;
 pub mod geometry;

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use aerosens::driver::{self, RunOptions};
+use aerosens::export::jsbsim::{self, WingGeometry};
 use aerosens::geometry::quality::GridQuality;
+use aerosens::rom::{BuildOptions, ModelError, ModelFile};
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario, ScenarioError};
 use clap::{Args, Parser, Subcommand};
 
@@ -45,6 +47,69 @@ enum Command {
         #[command(flatten)]
         overrides: Overrides,
     },
+    /// Build or show a reduced-order model file.
+    Model {
+        #[command(subcommand)]
+        action: ModelCommand,
+    },
+    /// Write the `<aerodynamics>` section of a JSBSim aircraft from a model file.
+    ExportJsbsim {
+        /// Model file (TOML).
+        model: PathBuf,
+        /// Output XML file.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Chord of the wing flown with the section, feet.
+        #[arg(long, value_name = "C")]
+        chord_ft: f64,
+        /// Span of the wing, feet (wing area = chord x span).
+        #[arg(long, value_name = "B")]
+        span_ft: f64,
+    },
+}
+
+#[derive(Subcommand)]
+enum ModelCommand {
+    /// Build a model file from a run's `summary.json` (and its `scenario.toml`, if present).
+    Build {
+        /// The run's output folder.
+        run_dir: PathBuf,
+        /// Model file to write (TOML).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Angles of attack the model is declared valid for, degrees [default: from the
+        /// scenario's motion, else the reference angle alone].
+        #[arg(long, value_name = "LO,HI", value_parser = parse_pair)]
+        alpha_range_deg: Option<[f64; 2]>,
+        /// The run's scenario, when the run folder holds no `scenario.toml`.
+        #[arg(long, value_name = "FILE")]
+        scenario: Option<PathBuf>,
+        /// Pivot `x,y` in chords, when neither the summary nor a scenario gives it.
+        #[arg(long, value_name = "X,Y", value_parser = parse_pair)]
+        pivot: Option<[f64; 2]>,
+        /// Reference angle of attack, degrees, when neither the summary nor a scenario gives
+        /// it (an unsteady run's mean angle).
+        #[arg(long, value_name = "DEG")]
+        alpha_ref_deg: Option<f64>,
+    },
+    /// Print a model file: provenance, validity, reference state and derivatives.
+    Show {
+        /// Model file (TOML).
+        model: PathBuf,
+    },
+}
+
+/// `LO,HI` as two finite numbers.
+fn parse_pair(text: &str) -> Result<[f64; 2], String> {
+    let numbers: Vec<f64> = text
+        .split(',')
+        .map(|part| part.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("`{text}`: {e}"))?;
+    match numbers[..] {
+        [a, b] if a.is_finite() && b.is_finite() => Ok([a, b]),
+        _ => Err(format!("`{text}`: two finite numbers `A,B` are expected")),
+    }
 }
 
 #[derive(Args)]
@@ -66,6 +131,15 @@ enum Failure {
 impl From<ScenarioError> for Failure {
     fn from(error: ScenarioError) -> Self {
         Self::Input(error.to_string())
+    }
+}
+
+impl From<ModelError> for Failure {
+    fn from(error: ModelError) -> Self {
+        match error {
+            ModelError::Write { .. } => Self::Runtime(error.into()),
+            _ => Self::Input(error.to_string()),
+        }
     }
 }
 
@@ -128,6 +202,66 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             writeln!(stdout, "{scenario}")?;
             writeln!(stdout, "{quality}")?;
             writeln!(stdout, "{}: valid", path.display())?;
+            Ok(())
+        }
+        Command::Model { action } => model_command(action),
+        Command::ExportJsbsim {
+            model,
+            out,
+            chord_ft,
+            span_ft,
+        } => {
+            let wing = WingGeometry::new(chord_ft, span_ft).map_err(Failure::Input)?;
+            let origin = model.display().to_string();
+            let xml = jsbsim::aerodynamics_xml(&ModelFile::load(&model)?, &origin, wing);
+            std::fs::write(&out, xml)?;
+            writeln!(
+                io::stdout().lock(),
+                "JSBSim aerodynamics in {}",
+                out.display()
+            )?;
+            Ok(())
+        }
+    }
+}
+
+fn model_command(action: ModelCommand) -> Result<(), Failure> {
+    match action {
+        ModelCommand::Build {
+            run_dir,
+            out,
+            alpha_range_deg,
+            scenario,
+            pivot,
+            alpha_ref_deg,
+        } => {
+            let echo = run_dir.join("scenario.toml");
+            let scenario = match scenario {
+                Some(path) => Some(Scenario::from_file(path)?),
+                None if echo.is_file() => Some(Scenario::from_file(echo)?),
+                None => None,
+            };
+            let mut options = scenario
+                .as_ref()
+                .map_or_else(BuildOptions::default, BuildOptions::from_scenario);
+            options.alpha_range_deg = alpha_range_deg.or(options.alpha_range_deg);
+            options.pivot = pivot.or(options.pivot);
+            options.alpha_ref_deg = alpha_ref_deg.or(options.alpha_ref_deg);
+            let model = ModelFile::from_summary_json(run_dir.join("summary.json"), &options)?;
+            if let Some(folder) = out.parent().filter(|f| !f.as_os_str().is_empty()) {
+                std::fs::create_dir_all(folder)?;
+            }
+            model.save(&out)?;
+            let mut stdout = io::stdout().lock();
+            writeln!(stdout, "{model}")?;
+            writeln!(stdout, "model written to {}", out.display())?;
+            Ok(())
+        }
+        ModelCommand::Show { model: path } => {
+            let model = ModelFile::load(&path)?;
+            let mut stdout = io::stdout().lock();
+            writeln!(stdout, "model        {}", path.display())?;
+            writeln!(stdout, "{model}")?;
             Ok(())
         }
     }

@@ -1,0 +1,3 @@
+//! Derived models written for other tools.
+
+pub mod jsbsim;
