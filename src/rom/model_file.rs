@@ -1054,6 +1054,23 @@ mod tests {
         );
     }
 
+    /// The reference pitching scenario gives what its unsteady summary lacks: the mean angle,
+    /// its range alpha0 -+ alpha1, the reduced frequency, the pivot and the grid.
+    #[test]
+    fn conditions_of_the_reference_pitching_scenario() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_k0814.toml");
+        let options = BuildOptions::from_scenario(&Scenario::from_file(path).unwrap());
+        assert_eq!(options.alpha_ref_deg, Some(5.0));
+        let [lo, hi] = options.alpha_range_deg.unwrap();
+        assert!(
+            (lo - 4.8).abs() < 1e-12 && (hi - 5.2).abs() < 1e-12,
+            "{lo} {hi}"
+        );
+        assert_eq!(options.reduced_frequency_range, Some([0.0814, 0.0814]));
+        assert_eq!(options.pivot, Some([0.25, 0.0]));
+        assert_eq!(options.grid, Some([300, 100]));
+    }
+
     #[test]
     fn non_finite_summary_value_names_the_key() {
         let text = format!(
