@@ -2,7 +2,8 @@
 //! about the quarter chord, alpha = 5 + 0.2 sin(2 V k t) deg, k = 0.0814): wall time of
 //! BDF2 steps with the five tangents against the same steps of the flow alone, measured in
 //! the same run from the same steady start, and the same ratio for the steady start itself.
-//! Run with `cargo bench --bench sensitivities [-- STEPS STEPS_PER_PERIOD]` (default 8 128).
+//! Run with `cargo bench --bench sensitivities [-- STEPS STEPS_PER_PERIOD TOLERANCE]`
+//! (default 8 128 and the default tangent tolerance).
 
 use std::time::Instant;
 
@@ -15,12 +16,20 @@ use aerosens::sensitivity::{TangentSettings, TangentSolver};
 use aerosens::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver};
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
+    let args: Vec<String> = std::env::args()
         .skip(1)
-        .filter_map(|a| a.parse().ok())
+        .filter(|a| a != "--bench")
         .collect();
-    let steps = args.first().copied().unwrap_or(8);
-    let per_period = args.get(1).copied().unwrap_or(128);
+    let steps = args.first().and_then(|a| a.parse().ok()).unwrap_or(8);
+    let per_period = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(128);
+    let settings = TangentSettings {
+        tolerance: args
+            .get(2)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(TangentSettings::default().tolerance),
+        ..TangentSettings::default()
+    };
+    println!("tangent tolerance {:e}", settings.tolerance);
     let scenario = Scenario::embedded_default();
     let grid = build_grid(&scenario).expect("default grid");
     let disc = build_discretisation(&scenario, &grid);
@@ -43,7 +52,7 @@ fn main() {
     let t0 = Instant::now();
     let disc = steady.discretisation();
     let mut fields = zero_tangents(steady.state().len());
-    let mut solver = TangentSolver::new(disc, TangentSettings::default());
+    let mut solver = TangentSolver::new(disc, settings);
     let report = solver.solve(
         disc,
         steady.state(),
@@ -64,7 +73,7 @@ fn main() {
     let run = |with_tangents: bool| {
         let mut bdf2 = Bdf2::new(steady.clone(), DualTimeSettings::default());
         if with_tangents {
-            let solver = TangentSolver::new(steady.discretisation(), TangentSettings::default());
+            let solver = TangentSolver::new(steady.discretisation(), settings);
             bdf2 = bdf2.with_sensitivities(Sensitivities::new(solver, fields.clone()));
         }
         let (mut seconds, mut inner, mut krylov) = (0.0, 0, 0);

@@ -27,13 +27,16 @@
 //! - [`scenario`]: the user's input file, validated;
 //! - [`driver`]: runs a scenario and writes its results;
 //! - [`checkpoint`]: restart files of unsteady runs;
-//! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary.
+//! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary;
+//! - [`rom`]: the reduced-order model linear in the five parameters, and its model files;
+//! - [`export`]: derived models for other tools (the JSBSim aerodynamics section).
 
 pub mod aero_model;
 pub mod cfd_model;
 pub mod checkpoint;
 pub mod driver;
 pub mod dynamics;
+pub mod export;
 pub mod flow;
 pub mod gas;
 pub mod geometry;
@@ -41,6 +44,7 @@ pub mod kinematics;
 pub mod loads;
 pub mod maneuver;
 pub mod output;
+pub mod rom;
 pub mod scalar;
 pub mod scenario;
 pub mod sensitivity;

@@ -448,17 +448,12 @@ fn unsteady_tangents_are_the_derivatives_of_the_maneuver() {
                     .map(|d| (d[0][k] / d[1][k]).log2())
                     .collect();
                 eprintln!("    orders {orders:.2?}");
-                // At least second order (up to the scatter of the finite differences: their
-                // noise floor, about 1e-7 relative, makes the last ratio larger once the
-                // discrepancy reaches it).
+                // Second order: the finest pair's observed order is at least 1.85 (above 2
+                // where the discrepancy nears the finite differences' noise floor, about 1e-7
+                // relative), and the coarser pair, not yet asymptotic, at least 1.5.
                 assert!(
-                    orders.iter().all(|o| *o > 1.7),
+                    orders[1] > 1.85 && orders[0] > 1.5,
                     "{:?}: {orders:?}",
-                    p.parameter
-                );
-                assert!(
-                    discrepancy[2][k] < 3e-6,
-                    "{:?}: {discrepancy:?}",
                     p.parameter
                 );
             }

@@ -260,10 +260,30 @@ pub fn unsteady_keys(rows: &[DerivativeRow], period: Option<f64>) -> Map<String,
             cycle(rows, p, cycles - 1),
             (cycles >= 2).then(|| cycle(rows, p, cycles - 2)),
         ),
-        _ => (stepped, None),
+        _ => (stepped.clone(), None),
     };
     let mut map = Map::new();
     map.insert("derivative_cycles".into(), json!(cycles));
+    let n = stepped.len().max(1) as f64;
+    map.insert(
+        "tangent_mean_krylov_iterations".into(),
+        json!(
+            stepped
+                .iter()
+                .map(|r| r.krylov_iterations as f64)
+                .sum::<f64>()
+                / n
+        ),
+    );
+    map.insert(
+        "tangent_max_relative_defect".into(),
+        json!(
+            stepped
+                .iter()
+                .map(|r| r.relative_defect)
+                .fold(0.0, f64::max)
+        ),
+    );
     if last.is_empty() {
         return map;
     }

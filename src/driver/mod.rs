@@ -5,6 +5,7 @@
 pub mod derivatives;
 pub mod free;
 pub mod unsteady;
+pub mod verification;
 
 use std::fs;
 use std::io::Write;
@@ -81,6 +82,27 @@ impl RunSummary {
                         l.mean, l.amplitude, l.phase_deg, m.mean, m.amplitude, m.phase_deg
                     );
                 }
+                if let Some(d) = &u.derivatives {
+                    for (prefix, what) in [
+                        ("recon", "rebuilt from the derivatives"),
+                        ("linear", "linear model of the cycle-mean derivatives"),
+                        ("plunge", "plunge predicted from the pitching derivatives"),
+                    ] {
+                        let get =
+                            |k: &str| d.get(&format!("{prefix}_{k}")).and_then(|v| v.as_f64());
+                        if let (Some(a), Some(b), Some(c), Some(e)) = (
+                            get("cl_rms_pct"),
+                            get("cl_max_pct"),
+                            get("cm_rms_pct"),
+                            get("cm_max_pct"),
+                        ) {
+                            line += &format!(
+                                "\n  {what}: Cl rms {a:.2} % max {b:.2} %, Cm rms {c:.2} % max \
+                                 {e:.2} % of the CFD peak-to-peak"
+                            );
+                        }
+                    }
+                }
                 line + &format!(" ({:.1} s)", u.wall_seconds)
             }
             RunSummary::Free(f) => f.headline(),
@@ -94,7 +116,11 @@ fn steady_derivative_line(s: &SteadySummary) -> String {
     match (get("cl_alpha"), get("cm_alpha"), get("cl_q"), get("cm_q")) {
         (Some(cla), Some(cma), Some(clq), Some(cmq)) => format!(
             "\n  Cl_alpha = {cla:.4}  Cm_alpha = {cma:.4}  Cl_q = {clq:.4}  Cm_q = {cmq:.4} \
-             (per rad, per q c/(2V); all fifteen in derivatives.csv)"
+             (per rad, per q c/(2V); all fifteen in derivatives.csv); tangent defect {:.1e} \
+             of the forcing in {} GMRES iterations, {:.1} s",
+            s.tangent_relative_defect.unwrap_or(f64::NAN),
+            s.tangent_krylov_iterations.unwrap_or(0),
+            s.tangent_seconds.unwrap_or(0.0),
         ),
         _ => String::new(),
     }
@@ -133,6 +159,11 @@ pub struct SteadySummary {
     /// With sensitivities on: GMRES iterations of the steady tangent solve.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tangent_krylov_iterations: Option<usize>,
+    /// With sensitivities on: the largest defect of the tangent equations relative to their
+    /// forcing at the end of the solve (above `sensitivities.tolerance` if the cycle limit
+    /// stopped it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tangent_relative_defect: Option<f64>,
     /// With sensitivities on: the steady stability derivatives, non-dimensional, as flat keys
     /// `cl_alpha`, `cl_alphadot`, ..., `cm_qdot`.
     #[serde(flatten)]
@@ -535,6 +566,7 @@ fn run_steady(
         wall_seconds,
         tangent_seconds: tangents.as_ref().map(|(_, s)| *s),
         tangent_krylov_iterations: tangents.as_ref().map(|(r, _)| r.krylov_iterations),
+        tangent_relative_defect: tangents.as_ref().map(|(r, _)| r.relative_defect),
         derivatives: derivatives.map_or_else(Default::default, |d| d.named().into_iter().collect()),
     };
     if let Some(d) = &derivatives {

@@ -10,13 +10,14 @@
 //! from the pull-up the loops are periodic from the first cycle (64 x 24 grid, far field at 20
 //! and 50 chords within 0.3 %).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use indicatif::ProgressBar;
 use serde::Serialize;
 
 use super::derivatives::{self, DerivativeRow, DerivativeWriter};
+use super::verification;
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use crate::checkpoint::Checkpoint;
 use crate::flow::Discretisation;
@@ -87,6 +88,9 @@ pub struct UnsteadySummary {
     /// The same for Cm (`cm_mean`, ...).
     #[serde(skip)]
     pub cm_cycle: Option<CycleSummary>,
+    /// The same for Cd (`cd_mean`, ...).
+    #[serde(skip)]
+    pub cd_cycle: Option<CycleSummary>,
     /// Every complete cycle of Cl.
     pub cl_cycles: Vec<CycleStats>,
     /// Every complete cycle of Cm.
@@ -103,13 +107,17 @@ pub struct UnsteadySummary {
 
 impl UnsteadySummary {
     /// The summary as written to `summary.json`: the fields, and the last cycles' statistics
-    /// of Cl and Cm as flat keys `cl_mean`, `cl_amplitude`, `cl_phase_deg`,
+    /// of Cl, Cd and Cm as flat keys `cl_mean`, `cl_amplitude`, `cl_phase_deg`,
     /// `cl_mean_cycle_change`, `cl_amplitude_cycle_change_pct`, `cl_phase_cycle_change_deg`
     /// (and `cm_...`).
     pub fn to_json(&self) -> serde_json::Value {
         let mut value = serde_json::to_value(self).unwrap_or_default();
         if let Some(map) = value.as_object_mut() {
-            for (prefix, cycle) in [("cl", &self.cl_cycle), ("cm", &self.cm_cycle)] {
+            for (prefix, cycle) in [
+                ("cl", &self.cl_cycle),
+                ("cd", &self.cd_cycle),
+                ("cm", &self.cm_cycle),
+            ] {
                 if let Some(c) = cycle {
                     let mut put = |key: &str, v: Option<f64>| {
                         map.insert(format!("{prefix}_{key}"), serde_json::json!(v));
@@ -523,10 +531,53 @@ pub(super) fn run_unsteady(
         start,
     )?;
     if tangent_settings.is_some() {
-        summary.derivatives = Some(derivatives::unsteady_keys(
+        let mut keys = derivatives::unsteady_keys(&derivative_rows, maneuver.period());
+        let steps_per_period = match unsteady.time.span {
+            TimeSpan::Periodic {
+                steps_per_period, ..
+            } => Some(steps_per_period),
+            TimeSpan::Stepped { .. } => None,
+        };
+        let column = |f: fn(&StepRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+        let (t, alpha_deg, cl, cm) = (
+            column(|r| r.t),
+            column(|r| r.alpha_deg),
+            column(|r| r.cl),
+            column(|r| r.cm),
+        );
+        let loads = verification::Loads {
+            t: &t,
+            alpha_deg: &alpha_deg,
+            cl: &cl,
+            cm: &cm,
+        };
+        keys.extend(verification::reconstruct(
+            out_dir,
+            maneuver.as_ref(),
+            &start_kinematics,
+            &loads,
             &derivative_rows,
-            maneuver.period(),
-        ));
+            steps_per_period,
+            scenario.output.plots,
+        )?);
+        if let (true, MotionConfig::Pitch(law), Some(n)) = (
+            scenario.sensitivities.plunge_cross_check,
+            &unsteady.motion,
+            steps_per_period,
+        ) {
+            keys.extend(plunge_cross_check(
+                scenario,
+                unsteady,
+                law,
+                grid,
+                &disc_for_output,
+                out_dir,
+                options,
+                &derivative_rows,
+                n,
+            )?);
+        }
+        summary.derivatives = Some(keys);
     }
     if scenario.output.plots {
         plot_loops(out_dir, &rows)?;
@@ -536,6 +587,74 @@ pub(super) fn run_unsteady(
     }
     write_json(&out_dir.join("summary.json"), &summary.to_json())?;
     Ok(summary)
+}
+
+/// Runs the pure plunge with the pitching run's angle-of-attack law (same steps, its own
+/// steady start, no sensitivities) into `out_dir/plunge`, and predicts its loads from the
+/// pitching run's derivatives.
+#[allow(clippy::too_many_arguments)]
+fn plunge_cross_check(
+    scenario: &Scenario,
+    unsteady: &Unsteady,
+    law: &crate::scenario::HarmonicMotion,
+    grid: &Grid,
+    disc: &Discretisation,
+    out_dir: &Path,
+    options: &RunOptions,
+    pitching: &[DerivativeRow],
+    steps_per_period: usize,
+) -> Result<serde_json::Map<String, serde_json::Value>, DriverError> {
+    let mut plunge = scenario.clone();
+    plunge.case.name = format!("{}_plunge", scenario.case.name);
+    plunge.sensitivities.enabled = false;
+    plunge.sensitivities.plunge_cross_check = false;
+    let plunge_unsteady = Unsteady {
+        motion: MotionConfig::Plunge(*law),
+        time: unsteady.time,
+    };
+    plunge.unsteady = Some(plunge_unsteady.clone());
+    let plunge_dir = out_dir.join("plunge");
+    std::fs::create_dir_all(&plunge_dir).map_err(|e| io_error(&plunge_dir, e))?;
+    let options = RunOptions {
+        resume: false,
+        ..*options
+    };
+    run_unsteady(
+        &plunge,
+        &plunge_unsteady,
+        grid,
+        disc.clone(),
+        &plunge_dir,
+        &options,
+    )?;
+    let rows = read_history(&plunge_dir.join("history.csv"), usize::MAX)?;
+    let column = |f: fn(&StepRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+    let (t, alpha_deg, cl, cm) = (
+        column(|r| r.t),
+        column(|r| r.alpha_deg),
+        column(|r| r.cl),
+        column(|r| r.cm),
+    );
+    let (maneuver, _) = build_maneuver(&plunge, &plunge_unsteady)?;
+    let k0 = maneuver.kinematics(0.0);
+    let start = Kinematics {
+        q: k0.q,
+        ..Kinematics::steady(k0.v, k0.alpha)
+    };
+    Ok(verification::plunge_cross_check(
+        out_dir,
+        maneuver.as_ref(),
+        &start,
+        &verification::Loads {
+            t: &t,
+            alpha_deg: &alpha_deg,
+            cl: &cl,
+            cm: &cm,
+        },
+        pitching,
+        steps_per_period,
+        scenario.output.plots,
+    )?)
 }
 
 fn row(step: usize, t: f64, kin: &Kinematics, c: [f64; 3], inner: usize, drop: f64) -> StepRow {
@@ -555,7 +674,7 @@ fn row(step: usize, t: f64, kin: &Kinematics, c: [f64; 3], inner: usize, drop: f
 }
 
 /// The rows of an earlier run's history up to `last_step`, to continue it.
-fn read_history(path: &PathBuf, last_step: usize) -> Result<Vec<StepRow>, DriverError> {
+fn read_history(path: &Path, last_step: usize) -> Result<Vec<StepRow>, DriverError> {
     let mut reader = csv::Reader::from_path(path).map_err(|e| DriverError::Resume {
         message: format!("{}: {e}", path.display()),
     })?;
@@ -602,6 +721,7 @@ fn summarise(
     };
     let (cl_cycles, cl_cycle_changes, cl_cycle) = analyse(rows.iter().map(|r| r.cl).collect());
     let (cm_cycles, cm_cycle_changes, cm_cycle) = analyse(rows.iter().map(|r| r.cm).collect());
+    let (_, _, cd_cycle) = analyse(rows.iter().map(|r| r.cd).collect());
     let stepped: Vec<&StepRow> = rows.iter().filter(|r| r.step > 0).collect();
     let mean_inner = if stepped.is_empty() {
         0.0
@@ -632,6 +752,7 @@ fn summarise(
         wall_seconds: start.elapsed().as_secs_f64(),
         cl_cycle,
         cm_cycle,
+        cd_cycle,
         cl_cycles,
         cm_cycles,
         cl_cycle_changes,

@@ -357,6 +357,11 @@ pub struct SensitivityConfig {
     pub krylov_dimension: usize,
     /// GMRES cycles per solve at most; default 40, `> 0`.
     pub max_cycles: usize,
+    /// After a forced pitching run, also run the pure plunge with the same angle-of-attack law
+    /// (q = 0) and predict its Cl(t), Cm(t) from the pitching run's derivatives: the check that
+    /// `alpha_dot` and `q` are separated (DESIGN.md rung 7); default `false`. Needs
+    /// `[motion] kind = "pitch"` with `periods` and `steps_per_period`.
+    pub plunge_cross_check: bool,
 }
 
 impl Default for SensitivityConfig {
@@ -368,6 +373,7 @@ impl Default for SensitivityConfig {
             tolerance: t.tolerance,
             krylov_dimension: t.krylov_dimension,
             max_cycles: t.max_cycles,
+            plunge_cross_check: false,
         }
     }
 }

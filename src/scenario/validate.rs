@@ -265,6 +265,28 @@ impl Scenario {
                     .to_owned(),
             });
         }
+        if sensitivities.plunge_cross_check {
+            let pitching = matches!(
+                &self.unsteady,
+                Some(Unsteady {
+                    motion: MotionConfig::Pitch(_),
+                    time: TimeConfig {
+                        span: TimeSpan::Periodic { .. },
+                        ..
+                    },
+                })
+            );
+            if !pitching || !sensitivities.enabled {
+                return Err(InvalidValue {
+                    path: "sensitivities.plunge_cross_check",
+                    value: "true".to_owned(),
+                    allowed: "the plunge cross-check needs the sensitivities on and a forced \
+                              pitching motion ([motion] kind = \"pitch\", periods and \
+                              steps_per_period)"
+                        .to_owned(),
+                });
+            }
+        }
         if let Some(free) = &self.free_response {
             super::free_response::validate(free)?;
         }

@@ -2,6 +2,7 @@
 //! give (DESIGN.md sections 5 and 6).
 
 pub mod derivatives;
+pub mod reconstruction;
 pub mod tangent;
 
 pub use derivatives::{Coefficient, Parameter, StabilityDerivatives, thin_airfoil_guide};

@@ -45,7 +45,7 @@ pub fn zero_tangents(n: usize) -> TangentFields {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentSettings {
     /// The defect of every tangent equation must fall below this fraction of the norm of its
-    /// forcing (`dR/dp_g`, lag and history terms); default 1e-11.
+    /// forcing (`dR/dp_g` and the lag term); default 1e-11.
     pub tolerance: f64,
     /// Krylov vectors per GMRES cycle; default 30.
     pub krylov_dimension: usize,
@@ -137,11 +137,15 @@ fn seed_state(state: &[[f64; 4]], fields: [&[[f64; 4]]; 5], out: &mut [[Dual5; 4
     });
 }
 
+/// The 2-norm, summed in chunks in parallel and the chunks in order, so the result (and every
+/// convergence decision) does not depend on thread scheduling: a resumed run repeats an
+/// uninterrupted one exactly.
 fn norm(v: &[[f64; 4]]) -> f64 {
-    v.par_iter()
-        .map(|x| x.iter().map(|y| y * y).sum::<f64>())
-        .sum::<f64>()
-        .sqrt()
+    let chunks: Vec<f64> = v
+        .par_chunks(1024)
+        .map(|c| c.iter().flatten().map(|y| y * y).sum::<f64>())
+        .collect();
+    chunks.iter().sum::<f64>().sqrt()
 }
 
 /// Solves the tangent equations of one flow state; owns its scratch space.
@@ -231,7 +235,10 @@ impl TangentSolver {
             let mut v = std::mem::take(&mut tangents[i]);
             let v = &mut v[..];
             let lag = g.lag().map(|l| &tangents[l.index()][..]);
-            // The forcing: the defect at a zero tangent.
+            // The forcing the defect is measured against: `dR/dp_g + area v_lag`, the
+            // defect of the steady equation at a zero tangent. The history term is left
+            // out: it is of the size of the tangent over the step and would let the part that
+            // changes within a step go unconverged.
             self.correction.fill([0.0; 4]);
             seed_one(state, &self.correction, &mut self.dual_state);
             disc.residual(
@@ -244,7 +251,7 @@ impl TangentSolver {
                 area,
                 0.0,
                 &self.correction,
-                history,
+                None,
                 lag,
                 &self.dual_res,
                 &mut self.defect,

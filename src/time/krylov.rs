@@ -4,6 +4,8 @@
 //! on the right, `A M^-1 y = b`, `x = M^-1 y`, so the residual norm GMRES minimises is that of
 //! the original system.
 
+use rayon::prelude::*;
+
 /// Result of a GMRES solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KrylovReport {
@@ -23,8 +25,29 @@ pub struct Gmres {
     h: Vec<Vec<f64>>,
 }
 
+/// Vector entries per parallel chunk.
+const CHUNK: usize = 4096;
+
+/// The dot product, chunks in parallel and their sums added in order: the result does not
+/// depend on the number of threads or their scheduling, so runs repeat exactly.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let parts: Vec<f64> = a
+        .par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>())
+        .collect();
+    parts.iter().sum()
+}
+
+/// `y += a x`, in parallel.
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    y.par_chunks_mut(CHUNK)
+        .zip(x.par_chunks(CHUNK))
+        .for_each(|(y, x)| {
+            for (y, x) in y.iter_mut().zip(x) {
+                *y += a * x;
+            }
+        });
 }
 
 fn norm(a: &[f64]) -> f64 {
@@ -78,9 +101,7 @@ impl Gmres {
             for i in 0..=k {
                 let hik = dot(&self.w, &self.basis[i]);
                 self.h[i][k] = hik;
-                for (w, v) in self.w.iter_mut().zip(&self.basis[i]) {
-                    *w -= hik * v;
-                }
+                axpy(-hik, &self.basis[i], &mut self.w);
             }
             let hn = norm(&self.w);
             self.h[k + 1][k] = hn;
@@ -113,9 +134,7 @@ impl Gmres {
         }
         self.w.fill(0.0);
         for (i, yi) in y.iter().enumerate() {
-            for (w, v) in self.w.iter_mut().zip(&self.basis[i]) {
-                *w += yi * v;
-            }
+            axpy(*yi, &self.basis[i], &mut self.w);
         }
         precondition(&self.w, x);
         KrylovReport {

@@ -1,0 +1,240 @@
+//! The method's own verification after a run with sensitivities (DESIGN.md rungs 6 and 7):
+//! Cl(t) and Cm(t) rebuilt from the derivative histories with each derivative's contribution
+//! (`reconstruction.csv`, `reconstruction.png`), the constant-coefficient linear model of the
+//! last cycle's mean derivatives, and the plunge cross-check.
+
+use std::path::Path;
+
+use serde_json::{Map, Value, json};
+
+use super::derivatives::DerivativeRow;
+use super::{csv_error, io_error};
+use crate::kinematics::Kinematics;
+use crate::maneuver::Maneuver;
+use crate::output::OutputError;
+use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::sensitivity::reconstruction::{
+    Agreement, Rebuilt, agreement, linear_model, parameter_rates, parameters, rebuild,
+};
+use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
+
+/// A coefficient history of a run: times, alpha and the CFD Cl, Cm.
+pub struct Loads<'a> {
+    /// Times, `c / a_inf`.
+    pub t: &'a [f64],
+    /// Angle of attack, degrees.
+    pub alpha_deg: &'a [f64],
+    /// Cl.
+    pub cl: &'a [f64],
+    /// Cm.
+    pub cm: &'a [f64],
+}
+
+fn put(map: &mut Map<String, Value>, prefix: &str, c: &str, a: &Agreement) {
+    map.insert(format!("{prefix}_{c}_rms_pct"), json!(a.rms_pct));
+    map.insert(format!("{prefix}_{c}_max_pct"), json!(a.max_pct));
+}
+
+/// The mean of the derivatives over `rows`.
+fn mean_derivatives(rows: &[&DerivativeRow]) -> StabilityDerivatives {
+    let n = rows.len().max(1) as f64;
+    let mean = |c: Coefficient| -> [f64; 5] {
+        std::array::from_fn(|g| {
+            rows.iter()
+                .map(|r| r.derivatives.get(c, Parameter::ALL[g]))
+                .sum::<f64>()
+                / n
+        })
+    };
+    StabilityDerivatives {
+        cl: mean(Coefficient::Cl),
+        cd: mean(Coefficient::Cd),
+        cm: mean(Coefficient::Cm),
+    }
+}
+
+/// The step of the non-dimensional parameters from the flow a run starts from (`start`) to
+/// the motion at `t = 0`.
+fn start_jump(maneuver: &dyn Maneuver, start: &Kinematics) -> [f64; 5] {
+    let (p0, ps) = (parameters(&maneuver.kinematics(0.0)), parameters(start));
+    std::array::from_fn(|g| p0[g] - ps[g])
+}
+
+/// Rebuilds Cl and Cm of `loads` (whose flow starts from the kinematics `start`) from
+/// `derivatives` along `maneuver`, writes
+/// `reconstruction.csv` (and `reconstruction.png`), and returns the agreement keys
+/// `recon_cl_rms_pct`, ... and, for a periodic motion of `steps_per_period` steps, over its
+/// last complete cycle the linear model's `linear_cl_rms_pct`, ...
+pub fn reconstruct(
+    out_dir: &Path,
+    maneuver: &dyn Maneuver,
+    start: &Kinematics,
+    loads: &Loads,
+    derivatives: &[DerivativeRow],
+    steps_per_period: Option<usize>,
+    plots: bool,
+) -> Result<Map<String, Value>, OutputError> {
+    let d: Vec<StabilityDerivatives> = derivatives.iter().map(|r| r.derivatives).collect();
+    let rates: Vec<[f64; 5]> = loads
+        .t
+        .iter()
+        .map(|&t| parameter_rates(maneuver, t))
+        .collect();
+    let jump = start_jump(maneuver, start);
+    let cl = rebuild(Coefficient::Cl, loads.cl[0], loads.t, &d, &rates, jump);
+    let cm = rebuild(Coefficient::Cm, loads.cm[0], loads.t, &d, &rates, jump);
+    write_csv(&out_dir.join("reconstruction.csv"), loads, &cl, &cm)?;
+    let mut map = Map::new();
+    put(&mut map, "recon", "cl", &agreement(loads.cl, &cl.value));
+    put(&mut map, "recon", "cm", &agreement(loads.cm, &cm.value));
+
+    // The linear model of the last complete cycle, about that cycle's means.
+    let steps_per_period = steps_per_period.unwrap_or(usize::MAX);
+    let cycles = (loads.t.len() - 1) / steps_per_period;
+    if cycles >= 1 {
+        let last = (cycles - 1) * steps_per_period + 1..=cycles * steps_per_period;
+        let rows: Vec<&DerivativeRow> = derivatives[last.clone()].iter().collect();
+        let mean_d = mean_derivatives(&rows);
+        let p: Vec<[f64; 5]> = last
+            .clone()
+            .map(|n| parameters(&maneuver.kinematics(loads.t[n])))
+            .collect();
+        let n = p.len() as f64;
+        let p_ref: [f64; 5] = std::array::from_fn(|g| p.iter().map(|x| x[g]).sum::<f64>() / n);
+        for (c, cfd) in [(Coefficient::Cl, loads.cl), (Coefficient::Cm, loads.cm)] {
+            let reference = &cfd[last.clone()];
+            let c_ref = reference.iter().sum::<f64>() / n;
+            let model: Vec<f64> = p
+                .iter()
+                .map(|p| linear_model(c, c_ref, &p_ref, &mean_d, p))
+                .collect();
+            put(&mut map, "linear", c.name(), &agreement(reference, &model));
+        }
+    }
+    if plots {
+        plot(out_dir, loads, &cl, &cm)?;
+    }
+    Ok(map)
+}
+
+/// The plunge cross-check: the plunge run's Cl(t) and Cm(t) (`plunge`, same time steps as
+/// the pitching run) predicted by the path integral with the pitching run's derivatives at the
+/// same phase of its last complete cycle; writes `plunge_prediction.csv` and returns
+/// `plunge_cl_rms_pct`, ...
+pub fn plunge_cross_check(
+    out_dir: &Path,
+    plunge_maneuver: &dyn Maneuver,
+    plunge_start: &Kinematics,
+    plunge: &Loads,
+    pitching_derivatives: &[DerivativeRow],
+    steps_per_period: usize,
+    plots: bool,
+) -> Result<Map<String, Value>, OutputError> {
+    let cycles = (pitching_derivatives.len() - 1) / steps_per_period;
+    let first = (cycles.max(1) - 1) * steps_per_period;
+    let d: Vec<StabilityDerivatives> = (0..plunge.t.len())
+        .map(|n| pitching_derivatives[first + n % steps_per_period].derivatives)
+        .collect();
+    let rates: Vec<[f64; 5]> = plunge
+        .t
+        .iter()
+        .map(|&t| parameter_rates(plunge_maneuver, t))
+        .collect();
+    let jump = start_jump(plunge_maneuver, plunge_start);
+    let cl = rebuild(Coefficient::Cl, plunge.cl[0], plunge.t, &d, &rates, jump);
+    let cm = rebuild(Coefficient::Cm, plunge.cm[0], plunge.t, &d, &rates, jump);
+    write_csv(&out_dir.join("plunge_prediction.csv"), plunge, &cl, &cm)?;
+    let mut map = Map::new();
+    put(&mut map, "plunge", "cl", &agreement(plunge.cl, &cl.value));
+    put(&mut map, "plunge", "cm", &agreement(plunge.cm, &cm.value));
+    if plots {
+        let charts = [
+            history_chart("Plunge: Cl", plunge, plunge.cl, &cl.value, "Cl"),
+            history_chart("Plunge: Cm", plunge, plunge.cm, &cm.value, "Cm"),
+        ];
+        save_png(&out_dir.join("plunge_prediction.png"), &charts, 2)?;
+    }
+    Ok(map)
+}
+
+fn write_csv(path: &Path, loads: &Loads, cl: &Rebuilt, cm: &Rebuilt) -> Result<(), OutputError> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| csv_error(path, e))?;
+    let mut header: Vec<String> = ["t", "alpha_deg", "cl", "cl_rebuilt", "cm", "cm_rebuilt"]
+        .map(String::from)
+        .to_vec();
+    for c in ["cl", "cm"] {
+        for g in Parameter::ALL {
+            header.push(format!("{c}_contribution_{}", g.suffix()));
+        }
+    }
+    w.write_record(&header).map_err(|e| csv_error(path, e))?;
+    for n in 0..loads.t.len() {
+        let mut record = vec![
+            loads.t[n],
+            loads.alpha_deg[n],
+            loads.cl[n],
+            cl.value[n],
+            loads.cm[n],
+            cm.value[n],
+        ];
+        record.extend(cl.contributions[n]);
+        record.extend(cm.contributions[n]);
+        w.write_record(record.iter().map(|x| x.to_string()))
+            .map_err(|e| csv_error(path, e))?;
+    }
+    w.flush().map_err(|e| io_error(path, e))
+}
+
+fn history_chart(title: &str, loads: &Loads, cfd: &[f64], model: &[f64], name: &str) -> Chart {
+    let s = |y: &[f64]| loads.t.iter().copied().zip(y.iter().copied()).collect();
+    Chart {
+        title: title.into(),
+        x_label: "t [c / a_inf]".into(),
+        y_label: name.into(),
+        series: vec![
+            Series::new("CFD", s(cfd), SeriesStyle::Line),
+            Series::new("rebuilt from the derivatives", s(model), SeriesStyle::Line),
+        ],
+        ..Chart::default()
+    }
+}
+
+/// `reconstruction.png`: CFD against rebuilt Cl(t) and Cm(t), and the contribution of each
+/// derivative to the change of Cl and of Cm.
+fn plot(out_dir: &Path, loads: &Loads, cl: &Rebuilt, cm: &Rebuilt) -> Result<(), OutputError> {
+    let contributions = |name: &str, r: &Rebuilt| Chart {
+        title: format!("Contributions to the change of {name}"),
+        x_label: "t [c / a_inf]".into(),
+        y_label: format!("delta {name}"),
+        series: Parameter::ALL
+            .iter()
+            .enumerate()
+            .map(|(g, p)| {
+                Series::new(
+                    format!("{name}_{}", p.suffix()),
+                    loads
+                        .t
+                        .iter()
+                        .zip(&r.contributions)
+                        .map(|(&t, c)| (t, c[g]))
+                        .collect(),
+                    SeriesStyle::Line,
+                )
+            })
+            .collect(),
+        ..Chart::default()
+    };
+    let charts = [
+        history_chart("Cl: CFD and rebuilt", loads, loads.cl, &cl.value, "Cl"),
+        history_chart(
+            "Cm (about the pivot): CFD and rebuilt",
+            loads,
+            loads.cm,
+            &cm.value,
+            "Cm",
+        ),
+        contributions("Cl", cl),
+        contributions("Cm", cm),
+    ];
+    save_png(&out_dir.join("reconstruction.png"), &charts, 2)
+}
