@@ -52,9 +52,18 @@ fn steady(kin: Kinematics) -> SteadySolver {
     }
 }
 
+/// Tangents converged far below the tolerances of the checks (the default, 1e-8, leaves the
+/// weakly determined circulation mode a few 1e-7 off in Cm).
+fn tight() -> TangentSettings {
+    TangentSettings {
+        tolerance: 1e-11,
+        ..TangentSettings::default()
+    }
+}
+
 fn steady_tangents(flow: &SteadySolver) -> (TangentReport, TangentFields) {
     let disc = flow.discretisation();
-    let mut solver = TangentSolver::new(disc, TangentSettings::default());
+    let mut solver = TangentSolver::new(disc, tight());
     let mut tangents = zero_tangents(flow.state().len());
     let report = solver.solve(
         disc,
@@ -293,7 +302,7 @@ fn run(start: &SteadySolver, steps: usize, kin: &dyn Fn(f64) -> Kinematics) -> [
 /// smooth.
 fn tangent_run(start: &SteadySolver, steps: usize, from_zero: &[Parameter]) -> TangentReport {
     let disc = start.discretisation();
-    let solver = TangentSolver::new(disc, TangentSettings::default());
+    let solver = TangentSolver::new(disc, tight());
     let (_, mut initial) = steady_tangents(start);
     for g in from_zero {
         initial[g.index()] = vec![[0.0; 4]; start.state().len()];

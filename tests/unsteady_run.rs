@@ -206,3 +206,49 @@ fn unsorted_history_is_bad_input() {
     assert_eq!(output.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("motion.csv"), "{stderr}");
 }
+
+/// The method's own verification on the coarse grid (32 steps a period, 3 periods). At
+/// k = 0.0814 the loads rebuilt from the derivative histories miss the CFD by 17 % (Cl) and
+/// 8 % (Cm) RMS of the peak-to-peak change, and the plunge predicted from the pitching
+/// derivatives by 18 % and 11 %: about as well as the pitching itself, so `alpha_dot` and `q`
+/// are separated as far as the model reaches. What limits the model is the truncation of its
+/// Taylor series in the rates: at k / 4 the error of the rebuilt Cl falls to 0.8 %, a factor
+/// of 22 (measured; the next terms of the series carry k^2 and k^3). Bounds: the measured
+/// values with a margin of a fifth.
+#[test]
+fn derivatives_rebuild_the_loads_up_to_the_truncation_of_the_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let pct = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("{k}"));
+    let base = ["time.steps_per_period=32", "time.periods=3"];
+    let out = dir.path().join("k0814");
+    let mut extra = base.to_vec();
+    extra.push("sensitivities.plunge_cross_check=true");
+    assert_success(&run(&out, &extra));
+    let s = summary(&out);
+    let (recon_cl, recon_cm) = (pct(&s, "recon_cl_rms_pct"), pct(&s, "recon_cm_rms_pct"));
+    let (plunge_cl, plunge_cm) = (pct(&s, "plunge_cl_rms_pct"), pct(&s, "plunge_cm_rms_pct"));
+    println!(
+        "k = 0.0814: rebuilt Cl {recon_cl:.2} %, Cm {recon_cm:.2} %; plunge Cl {plunge_cl:.2} %, Cm {plunge_cm:.2} %"
+    );
+    assert!(recon_cl < 20.0 && recon_cm < 10.0);
+    assert!(plunge_cl < 21.0 && plunge_cm < 13.0);
+    for file in [
+        "reconstruction.csv",
+        "reconstruction.png",
+        "plunge_prediction.csv",
+        "plunge/history.csv",
+    ] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+
+    let slow = dir.path().join("k0204");
+    let mut extra = base.to_vec();
+    extra.push("motion.k=0.02035");
+    assert_success(&run(&slow, &extra));
+    let slow_cl = pct(&summary(&slow), "recon_cl_rms_pct");
+    println!(
+        "k = 0.0204: rebuilt Cl {slow_cl:.2} % (ratio {:.1})",
+        recon_cl / slow_cl
+    );
+    assert!(slow_cl < 1.0 && recon_cl / slow_cl > 16.0);
+}

@@ -351,11 +351,11 @@ pub struct SensitivityConfig {
     /// scheme `time.scheme = "bdf2"` in an unsteady run.
     pub enabled: bool,
     /// Defect of each tangent equation relative to its forcing at which a solve stops;
-    /// default 1e-11, in `(0, 1)`.
+    /// default 1e-8, in `(0, 1)`.
     pub tolerance: f64,
-    /// Krylov vectors per GMRES cycle of the tangent solve; default 30, `> 0`.
+    /// Krylov vectors per GMRES cycle of the tangent solve; default 60, `> 0`.
     pub krylov_dimension: usize,
-    /// GMRES cycles per solve at most; default 40, `> 0`.
+    /// GMRES cycles per solve at most; default 50, `> 0`.
     pub max_cycles: usize,
     /// After a forced pitching run, also run the pure plunge with the same angle-of-attack law
     /// (q = 0) and predict its Cl(t), Cm(t) from the pitching run's derivatives: the check that

@@ -45,20 +45,22 @@ pub fn zero_tangents(n: usize) -> TangentFields {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentSettings {
     /// The defect of every tangent equation must fall below this fraction of the norm of its
-    /// forcing (`dR/dp_g` and the lag term); default 1e-11.
+    /// forcing (`dR/dp_g` and the lag term); default 1e-8, which leaves the derivatives of
+    /// the reference case within about 1e-6 of the fully converged ones.
     pub tolerance: f64,
-    /// Krylov vectors per GMRES cycle; default 30.
+    /// Krylov vectors per GMRES cycle; default 60 (with 30 the steady tangents of the
+    /// reference grid reached only 1.2e-4 in 1200 iterations each, with 60 1e-8 in about 1600).
     pub krylov_dimension: usize,
-    /// Largest number of GMRES cycles; default 40.
+    /// Largest number of GMRES cycles; default 50.
     pub max_cycles: usize,
 }
 
 impl Default for TangentSettings {
     fn default() -> Self {
         Self {
-            tolerance: 1e-11,
-            krylov_dimension: 30,
-            max_cycles: 40,
+            tolerance: 1e-8,
+            krylov_dimension: 60,
+            max_cycles: 50,
         }
     }
 }
