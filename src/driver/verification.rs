@@ -14,9 +14,11 @@ use crate::maneuver::Maneuver;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::sensitivity::reconstruction::{
-    Agreement, Rebuilt, agreement, linear_model, parameter_rates, parameters, rebuild,
+    Agreement, Rebuilt, agreement, linear_model, parameter_rates, rebuild,
 };
-use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
+use crate::sensitivity::{
+    Coefficient, Parameter, StabilityDerivatives, non_dimensional_parameters as parameters,
+};
 
 /// A coefficient history of a run: times, alpha and the CFD Cl, Cm.
 pub struct Loads<'a> {

@@ -19,16 +19,9 @@ pub use model_file::{BuildOptions, ModelError, ModelFile, Provenance, Validity};
 use crate::aero_model::{AeroLoads, AeroModel};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
-use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
-
-/// The five motion parameters made non-dimensional, indexed by [`Parameter::index`]:
-/// `[alpha, alpha_dot^, alpha_ddot^, q^, q_dot^]`, each `g / Parameter::scale(V)` (chord 1), so
-/// that `C_g^ g^ = (dC/dg) g` for a derivative `C_g^` from
-/// [`StabilityDerivatives::from_solver_units`].
-pub fn non_dimensional_parameters(kin: &Kinematics) -> [f64; 5] {
-    let values = [kin.alpha, kin.alpha_dot, kin.alpha_ddot, kin.q, kin.q_dot];
-    std::array::from_fn(|g| values[g] / Parameter::ALL[g].scale(kin.v))
-}
+use crate::sensitivity::{
+    Coefficient, Parameter, StabilityDerivatives, non_dimensional_parameters,
+};
 
 /// The state the linear model is taken about.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -7,6 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::kinematics::Kinematics;
+
 /// The five motion parameters the sensitivities are taken with respect to, in the order of
 /// the dual directions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -69,6 +71,15 @@ impl Parameter {
             Parameter::QDot => Some(Parameter::Q),
         }
     }
+}
+
+/// The five motion parameters made non-dimensional, indexed by [`Parameter::index`]:
+/// `[alpha, alpha_dot^, alpha_ddot^, q^, q_dot^]`, each `g / Parameter::scale(V)` (chord 1), so
+/// that `C_g^ g^ = (dC/dg) g` for a derivative `C_g^` from
+/// [`StabilityDerivatives::from_solver_units`].
+pub fn non_dimensional_parameters(kin: &Kinematics) -> [f64; 5] {
+    let values = [kin.alpha, kin.alpha_dot, kin.alpha_ddot, kin.q, kin.q_dot];
+    std::array::from_fn(|g| values[g] / Parameter::ALL[g].scale(kin.v))
 }
 
 /// Derivatives of Cl, Cd and Cm with respect to the five parameters, per radian and per

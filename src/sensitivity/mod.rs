@@ -5,5 +5,7 @@ pub mod derivatives;
 pub mod reconstruction;
 pub mod tangent;
 
-pub use derivatives::{Coefficient, Parameter, StabilityDerivatives, thin_airfoil_guide};
+pub use derivatives::{
+    Coefficient, Parameter, StabilityDerivatives, non_dimensional_parameters, thin_airfoil_guide,
+};
 pub use tangent::{TangentReport, TangentSettings, TangentSolver, TangentTime};

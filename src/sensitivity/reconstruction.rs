@@ -11,22 +11,8 @@
 //! and each term is that derivative's contribution to `C(t) - C(0)`. The integral is taken by
 //! the trapezoidal rule over the time steps, so it is second order in the step.
 
-use crate::kinematics::Kinematics;
 use crate::maneuver::Maneuver;
 use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
-
-/// The five non-dimensional parameters of the kinematics (chord 1):
-/// `[alpha, alpha_dot c/(2V), alpha_ddot (c/(2V))^2, q c/(2V), q_dot (c/(2V))^2]`.
-pub fn parameters(kin: &Kinematics) -> [f64; 5] {
-    let s = |g: Parameter| 1.0 / g.scale(kin.v);
-    [
-        kin.alpha,
-        kin.alpha_dot * s(Parameter::AlphaDot),
-        kin.alpha_ddot * s(Parameter::AlphaDdot),
-        kin.q * s(Parameter::Q),
-        kin.q_dot * s(Parameter::QDot),
-    ]
-}
 
 /// Time rates of the five non-dimensional parameters along `maneuver` at `t`. The rates of
 /// `alpha_ddot` and `q_dot` (which no `Kinematics` holds) are central differences of the
@@ -139,6 +125,7 @@ pub fn linear_model(
 mod tests {
     use super::*;
     use crate::maneuver::ForcedPitch;
+    use crate::sensitivity::non_dimensional_parameters;
 
     /// A coefficient that is exactly linear in the parameters along the reference pitching
     /// motion is rebuilt from its (constant) derivatives with the trapezoidal rule's error,
@@ -158,7 +145,7 @@ mod tests {
                 0.5,
                 &[0.0; 5],
                 &d,
-                &parameters(&m.kinematics(t)),
+                &non_dimensional_parameters(&m.kinematics(t)),
             )
         };
         let error = |n: usize| {
