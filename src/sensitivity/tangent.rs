@@ -235,7 +235,6 @@ impl TangentSolver {
             let seeded_kin = one_parameter_kinematics(kin, g);
             let history = time.map(|t| &t.history[i][..]);
             let mut v = std::mem::take(&mut tangents[i]);
-            let v = &mut v[..];
             let lag = g.lag().map(|l| &tangents[l.index()][..]);
             // The forcing the defect is measured against: `dR/dp_g + area v_lag`, the
             // defect of the steady equation at a zero tangent. The history term is left
@@ -262,7 +261,7 @@ impl TangentSolver {
             let reference = if forcing > 0.0 { forcing } else { 1.0 };
             let mut cycles = 0;
             loop {
-                seed_one(state, v, &mut self.dual_state);
+                seed_one(state, &v, &mut self.dual_state);
                 disc.residual(
                     &self.dual_state,
                     &seeded_kin,
@@ -272,7 +271,7 @@ impl TangentSolver {
                 defect(
                     area,
                     c_time,
-                    v,
+                    &v,
                     history,
                     lag,
                     &self.dual_res,
@@ -326,7 +325,7 @@ impl TangentSolver {
                 }
             }
             report.cycles += cycles;
-            tangents[i] = v.to_vec();
+            tangents[i] = v;
         }
         let mut dual5 = vec![[Dual5::from(0.0); 4]; 2 * disc.ni()];
         let fields: [&[[f64; 4]]; 5] = std::array::from_fn(|g| &tangents[g][..2 * disc.ni()]);
