@@ -327,8 +327,12 @@ pub fn plot_loops(
     period: Option<f64>,
 ) -> Result<(), OutputError> {
     let cycles = period.map_or(0, |p| complete_cycles(rows, p));
+    // The last cycle with the sample at its start, so the loop closes.
     let shown: Vec<&DerivativeRow> = match period {
-        Some(p) if cycles >= 1 => cycle(rows, p, cycles - 1),
+        Some(p) if cycles >= 1 => {
+            let start = (cycles - 1) as f64 * p * (1.0 - 1e-9);
+            rows.iter().filter(|r| r.t >= start).collect()
+        }
         _ => rows.iter().collect(),
     };
     let units = |g: Parameter| match g {
