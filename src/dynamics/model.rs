@@ -5,6 +5,7 @@
 //! A file names its kind with `kind = "free_pitch"` or `kind = "pitch_plunge"`; unknown keys
 //! are rejected. Errors name the file, the key and what is allowed.
 
+use crate::scenario::toml_float;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -154,7 +155,7 @@ impl RigidBodyModel {
             .map_err(|(key, value, allowed)| ModelError::Invalid {
                 path: path.to_path_buf(),
                 key,
-                value: format_value(value),
+                value: toml_float(value),
                 allowed,
             })?;
         Ok(model)
@@ -332,17 +333,6 @@ fn rest_angle(value: f64) -> Result<(), Violation> {
         value.abs() < 30.0,
         "the spring's rest angle must lie in (-30, 30) degrees",
     )
-}
-
-/// `value` as in TOML (`nan`, `inf`, `-inf` for the non-finite ones).
-fn format_value(value: f64) -> String {
-    if value.is_nan() {
-        "nan".to_owned()
-    } else if value.is_infinite() {
-        if value > 0.0 { "inf" } else { "-inf" }.to_owned()
-    } else {
-        value.to_string()
-    }
 }
 
 #[cfg(test)]

@@ -39,6 +39,7 @@ pub use schema::{
     Reconstruction, SensitivityConfig, SolverConfig, TimeConfig, TimeScheme, TimeSpan,
     TrailingEdge, Unsteady,
 };
+pub use validate::toml_float;
 
 /// The default scenario (`scenarios/naca0012_steady.toml`): NACA 0012, M = 0.5,
 /// alpha = 1.25 deg, 300 x 100 O-grid.

@@ -450,7 +450,7 @@ fn count(
 }
 
 /// `value` spelled as in TOML (`nan`, `inf`, `-inf` for the non-finite ones).
-fn toml_float(value: f64) -> String {
+pub fn toml_float(value: f64) -> String {
     if value.is_nan() {
         "nan".to_owned()
     } else if value.is_infinite() {
