@@ -30,7 +30,10 @@ fn main() {
         ..TangentSettings::default()
     };
     println!("tangent tolerance {:e}", settings.tolerance);
-    let scenario = Scenario::embedded_default();
+    let scenario = Scenario::from_file(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml"),
+    )
+    .expect("the reference scenario is valid");
     let grid = build_grid(&scenario).expect("default grid");
     let disc = build_discretisation(&scenario, &grid);
     let maneuver = ForcedPitch::new(0.5, 5.0, 0.2, 0.0814).expect("reference motion");

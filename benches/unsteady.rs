@@ -36,7 +36,10 @@ fn converge(solver: &mut SteadySolver) {
 }
 
 fn main() {
-    let scenario = Scenario::embedded_default();
+    let scenario = Scenario::from_file(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml"),
+    )
+    .expect("the reference scenario is valid");
     let grid = build_grid(&scenario).expect("default grid");
     let disc = build_discretisation(&scenario, &grid);
     let start = Instant::now();

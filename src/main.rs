@@ -25,7 +25,7 @@ enum Command {
     /// Run a scenario and write its results.
     Run {
         /// Scenario file (TOML); without it, the embedded default (NACA 0012, M = 0.5,
-        /// alpha = 1.25 deg, 300 x 100 O-grid).
+        /// pitching 5 +- 0.2 deg at k = 0.0814 on a coarse 64 x 24 O-grid).
         scenario: Option<PathBuf>,
         /// Output folder [default: out/<case.name>].
         #[arg(long, value_name = "DIR")]

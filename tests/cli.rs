@@ -247,9 +247,16 @@ fn grid_with_an_inverted_cell_is_bad_input() {
     assert_bad_input(&aerosens(&["check", &path]), "inverted.p3d", &["cell"]);
 }
 
-/// Runs the embedded default on a 32 x 8 grid into `out` with further `--set` overrides.
+/// Runs the steady reference scenario on a 32 x 8 grid into `out` with further `--set`
+/// overrides.
 fn run_on_a_tiny_grid(out: &Path, overrides: &[&str]) -> Output {
-    let mut args = vec!["run", "--quiet", "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "run",
+        "scenarios/naca0012_steady.toml",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
     for set in ["grid.ni=32", "grid.nj=8"].iter().chain(overrides) {
         args.extend(["--set", set]);
     }

@@ -23,28 +23,52 @@ fn error_line(text: &str, overrides: &[&str]) -> String {
         .to_string()
 }
 
+/// The embedded default is the reference forced pitching on a coarse grid, with the whole
+/// verification on.
 #[test]
-fn embedded_default_is_the_reference_case() {
+fn embedded_default_is_the_coarse_reference_case() {
     let scenario = Scenario::embedded_default();
-    assert_eq!(scenario.case.name, "naca0012_steady");
+    assert_eq!(scenario.case.name, "paper_k0814_coarse");
     assert_eq!(scenario.flow.mach, 0.5);
-    assert_eq!(scenario.flow.alpha_deg, 1.25);
+    assert_eq!(scenario.geometry.pivot, [0.25, 0.0]);
     assert_eq!(scenario.geometry.section.thickness_percent, 12);
     let GridConfig::Generate(grid) = scenario.grid else {
         panic!("the default grid is generated");
     };
-    assert_eq!((grid.ni, grid.nj), (300, 100));
+    assert_eq!((grid.ni, grid.nj), (64, 24));
+    let unsteady = scenario.unsteady.expect("an unsteady run");
+    assert_eq!(
+        unsteady.motion,
+        MotionConfig::Pitch(HarmonicMotion {
+            alpha0_deg: 5.0,
+            alpha1_deg: 0.2,
+            k: 0.0814,
+        })
+    );
+    assert!(scenario.sensitivities.enabled);
+    assert!(scenario.sensitivities.plunge_cross_check);
 }
 
+/// The steady reference scenario states every default of the tables it has.
 #[test]
-fn embedded_default_states_every_default() {
+fn steady_reference_states_every_default() {
     let minimal = parse(MINIMAL).expect("valid");
-    let default = Scenario::embedded_default();
-    assert_eq!(default.geometry, minimal.geometry);
-    assert_eq!(default.grid, minimal.grid);
-    assert_eq!(default.solver, minimal.solver);
-    assert_eq!(default.output, minimal.output);
-    assert_eq!(default.flow.gamma, minimal.flow.gamma);
+    let steady = steady_reference();
+    assert_eq!(steady.case.name, "naca0012_steady");
+    assert_eq!(steady.flow.alpha_deg, 1.25);
+    assert_eq!(steady.geometry, minimal.geometry);
+    assert_eq!(steady.grid, minimal.grid);
+    assert_eq!(steady.solver, minimal.solver);
+    assert_eq!(steady.output, minimal.output);
+    assert_eq!(steady.flow.gamma, minimal.flow.gamma);
+}
+
+/// `scenarios/naca0012_steady.toml`, the steady reference case.
+fn steady_reference() -> Scenario {
+    Scenario::from_file(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml"),
+    )
+    .expect("valid")
 }
 
 #[test]
@@ -258,7 +282,7 @@ fn grid_file_is_resolved_against_the_scenario_folder() {
 
 #[test]
 fn summary_shows_the_setup() {
-    let summary = Scenario::embedded_default().to_string();
+    let summary = steady_reference().to_string();
     for expected in [
         "naca0012_steady",
         "M = 0.5",
@@ -328,6 +352,10 @@ fn paper_scenarios_are_the_reference_case() {
         let dt = unsteady.time_step(0.5).expect("periodic");
         let expected = 2.0 * std::f64::consts::PI / (2.0 * 0.5 * k) / 128.0;
         assert!((dt - expected).abs() < 1e-14 * expected, "{file}: {dt}");
+        assert!(
+            scenario.sensitivities.enabled && scenario.sensitivities.plunge_cross_check,
+            "{file}"
+        );
     }
 }
 
@@ -636,7 +664,7 @@ fn history_file_is_resolved_against_the_scenario_folder() {
 
 #[test]
 fn summary_shows_the_motion_and_time_stepping() {
-    let steady = Scenario::embedded_default().to_string();
+    let steady = steady_reference().to_string();
     assert!(steady.contains("steady run"), "{steady}");
 
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_k0814.toml");

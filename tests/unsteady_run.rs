@@ -4,7 +4,8 @@
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-const COARSE: [&str; 7] = [
+/// The coarse grid and step of these tests; the plunge cross-check only where it is tested.
+const COARSE: [&str; 8] = [
     "grid.ni=48",
     "grid.nj=16",
     "grid.wall_spacing=0.0125",
@@ -12,6 +13,7 @@ const COARSE: [&str; 7] = [
     "grid.trailing_edge_spacing=0.0125",
     "grid.far_field_radius=20",
     "time.steps_per_period=16",
+    "sensitivities.plunge_cross_check=false",
 ];
 
 fn command(out: &Path, extra: &[&str]) -> Command {
@@ -251,4 +253,59 @@ fn derivatives_rebuild_the_loads_up_to_the_truncation_of_the_model() {
         recon_cl / slow_cl
     );
     assert!(slow_cl < 1.0 && recon_cl / slow_cl > 16.0);
+}
+
+/// `aerosens run` without a scenario runs the embedded default, the coarse reference case, and
+/// writes every output and figure of the method's verification (here on a smaller grid and
+/// fewer steps, which only makes the numbers coarser).
+#[test]
+fn embedded_default_writes_the_whole_verification() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("default");
+    let output = Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .args(["run", "--out"])
+        .arg(&out)
+        .args(
+            [
+                "grid.ni=32",
+                "grid.nj=12",
+                "time.periods=2",
+                "time.steps_per_period=16",
+            ]
+            .iter()
+            .flat_map(|s| ["--set", s]),
+        )
+        .output()
+        .unwrap();
+    assert_success(&output);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    for printed in [
+        "rebuilt from the derivatives",
+        "linear model",
+        "plunge predicted",
+    ] {
+        assert!(stdout.contains(printed), "`{printed}` not in\n{stdout}");
+    }
+    for file in [
+        "history.csv",
+        "derivatives.csv",
+        "loops.png",
+        "derivatives_cl.png",
+        "derivatives_cm.png",
+        "reconstruction.csv",
+        "reconstruction.png",
+        "plunge_prediction.csv",
+        "plunge_prediction.png",
+    ] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    let s = summary(&out);
+    assert_eq!(s["case"], "paper_k0814_coarse");
+    for prefix in ["recon", "linear", "plunge"] {
+        for stat in ["cl_rms_pct", "cl_max_pct", "cm_rms_pct", "cm_max_pct"] {
+            let key = format!("{prefix}_{stat}");
+            let value = s[&key].as_f64().unwrap_or_else(|| panic!("{key}"));
+            assert!(value.is_finite() && value >= 0.0, "{key} = {value}");
+        }
+    }
 }

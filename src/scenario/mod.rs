@@ -41,9 +41,10 @@ pub use schema::{
 };
 pub use validate::toml_float;
 
-/// The default scenario (`scenarios/naca0012_steady.toml`): NACA 0012, M = 0.5,
-/// alpha = 1.25 deg, 300 x 100 O-grid.
-pub const EMBEDDED_DEFAULT_TOML: &str = include_str!("../../scenarios/naca0012_steady.toml");
+/// The default scenario (`scenarios/paper_k0814_coarse.toml`): the reference forced pitching
+/// of NACA 0012 at M = 0.5, k = 0.0814, on a 64 x 24 O-grid, with the sensitivities, the
+/// reconstruction and the plunge cross-check; about a minute on two cores.
+pub const EMBEDDED_DEFAULT_TOML: &str = include_str!("../../scenarios/paper_k0814_coarse.toml");
 
 /// The origin named in errors about [`EMBEDDED_DEFAULT_TOML`].
 pub const EMBEDDED_DEFAULT_ORIGIN: &str = "<embedded default>";
