@@ -44,6 +44,13 @@ impl NumericalFlux for FluxScheme {
     }
 }
 
+/// Length of a face's scaled normal. Not `f64::hypot`: its guard against overflow took a
+/// tenth of a run's time, and face normals are far from the range where it matters.
+#[inline]
+pub fn face_length(n: [f64; 2]) -> f64 {
+    (n[0] * n[0] + n[1] * n[1]).sqrt()
+}
+
 /// Einfeldt's wave-speed estimates (HLLE): `S_L = min(u_nL - c_L, u_n~ - c~)`,
 /// `S_R = max(u_nR + c_R, u_n~ + c~)` with Roe-averaged `u_n~`, `c~`. They bound the physical
 /// signal speeds, so HLL with them is positively conservative. Returned per unit normal.
@@ -76,7 +83,7 @@ pub struct Hll;
 impl NumericalFlux for Hll {
     #[inline]
     fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
-        let len = n[0].hypot(n[1]);
+        let len = face_length(n);
         let (sl, sr) = einfeldt_speeds(gas, wl, wr, n[0] / len, n[1] / len);
         let zero = T::cst(0.0);
         let sl = min(sl, zero) * len;
@@ -100,7 +107,7 @@ pub struct Hllc;
 impl NumericalFlux for Hllc {
     #[inline]
     fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
-        let len = n[0].hypot(n[1]);
+        let len = face_length(n);
         let (nx, ny) = (n[0] / len, n[1] / len);
         let (sl, sr) = einfeldt_speeds(gas, wl, wr, nx, ny);
         if sl.value() >= 0.0 {

@@ -12,6 +12,7 @@
 
 use rayon::prelude::*;
 
+use crate::flow::flux::face_length;
 use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
@@ -56,7 +57,7 @@ impl SspRk3 {
                 let (i, j) = (k % ni, k / ni);
                 let w = gas.primitive(&self.state[k]);
                 let c = gas.sound_speed(w[0], w[3]);
-                let radius = |n: [f64; 2]| (w[1] * n[0] + w[2] * n[1]).abs() + c * n[0].hypot(n[1]);
+                let radius = |n: [f64; 2]| (w[1] * n[0] + w[2] * n[1]).abs() + c * face_length(n);
                 let sum = radius(m.i_normal[k])
                     + radius(m.i_normal[j * ni + (i + 1) % ni])
                     + radius(m.j_normal[k])

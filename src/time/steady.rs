@@ -25,7 +25,7 @@
 use num_dual::Dual64;
 use rayon::prelude::*;
 
-use crate::flow::flux::euler_flux;
+use crate::flow::flux::{euler_flux, face_length};
 use crate::flow::jacobian::BlockJacobian;
 use crate::flow::reconstruction::Reconstruction;
 use crate::flow::residual::{Discretisation, Workspace};
@@ -350,7 +350,7 @@ impl SteadySolver {
         let radius = |a: &[f64; 4], b: &[f64; 4], n: [f64; 2]| {
             let w: [f64; 4] = std::array::from_fn(|k| 0.5 * (a[k] + b[k]));
             let p = gas.primitive(&w);
-            (p[1] * n[0] + p[2] * n[1]).abs() + gas.sound_speed(p[0], p[3]) * n[0].hypot(n[1])
+            (p[1] * n[0] + p[2] * n[1]).abs() + gas.sound_speed(p[0], p[3]) * face_length(n)
         };
         self.lambda_i
             .par_chunks_mut(ni)
