@@ -312,7 +312,7 @@ fn default_time(span: TimeSpan) -> TimeConfig {
         scheme: TimeScheme::Bdf2,
         span,
         inner_iterations: 30,
-        inner_drop_orders: 4.0,
+        inner_drop_orders: 3.0,
         checkpoint_every: 50,
         vtk_every: 0,
     }

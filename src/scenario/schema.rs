@@ -538,7 +538,7 @@ pub struct TimeConfig {
     /// (`time.inner_iterations`), bdf2 only; default 30, `> 0`.
     pub inner_iterations: usize,
     /// Inner residual drop in orders of magnitude that ends a physical step
-    /// (`time.inner_drop_orders`), bdf2 only; default 4, finite, `> 0`.
+    /// (`time.inner_drop_orders`), bdf2 only; default 3, finite, `> 0`.
     pub inner_drop_orders: f64,
     /// Steps between checkpoints (`time.checkpoint_every`); default 50, 0 = none.
     pub checkpoint_every: usize,
@@ -549,7 +549,7 @@ pub struct TimeConfig {
 /// Default of [`TimeConfig::inner_iterations`].
 pub(super) const DEFAULT_INNER_ITERATIONS: usize = 30;
 /// Default of [`TimeConfig::inner_drop_orders`].
-pub(super) const DEFAULT_INNER_DROP_ORDERS: f64 = 4.0;
+pub(super) const DEFAULT_INNER_DROP_ORDERS: f64 = 3.0;
 /// Default of [`TimeConfig::checkpoint_every`].
 pub(super) const DEFAULT_CHECKPOINT_EVERY: usize = 50;
 /// Default number of periods of a periodic motion.

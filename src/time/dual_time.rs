@@ -18,7 +18,9 @@ use crate::time::steady::{PhysicalTime, SolverError, SteadySolver};
 pub struct DualTimeSettings {
     /// Largest number of pseudo-time iterations per physical step; default 30.
     pub inner_iterations: usize,
-    /// Orders of magnitude the inner residual must drop per step; default 4.
+    /// Orders of magnitude the inner residual must drop per step; default 3. On a 150 x 50
+    /// forced-pitching run, stopping at 3 instead of 4 orders moved Cl by 3e-7 and Cm by 1.5e-5
+    /// of their amplitudes, far below the time-step error, for a fifth fewer inner iterations.
     pub inner_drop_orders: f64,
 }
 
@@ -26,7 +28,7 @@ impl Default for DualTimeSettings {
     fn default() -> Self {
         Self {
             inner_iterations: 30,
-            inner_drop_orders: 4.0,
+            inner_drop_orders: 3.0,
         }
     }
 }
