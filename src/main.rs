@@ -200,6 +200,8 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             if let Some(free) = &scenario.free_response {
                 driver::free::load_section(&scenario, free)
                     .map_err(|e| Failure::Input(e.to_string()))?;
+                driver::free::load_rom(&scenario, free)
+                    .map_err(|e| Failure::Input(e.to_string()))?;
             }
             let quality = check_grid(&scenario)?;
             let mut stdout = io::stdout().lock();

@@ -2,6 +2,13 @@
 //! at the release attitude, then couple the plant to the CFD every time step
 //! ([`Coupling`]), writing `history.csv` as it goes, and finally `summary.json` with the
 //! frequency and damping ratio identified from the pitch history, and `response.png`.
+//!
+//! With the sensitivities on, a reduced-order model updated from the live derivatives predicts
+//! every step's loads before the CFD computes them ([`Monitored`], `rom_monitor.csv`), and
+//! `dynamics.swap_to_rom_after_periods` continues with that model alone after a CFD window.
+//! With `aero = "rom"` the section flies with a model file's reduced-order model alone (no grid,
+//! no flow). Runs that fly a reduced-order model report the eigenvalues of the linearised
+//! coupled system beside the identified modes (and a typical section's flutter speed).
 
 use std::f64::consts::PI;
 use std::path::Path;
@@ -11,6 +18,7 @@ use serde::Serialize;
 
 use super::derivatives::{self, DerivativeRow, DerivativeWriter};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
+use crate::aero_model::{AeroLoads, AeroModel};
 use crate::cfd_model::CfdModel;
 use crate::dynamics::identification::{FittedMode, fit_damped_modes};
 use crate::dynamics::motion::SectionMotion;
@@ -19,10 +27,16 @@ use crate::dynamics::{
 };
 use crate::flow::Discretisation;
 use crate::geometry::Grid;
+use crate::kinematics::Kinematics;
+use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
-use crate::scenario::{FreeResponse, PlantBackend, Scenario, TimeSpan};
-use crate::sensitivity::TangentSolver;
+use crate::rom::{
+    FlutterPoint, LinearStability, ModelFile, MonitorSample, MonitorSummary, Monitored, Rom,
+    RomMonitor, flutter_sweep, linear_stability,
+};
+use crate::scenario::{AeroChoice, FreeResponse, PlantBackend, Scenario, TimeSpan};
+use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives, TangentSolver};
 use crate::time::{DualTimeSettings, Sensitivities, SteadySolver};
 
 /// One row of a free response's `history.csv`.
@@ -107,6 +121,27 @@ pub struct FreeSummary {
     pub mean_sub_iterations: f64,
     /// Wall-clock time, seconds.
     pub wall_seconds: f64,
+    /// The aerodynamics flown: `cfd`, `rom`, or `cfd, then rom` (the swap).
+    pub aero: String,
+    /// The reduced-order model file flown (`aero = "rom"`).
+    pub rom_model: Option<String>,
+    /// The live reduced-order monitor's error over the CFD steps (sensitivities on): RMS and
+    /// largest difference of the one-step prediction from the CFD, absolute and in percent of
+    /// the CFD's peak-to-peak.
+    pub rom_monitor: Option<MonitorSummary>,
+    /// Time of the swap from the CFD to the reduced-order model.
+    pub swap_time: Option<f64>,
+    /// Eigenvalues of the linearised coupled system (reduced-order model and structure).
+    pub linear_stability: Option<LinearStability>,
+    /// Which derivatives the linear analysis used.
+    pub linear_stability_source: Option<String>,
+    /// Why the linear analysis failed, if it did.
+    pub linear_stability_error: Option<String>,
+    /// The typical section's flutter point with the model flown (`aero = "rom"`), from a sweep
+    /// of the reduced velocity over `flutter_sweep_reduced_velocity`; `None` if stable there.
+    pub flutter: Option<FlutterPoint>,
+    /// The range of reduced velocities swept for `flutter`.
+    pub flutter_sweep_reduced_velocity: Option<[f64; 2]>,
 }
 
 impl FreeSummary {
@@ -126,11 +161,12 @@ impl FreeSummary {
                 )
             })
             .collect();
-        format!(
-            "{}: {} steps to t = {:.2}; {} ({:.1} s)",
+        let mut line = format!(
+            "{}: {} steps to t = {:.2} ({}); {} ({:.3} s)",
             self.case,
             self.steps,
             self.t_end,
+            self.aero,
             if modes.is_empty() {
                 format!(
                     "no fit: {}",
@@ -140,7 +176,30 @@ impl FreeSummary {
                 modes.join("; ")
             },
             self.wall_seconds
-        )
+        );
+        if let Some(s) = &self.linear_stability {
+            let predicted: Vec<String> = s
+                .modes
+                .iter()
+                .map(|m| format!("omega = {:.5}, zeta = {:.4}", m.frequency, m.damping_ratio))
+                .collect();
+            line.push_str(&format!("; linear model: {}", predicted.join("; ")));
+        }
+        if let Some(f) = &self.flutter {
+            line.push_str(&format!(
+                "; flutter at U* = {:.4} (k = {:.4})",
+                f.reduced_velocity, f.reduced_frequency
+            ));
+        }
+        if let Some(m) = &self.rom_monitor {
+            let pct = |x: Option<f64>| x.map_or("-".to_owned(), |p| format!("{p:.3} %"));
+            line.push_str(&format!(
+                "; ROM monitor RMS Cl {}, Cm {} of peak-to-peak",
+                pct(m.cl.rms_pct),
+                pct(m.cm.rms_pct)
+            ));
+        }
+        line
     }
 }
 
@@ -187,7 +246,135 @@ pub fn load_section(scenario: &Scenario, free: &FreeResponse) -> Result<Section,
     Ok(section)
 }
 
-/// Runs a free response into `out_dir`.
+/// The reduced-order model of `dynamics.rom_model` for `aero = "rom"` (`None` otherwise),
+/// checked against the scenario: the model's Mach number and pivot must be the scenario's,
+/// and the section's rest angle (the attitude the oscillation is about) must lie within the
+/// model's angle-of-attack range. Errors are input errors naming the model file and key.
+pub fn load_rom(scenario: &Scenario, free: &FreeResponse) -> Result<Option<Rom>, DriverError> {
+    let (AeroChoice::Rom, Some(path)) = (free.dynamics.aero, &free.dynamics.rom_model) else {
+        return Ok(None);
+    };
+    let model = ModelFile::load(path).map_err(DriverError::RomModel)?;
+    let section = load_section(scenario, free)?;
+    model
+        .check_conditions(
+            &path.display().to_string(),
+            scenario.flow.mach,
+            scenario.geometry.pivot,
+            section.rest_angle.to_degrees(),
+        )
+        .map_err(DriverError::RomModel)?;
+    Ok(Some(Rom::from_model_file(&model)))
+}
+
+/// The aerodynamics a free response flies with.
+enum FreeAero {
+    /// The CFD alone (sensitivities off).
+    Cfd(Box<CfdModel>),
+    /// The CFD, each step predicted first by the reduced-order model of the live derivatives.
+    Monitored(Box<Monitored<CfdModel>>),
+    /// A reduced-order model alone: from a model file, or after the swap.
+    Rom(Rom),
+}
+
+impl FreeAero {
+    fn cfd(&self) -> Option<&CfdModel> {
+        match self {
+            Self::Cfd(cfd) => Some(cfd),
+            Self::Monitored(m) => Some(m.inner()),
+            Self::Rom(_) => None,
+        }
+    }
+
+    fn monitor_sample(&self) -> Option<&MonitorSample> {
+        match self {
+            Self::Monitored(m) => m.last_sample(),
+            _ => None,
+        }
+    }
+
+    /// Continues with the monitor's model: about the last step's state, with its derivatives.
+    fn swap_to_rom(&mut self) {
+        if let Self::Monitored(m) = self {
+            *self = Self::Rom(*m.monitor().rom());
+        }
+    }
+}
+
+impl AeroModel for FreeAero {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+        match self {
+            Self::Cfd(cfd) => cfd.step(kin, dt),
+            Self::Monitored(m) => m.step(kin, dt),
+            Self::Rom(rom) => rom.step(kin, dt),
+        }
+    }
+
+    fn undo_step(&mut self) -> anyhow::Result<()> {
+        match self {
+            Self::Cfd(cfd) => cfd.undo_step(),
+            Self::Monitored(m) => m.undo_step(),
+            Self::Rom(rom) => rom.undo_step(),
+        }
+    }
+}
+
+/// What every free response starts from: the section, its release, the step.
+struct Release {
+    section: Section,
+    state: SectionState,
+    kinematics: Kinematics,
+    wind_off: Vec<f64>,
+    dt: f64,
+    steps: usize,
+}
+
+impl Release {
+    fn new(scenario: &Scenario, free: &FreeResponse) -> Result<Self, DriverError> {
+        let section = load_section(scenario, free)?;
+        let state = SectionState {
+            h: free.dynamics.release_plunge,
+            theta: section.rest_angle + free.dynamics.release_pitch_deg.to_radians(),
+            ..SectionState::default()
+        };
+        let wind_off = section.wind_off_frequencies();
+        let fastest = wind_off.iter().copied().fold(0.0, f64::max);
+        let TimeSpan::Periodic {
+            periods,
+            steps_per_period,
+        } = free.time.span
+        else {
+            unreachable!("a free response's time span is periodic (scenario::free_response)");
+        };
+        // At rest at the release attitude.
+        let kinematics = SectionMotion {
+            state,
+            ..SectionMotion::default()
+        }
+        .kinematics(scenario.flow.mach);
+        Ok(Self {
+            section,
+            state,
+            kinematics,
+            wind_off,
+            dt: 2.0 * PI / fastest / steps_per_period as f64,
+            steps: (periods * steps_per_period as f64).round() as usize,
+        })
+    }
+
+    /// Steps in `periods` periods of the fastest wind-off mode.
+    fn steps_in(&self, free: &FreeResponse, periods: f64) -> usize {
+        let TimeSpan::Periodic {
+            steps_per_period, ..
+        } = free.time.span
+        else {
+            unreachable!("a free response's time span is periodic (scenario::free_response)");
+        };
+        (periods * steps_per_period as f64).round() as usize
+    }
+}
+
+/// Runs a free response with the CFD into `out_dir`.
 pub(super) fn run_free(
     scenario: &Scenario,
     free: &FreeResponse,
@@ -204,31 +391,11 @@ pub(super) fn run_free(
                 .to_owned(),
         });
     }
-    let section = load_section(scenario, free)?;
+    let release = Release::new(scenario, free)?;
     let v = scenario.flow.mach;
-    let release = SectionState {
-        h: free.dynamics.release_plunge,
-        theta: section.rest_angle + free.dynamics.release_pitch_deg.to_radians(),
-        ..SectionState::default()
-    };
-    let wind_off = section.wind_off_frequencies();
-    let fastest = wind_off.iter().copied().fold(0.0, f64::max);
-    let TimeSpan::Periodic {
-        periods,
-        steps_per_period,
-    } = free.time.span
-    else {
-        unreachable!("a free response's time span is periodic (scenario::free_response)");
-    };
-    let dt = 2.0 * PI / fastest / steps_per_period as f64;
-    let steps = (periods * steps_per_period as f64).round() as usize;
+    let start_kinematics = release.kinematics;
 
     // Steady flow at the release attitude, at rest.
-    let start_kinematics = SectionMotion {
-        state: release,
-        ..SectionMotion::default()
-    }
-    .kinematics(v);
     let mut steady = SteadySolver::new(disc, start_kinematics, super::steady_settings(scenario));
     let bar = progress_bar(options, scenario.solver.max_iterations, "steady start");
     let steady_iterations = loop {
@@ -247,37 +414,156 @@ pub(super) fn run_free(
     let tangent_settings = scenario.sensitivities.settings();
     let start_tangents = tangent_settings.map(|t| derivatives::steady_tangents(&steady, t));
     let tangent_solver = tangent_settings.map(|t| TangentSolver::new(steady.discretisation(), t));
-    let mut aero = CfdModel::new(
+    let cfd = CfdModel::new(
         steady,
         DualTimeSettings {
             inner_iterations: free.time.inner_iterations,
             inner_drop_orders: free.time.inner_drop_orders,
         },
     );
-    let derivatives_path = out_dir.join("derivatives.csv");
-    let mut derivative_rows = Vec::new();
-    let mut derivative_writer = None;
-    if let (Some(solver), Some((report, initial))) = (tangent_solver, start_tangents) {
-        aero = aero.with_sensitivities(Sensitivities::new(solver, initial));
-        derivative_rows.push(DerivativeRow::new(
-            0,
-            0.0,
-            v,
-            start_kinematics.alpha.to_degrees(),
-            [c0.cl, c0.cm],
-            &report,
-        ));
-        derivative_writer = Some(DerivativeWriter::create(
-            &derivatives_path,
-            &derivative_rows,
-        )?);
+    let (aero, derivative_writer) = match (tangent_solver, start_tangents) {
+        (Some(solver), Some((report, initial))) => {
+            let cfd = cfd.with_sensitivities(Sensitivities::new(solver, initial));
+            let first = DerivativeRow::new(
+                0,
+                0.0,
+                v,
+                start_kinematics.alpha.to_degrees(),
+                [c0.cl, c0.cm],
+                &report,
+            );
+            let writer = DerivativeWriter::create(&out_dir.join("derivatives.csv"), &[first])?;
+            let monitor = RomMonitor::new(&start_kinematics, c0, &report.derivatives(v));
+            (
+                FreeAero::Monitored(Box::new(Monitored::new(cfd, monitor))),
+                Some(writer),
+            )
+        }
+        _ => (FreeAero::Cfd(Box::new(cfd)), None),
+    };
+    let flow = FlowOutput {
+        grid,
+        disc: &disc_for_output,
+        derivative_writer,
+    };
+    fly(
+        scenario,
+        free,
+        &release,
+        aero,
+        c0,
+        steady_iterations,
+        Some(flow),
+        out_dir,
+        options,
+        start_clock,
+    )
+}
+
+/// Runs a free response with the reduced-order model `rom` alone into `out_dir`.
+pub(super) fn run_free_rom(
+    scenario: &Scenario,
+    free: &FreeResponse,
+    rom: Rom,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<FreeSummary, DriverError> {
+    let start_clock = Instant::now();
+    if options.resume {
+        return Err(DriverError::Resume {
+            message: "free-response runs write no checkpoints and cannot be resumed; run \
+                      without --resume"
+                .to_owned(),
+        });
     }
+    let release = Release::new(scenario, free)?;
+    let c0 = rom
+        .coefficients(&release.kinematics)
+        .map_err(|error| DriverError::DynamicsInput {
+            origin: format!("scenario `{}` [dynamics]", scenario.case.name),
+            message: format!("{error:#}"),
+        })?;
+    fly(
+        scenario,
+        free,
+        &release,
+        FreeAero::Rom(rom),
+        c0,
+        0,
+        None,
+        out_dir,
+        options,
+        start_clock,
+    )
+}
+
+/// The flow's outputs of a CFD free response.
+struct FlowOutput<'a> {
+    grid: &'a Grid,
+    disc: &'a Discretisation,
+    derivative_writer: Option<DerivativeWriter>,
+}
+
+/// One row of `rom_monitor.csv`.
+#[derive(Debug, Clone, Serialize)]
+struct MonitorRow {
+    step: usize,
+    t: f64,
+    cl_rom: f64,
+    cl_cfd: f64,
+    cl_difference: f64,
+    cd_rom: f64,
+    cd_cfd: f64,
+    cd_difference: f64,
+    cm_rom: f64,
+    cm_cfd: f64,
+    cm_difference: f64,
+}
+
+impl MonitorRow {
+    fn new(step: usize, t: f64, sample: &MonitorSample) -> Self {
+        let (p, a) = (&sample.predicted, &sample.actual);
+        let [dl, dd, dm] = sample.difference();
+        Self {
+            step,
+            t,
+            cl_rom: p.cl,
+            cl_cfd: a.cl,
+            cl_difference: dl,
+            cd_rom: p.cd,
+            cd_cfd: a.cd,
+            cd_difference: dd,
+            cm_rom: p.cm,
+            cm_cfd: a.cm,
+            cm_difference: dm,
+        }
+    }
+}
+
+/// The coupled loop of a free response, whichever the aerodynamics, and its outputs.
+#[allow(clippy::too_many_arguments)]
+fn fly(
+    scenario: &Scenario,
+    free: &FreeResponse,
+    release: &Release,
+    aero: FreeAero,
+    c0: ForceCoefficients<f64>,
+    steady_iterations: usize,
+    mut flow: Option<FlowOutput>,
+    out_dir: &Path,
+    options: &RunOptions,
+    start_clock: Instant,
+) -> Result<FreeSummary, DriverError> {
+    let v = scenario.flow.mach;
+    let (section, dt, steps) = (release.section, release.dt, release.steps);
+    let flies_rom_from_start = matches!(aero, FreeAero::Rom(_));
+    let monitoring = matches!(aero, FreeAero::Monitored(_));
     let backend = match free.dynamics.backend {
         PlantBackend::Ode => Backend::Ode,
         PlantBackend::Rapier => Backend::Rapier,
     };
     let mut coupling = Coupling::new(
-        backend.plant(section, release),
+        backend.plant(section, release.state),
         aero,
         v,
         c0,
@@ -286,23 +572,33 @@ pub(super) fn run_free(
             tolerance: free.dynamics.sub_iteration_tolerance,
         },
     );
+    let swap_step = free
+        .dynamics
+        .swap_to_rom_after_periods
+        .map(|periods| release.steps_in(free, periods));
 
     let history_path = out_dir.join("history.csv");
     let mut history =
         csv::Writer::from_path(&history_path).map_err(|e| csv_error(&history_path, e))?;
+    let monitor_path = out_dir.join("rom_monitor.csv");
+    let mut monitor_csv = if monitoring {
+        Some(csv::Writer::from_path(&monitor_path).map_err(|e| csv_error(&monitor_path, e))?)
+    } else {
+        None
+    };
     let first = ResponseRow {
         step: 0,
         t: 0.0,
         s: 0.0,
-        theta_deg: release.theta.to_degrees(),
+        theta_deg: release.state.theta.to_degrees(),
         q: 0.0,
-        h: release.h,
+        h: release.state.h,
         h_dot: 0.0,
-        alpha_deg: start_kinematics.alpha.to_degrees(),
+        alpha_deg: release.kinematics.alpha.to_degrees(),
         cl: c0.cl,
         cd: c0.cd,
         cm: c0.cm,
-        energy: section.energy(&release),
+        energy: section.energy(&release.state),
         inner_iterations: 0,
         inner_drop_orders: 0.0,
         sub_iterations: 0,
@@ -311,6 +607,9 @@ pub(super) fn run_free(
     history
         .serialize(&rows[0])
         .map_err(|e| csv_error(&history_path, e))?;
+    let mut live_derivatives: Vec<(f64, StabilityDerivatives)> = Vec::new();
+    let mut monitor_summary: Option<MonitorSummary> = None;
+    let mut swap_time = None;
     let bar = progress_bar(options, steps, "coupled steps");
     for n in 0..steps {
         let step = coupling
@@ -321,7 +620,11 @@ pub(super) fn run_free(
                 error,
                 out_dir: out_dir.to_path_buf(),
             })?;
-        let report = coupling.aero().last_report().copied();
+        let report = coupling
+            .aero()
+            .cfd()
+            .and_then(|cfd| cfd.last_report())
+            .copied();
         let r = response_row(
             n + 1,
             v,
@@ -332,44 +635,174 @@ pub(super) fn run_free(
             .serialize(&r)
             .map_err(|e| csv_error(&history_path, e))?;
         history.flush().map_err(|e| io_error(&history_path, e))?;
-        if let (Some(w), Some(tangents)) = (&mut derivative_writer, report.and_then(|r| r.tangents))
-        {
-            let d = DerivativeRow::new(n + 1, r.t, v, r.alpha_deg, [r.cl, r.cm], &tangents);
-            w.append(&d)?;
-            derivative_rows.push(d);
+        if let Some(tangents) = report.and_then(|r| r.tangents) {
+            live_derivatives.push((r.t, tangents.derivatives(v)));
+            if let Some(w) = flow.as_mut().and_then(|f| f.derivative_writer.as_mut()) {
+                w.append(&DerivativeRow::new(
+                    n + 1,
+                    r.t,
+                    v,
+                    r.alpha_deg,
+                    [r.cl, r.cm],
+                    &tangents,
+                ))?;
+            }
+        }
+        if let (Some(w), Some(sample)) = (&mut monitor_csv, coupling.aero().monitor_sample()) {
+            w.serialize(MonitorRow::new(n + 1, r.t, sample))
+                .map_err(|e| csv_error(&monitor_path, e))?;
+            w.flush().map_err(|e| io_error(&monitor_path, e))?;
+        }
+        if let FreeAero::Monitored(m) = coupling.aero() {
+            monitor_summary = Some(m.monitor().summary());
         }
         bar.set_position((n + 1) as u64);
         bar.set_message(format!("theta {:.4} deg  Cm {:.6}", r.theta_deg, r.cm));
         rows.push(r);
-        let vtk = free.time.vtk_every;
-        if scenario.output.vtk && vtk > 0 && (n + 1).is_multiple_of(vtk) {
-            super::write_field(
-                &out_dir.join(format!("field_{:06}.vts", n + 1)),
-                grid,
-                &disc_for_output,
-                coupling.aero().bdf2().solver().state(),
-                v,
-            )?;
+        if let (Some(f), Some(cfd)) = (&flow, coupling.aero().cfd()) {
+            let vtk = free.time.vtk_every;
+            if scenario.output.vtk && vtk > 0 && (n + 1).is_multiple_of(vtk) {
+                super::write_field(
+                    &out_dir.join(format!("field_{:06}.vts", n + 1)),
+                    f.grid,
+                    f.disc,
+                    cfd.bdf2().solver().state(),
+                    v,
+                )?;
+            }
+        }
+        if swap_step == Some(n + 1) {
+            coupling.aero_mut().swap_to_rom();
+            swap_time = Some(step.t);
         }
     }
     bar.finish_and_clear();
 
-    let summary = summarise(
+    // The linear analysis of the model flown, or of the mean live derivatives of the last
+    // wind-off period of a CFD run.
+    let fastest = release.wind_off.iter().copied().fold(0.0, f64::max);
+    let (stability_rom, stability_source) = match coupling.aero() {
+        FreeAero::Rom(rom) if flies_rom_from_start => (Some(*rom), "the model file flown"),
+        FreeAero::Rom(rom) => (
+            Some(*rom),
+            "the reduced-order model flown after the swap (the live derivatives at the swap)",
+        ),
+        _ => (
+            mean_of_last_period(&live_derivatives, 2.0 * PI / fastest).map(|d| {
+                Rom::new(
+                    crate::rom::ReferenceState {
+                        parameters: crate::sensitivity::non_dimensional_parameters(
+                            &release.kinematics,
+                        ),
+                        coefficients: c0,
+                    },
+                    d,
+                )
+            }),
+            "the mean live derivatives of the last wind-off period",
+        ),
+    };
+    let stability = stability_rom.map(|rom| linear_stability(&section, &rom, v));
+    let flutter = match (flies_rom_from_start, &stability_rom) {
+        (true, Some(rom)) if section.plunge.is_some() => flutter_of(free, rom, v),
+        _ => None,
+    };
+
+    let mut summary = summarise(
         scenario,
         free,
         backend,
-        &wind_off,
+        &release.wind_off,
         dt,
         &rows,
         steady_iterations,
         start_clock,
         section.plunge.is_some(),
     );
+    summary.aero = match (flies_rom_from_start, swap_time) {
+        (true, _) => "rom",
+        (false, Some(_)) => "cfd, then rom",
+        (false, None) => "cfd",
+    }
+    .to_owned();
+    summary.rom_model = free
+        .dynamics
+        .rom_model
+        .as_ref()
+        .map(|p| p.display().to_string());
+    summary.rom_monitor = monitor_summary;
+    summary.swap_time = swap_time;
+    match stability {
+        Some(Ok(s)) => {
+            summary.linear_stability = Some(s);
+            summary.linear_stability_source = Some(stability_source.to_owned());
+        }
+        Some(Err(e)) => summary.linear_stability_error = Some(e.to_string()),
+        None => {}
+    }
+    if flies_rom_from_start && section.plunge.is_some() {
+        summary.flutter = flutter;
+        summary.flutter_sweep_reduced_velocity = Some(FLUTTER_SWEEP);
+    }
     if scenario.output.plots {
         plot_response(out_dir, &rows, section.plunge.is_some())?;
     }
+    summary.wall_seconds = start_clock.elapsed().as_secs_f64();
     write_json(&out_dir.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// The mean of the derivatives `(t, d)` over the last `period` of the run (all of it if
+/// shorter); `None` without derivatives.
+fn mean_of_last_period(
+    derivatives: &[(f64, StabilityDerivatives)],
+    period: f64,
+) -> Option<StabilityDerivatives> {
+    let t_end = derivatives.last()?.0;
+    let last: Vec<&StabilityDerivatives> = derivatives
+        .iter()
+        .filter(|(t, _)| *t > t_end - period * (1.0 + 1e-9))
+        .map(|(_, d)| d)
+        .collect();
+    let mut mean = StabilityDerivatives::default();
+    let n = last.len() as f64;
+    for g in Parameter::ALL {
+        let i = g.index();
+        for c in Coefficient::ALL {
+            let m = last.iter().map(|d| d.get(c, g)).sum::<f64>() / n;
+            match c {
+                Coefficient::Cl => mean.cl[i] = m,
+                Coefficient::Cd => mean.cd[i] = m,
+                Coefficient::Cm => mean.cm[i] = m,
+            }
+        }
+    }
+    Some(mean)
+}
+
+/// Reduced velocities `U*` swept for the flutter point.
+const FLUTTER_SWEEP: [f64; 2] = [0.5, 30.0];
+
+/// The flutter point of the scenario's typical section flying with `rom` at speed `v`, by a
+/// sweep of its reduced velocity `U*` over [`FLUTTER_SWEEP`] in steps of 0.05 (the structure's
+/// frequencies follow `U*` at the fixed Mach number of the model).
+fn flutter_of(free: &FreeResponse, rom: &Rom, v: f64) -> Option<FlutterPoint> {
+    let model = RigidBodyModel::from_file(&free.dynamics.model).ok()?;
+    let RigidBodyModel::PitchPlunge(section) = model else {
+        return None;
+    };
+    let [lo, hi] = FLUTTER_SWEEP;
+    let n = ((hi - lo) / 0.05).round() as usize;
+    let sweep: Vec<f64> = (0..=n).map(|i| lo + 0.05 * i as f64).collect();
+    flutter_sweep(&sweep, |u| {
+        let at = RigidBodyModel::PitchPlunge(crate::dynamics::TypicalSection {
+            reduced_velocity: u,
+            ..section.clone()
+        });
+        linear_stability(&at.section(v), rom, v)
+    })
+    .ok()
+    .flatten()
 }
 
 fn response_row(
@@ -462,6 +895,15 @@ fn summarise(
         min_inner_drop_orders: if min_drop.is_finite() { min_drop } else { 0.0 },
         mean_sub_iterations: mean(&|r| r.sub_iterations as f64),
         wall_seconds: start.elapsed().as_secs_f64(),
+        aero: "cfd".to_owned(),
+        rom_model: None,
+        rom_monitor: None,
+        swap_time: None,
+        linear_stability: None,
+        linear_stability_source: None,
+        linear_stability_error: None,
+        flutter: None,
+        flutter_sweep_reduced_velocity: None,
     }
 }
 

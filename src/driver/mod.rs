@@ -218,6 +218,9 @@ pub enum DriverError {
     /// The rigid-body model file is unusable (bad input).
     #[error(transparent)]
     Model(crate::dynamics::ModelError),
+    /// The reduced-order model file is unusable or does not fit the scenario (bad input).
+    #[error(transparent)]
+    RomModel(crate::rom::ModelError),
     /// The rigid-body model does not fit the scenario (bad input).
     #[error("{origin}: {message}")]
     DynamicsInput {
@@ -251,6 +254,7 @@ impl DriverError {
             DriverError::Grid { .. }
                 | DriverError::Motion { .. }
                 | DriverError::Model(_)
+                | DriverError::RomModel(_)
                 | DriverError::DynamicsInput { .. }
         )
     }
@@ -392,6 +396,12 @@ pub fn run(
     if let Some(free) = &scenario.free_response {
         // Bad model input fails before the grid is built and anything is written.
         free::load_section(scenario, free)?;
+        if let Some(rom) = free::load_rom(scenario, free)? {
+            // The reduced-order model alone: no grid, no flow.
+            fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;
+            return free::run_free_rom(scenario, free, rom, out_dir, options)
+                .map(|s| RunSummary::Free(Box::new(s)));
+        }
     }
     let grid = build_grid(scenario)?;
     fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;

@@ -146,6 +146,12 @@ impl<A: AeroModel> Coupling<A> {
         &self.aero
     }
 
+    /// The aerodynamic model, to change it between steps (the swap from the CFD to the
+    /// reduced-order model).
+    pub fn aero_mut(&mut self) -> &mut A {
+        &mut self.aero
+    }
+
     /// The plant's motion under `loads`, with the plunge jerk from the change of `h_ddot`
     /// over the step `dt` since the current motion.
     fn plant_motion(&self, loads: &SectionLoads, dt: f64) -> SectionMotion {

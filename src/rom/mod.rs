@@ -11,10 +11,18 @@
 //!
 //! The coefficients are constant (from a [`ModelFile`]) or replaced while a run goes on
 //! ([`Rom::update`]), for example by the live derivatives of a coupled CFD run.
+//!
+//! Module map: [`model_file`] (TOML files with provenance and validity), [`monitor`] (the live
+//! one-step check against the CFD), [`stability`] (eigenvalues of a section flying with the
+//! model, flutter sweep).
 
 pub mod model_file;
+pub mod monitor;
+pub mod stability;
 
 pub use model_file::{BuildOptions, ModelError, ModelFile, Provenance, Validity};
+pub use monitor::{MonitorSample, MonitorSummary, Monitored, RomMonitor};
+pub use stability::{FlutterPoint, LinearMode, LinearStability, flutter_sweep, linear_stability};
 
 use crate::aero_model::{AeroLoads, AeroModel};
 use crate::kinematics::Kinematics;

@@ -40,6 +40,40 @@ pub struct DynamicsConfig {
     /// (default 1e-8), finite, `> 0`.
     #[serde(default = "default_tolerance")]
     pub sub_iteration_tolerance: f64,
+    /// Which aerodynamics the section flies with; default [`AeroChoice::Cfd`].
+    #[serde(default)]
+    pub aero: AeroChoice,
+    /// Reduced-order model file (`models/paper_*.toml`) for `aero = "rom"`, required there and
+    /// only there; a relative path is resolved against the scenario file's folder. The run
+    /// checks its Mach number, pivot and angle-of-attack range against the scenario.
+    #[serde(default)]
+    pub rom_model: Option<PathBuf>,
+    /// With `aero = "cfd"` and the sensitivities on: run the CFD for this many periods of the
+    /// fastest wind-off mode, then continue with the reduced-order model of the last step's
+    /// live derivatives (default: no swap); finite, `> 0`.
+    #[serde(default)]
+    pub swap_to_rom_after_periods: Option<f64>,
+}
+
+/// The aerodynamic model of a free response.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AeroChoice {
+    /// `"cfd"`: the Euler solver every step (with the live reduced-order monitor when the
+    /// sensitivities are on).
+    #[default]
+    Cfd,
+    /// `"rom"`: the reduced-order model of `dynamics.rom_model` alone; no grid, no flow.
+    Rom,
+}
+
+impl fmt::Display for AeroChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Cfd => "CFD",
+            Self::Rom => "reduced-order model",
+        })
+    }
 }
 
 fn default_tolerance() -> f64 {
@@ -92,6 +126,28 @@ pub(super) fn resolve(
             "motion",
             "a scenario with [dynamics] takes its motion from the rigid-body model: give either \
              [motion] (prescribed) or [dynamics] (free response)",
+        ));
+    }
+    match (dynamics.aero, &dynamics.rom_model) {
+        (AeroChoice::Rom, None) => {
+            return Err(ScenarioErrorKind::MissingField {
+                table: "dynamics".to_owned(),
+                field: "rom_model".to_owned(),
+            });
+        }
+        (AeroChoice::Cfd, Some(_)) => {
+            return Err(inapplicable(
+                "dynamics.rom_model",
+                "a model file is flown only with aero = \"rom\" (aero = \"cfd\" builds its \
+                 reduced-order model from the live derivatives)",
+            ));
+        }
+        _ => {}
+    }
+    if dynamics.aero == AeroChoice::Rom && dynamics.swap_to_rom_after_periods.is_some() {
+        return Err(inapplicable(
+            "dynamics.swap_to_rom_after_periods",
+            "the swap ends a CFD window: it needs aero = \"cfd\"",
         ));
     }
     let table = time.unwrap_or_default();
@@ -153,6 +209,14 @@ pub(super) fn validate(free: &FreeResponse) -> Result<(), InvalidValue> {
         d.sub_iteration_tolerance > 0.0,
         "the sub-iteration tolerance (radians, chords) must be > 0",
     )?;
+    if let Some(periods) = d.swap_to_rom_after_periods {
+        real(
+            "dynamics.swap_to_rom_after_periods",
+            periods,
+            periods > 0.0,
+            "the CFD window before the swap to the reduced-order model must be > 0 periods",
+        )?;
+    }
     validate_time(&free.time)
 }
 
@@ -169,6 +233,16 @@ impl fmt::Display for FreeResponse {
         )?;
         if d.release_plunge != 0.0 {
             write!(f, " and {} chords up", d.release_plunge)?;
+        }
+        match &d.rom_model {
+            Some(rom) => write!(f, ", flying the {} {}", d.aero, rom.display())?,
+            None => write!(f, ", flying the {}", d.aero)?,
+        }
+        if let Some(periods) = d.swap_to_rom_after_periods {
+            write!(
+                f,
+                " for {periods} periods, then the reduced-order model of its live derivatives"
+            )?;
         }
         if d.sub_iterations > 0 {
             write!(

@@ -32,7 +32,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
-pub use free_response::{DynamicsConfig, FreeResponse, PlantBackend};
+pub use free_response::{AeroChoice, DynamicsConfig, FreeResponse, PlantBackend};
 pub use schema::{
     CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, HarmonicMotion, HistoryMotion,
     MotionConfig, NacaSection, OGridSettings, OutputConfig, Preconditioner, RampMotion,
@@ -109,6 +109,17 @@ impl ScenarioFile {
                 Some(free_response::resolve(dynamics, self.motion, self.time)?),
             ),
         };
+        let swaps = free_response
+            .as_ref()
+            .is_some_and(|f| f.dynamics.swap_to_rom_after_periods.is_some());
+        if swaps && !self.sensitivities.enabled {
+            return Err(ScenarioErrorKind::Inapplicable {
+                path: "dynamics.swap_to_rom_after_periods".to_owned(),
+                reason: "the reduced-order model is built from the live derivatives: it needs \
+                         sensitivities.enabled = true"
+                    .to_owned(),
+            });
+        }
         Ok(Scenario {
             case: self.case,
             flow: self.flow,
@@ -159,6 +170,9 @@ impl Scenario {
             }
             if let Some(free) = &mut scenario.free_response {
                 free.dynamics.model = folder.join(&free.dynamics.model);
+                if let Some(rom) = &mut free.dynamics.rom_model {
+                    *rom = folder.join(&*rom);
+                }
             }
         }
         Ok(scenario)

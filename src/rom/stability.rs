@@ -1,0 +1,432 @@
+//! Linear stability of a section flying with a reduced-order model (issue 7): the eigenvalues
+//! of the equations of motion linearised about their equilibrium, with the model's loads
+//! linearised along the same motion.
+//!
+//! About the equilibrium (plunge `h_e`, pitch `theta_e`, at rest) the kinematics of
+//! [`SectionMotion::kinematics`](crate::dynamics::motion::SectionMotion::kinematics) are, to
+//! first order, `alpha = theta - h_dot / V`, `alpha_dot = theta_dot - h_ddot / V`,
+//! `alpha_ddot = theta_ddot - h_dddot / V`, `q = theta_dot`, `q_dot = theta_ddot`, the speed
+//! stays `V` and the flight-path angle is `-h_dot / V`. With `b = c / (2V)`, `q_inf = V^2 / 2`:
+//!
+//! ```text
+//! F = q_inf [Cl_a (dtheta - h'/V) + Cl_ad b (theta' - h''/V) + Cl_add b^2 (theta'' - h'''/V)
+//!            + Cl_q b theta' + Cl_qd b^2 theta'' - Cd_e h'/V]
+//! M = q_inf [the same with the Cm derivatives, no drag term]
+//! m h'' - S cos(theta_e) theta'' + C_h h' + K_h h = F
+//! -S cos(theta_e) h'' + I theta'' + C_t theta' + K_t dtheta = M
+//! ```
+//!
+//! Moving the loads to the left gives `P(s) x = 0` with `P(s) = A0 + A1 s + A2 s^2 + A3 s^3`
+//! (the `h'''` term, from `Cl_alphaddot` through the plunge, makes it cubic); the eigenvalues
+//! are the roots of `det P(s)`, found as the eigenvalues of its companion matrix. A free-to-pitch
+//! rig is the pitch row and column alone. Each complex pair `s = sigma +- i omega_d` is a mode
+//! of natural frequency `|s|` and damping ratio `-sigma / |s|`, the quantities the
+//! identification of a recorded response reports.
+
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use super::Rom;
+use crate::dynamics::Section;
+use crate::kinematics::Kinematics;
+use crate::sensitivity::{Coefficient, Parameter};
+
+/// A damped mode of the linearised system.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LinearMode {
+    /// Natural angular frequency `|s|`, rad per `c / a_inf`.
+    pub frequency: f64,
+    /// Reduced frequency `k = |s| c / (2V)`.
+    pub reduced_frequency: f64,
+    /// Damping ratio `-Re(s) / |s|` (negative: the mode grows).
+    pub damping_ratio: f64,
+}
+
+/// The eigenvalues of the linearised coupled system.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LinearStability {
+    /// Equilibrium pitch, degrees.
+    pub equilibrium_theta_deg: f64,
+    /// Equilibrium plunge, chords (0 for a free-to-pitch rig).
+    pub equilibrium_h: f64,
+    /// The oscillatory modes (complex pairs), ascending in frequency.
+    pub modes: Vec<LinearMode>,
+    /// The real eigenvalues, ascending (a positive one is a static divergence).
+    pub real_eigenvalues: Vec<f64>,
+}
+
+/// Why the linear analysis could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum StabilityError {
+    /// The model's loads at the equilibrium could not be evaluated.
+    #[error("the reduced-order model cannot be evaluated at the equilibrium: {0:#}")]
+    Model(anyhow::Error),
+    /// The aerodynamic stiffness cancels the spring: no equilibrium.
+    #[error("no equilibrium: the aerodynamic stiffness q_inf Cm_alpha = {0} cancels the spring")]
+    NoEquilibrium(f64),
+    /// The characteristic polynomial vanishes identically.
+    #[error("the characteristic polynomial of the linearised system vanishes identically")]
+    Degenerate,
+}
+
+/// A polynomial in `s`, coefficients ascending.
+type Polynomial = Vec<f64>;
+
+fn multiply(a: &[f64], b: &[f64]) -> Polynomial {
+    let mut product = vec![0.0; a.len() + b.len() - 1];
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            product[i + j] += x * y;
+        }
+    }
+    product
+}
+
+fn subtract(a: &[f64], b: &[f64]) -> Polynomial {
+    (0..a.len().max(b.len()))
+        .map(|i| a.get(i).unwrap_or(&0.0) - b.get(i).unwrap_or(&0.0))
+        .collect()
+}
+
+/// The roots of `p` (ascending coefficients), as `(re, im)`. Coefficients below `1e-13` of the
+/// largest at the top are dropped (round-off of a cancelled leading term); `s` is scaled by
+/// `scale` so that the companion matrix is well balanced for roots near `scale`.
+fn roots(p: &[f64], scale: f64) -> Result<Vec<(f64, f64)>, StabilityError> {
+    let scaled: Vec<f64> = p
+        .iter()
+        .enumerate()
+        .map(|(k, c)| c * scale.powi(k as i32))
+        .collect();
+    let largest = scaled.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    if largest == 0.0 || !largest.is_finite() {
+        return Err(StabilityError::Degenerate);
+    }
+    let degree = scaled
+        .iter()
+        .rposition(|c| c.abs() > 1e-13 * largest)
+        .expect("a coefficient is the largest");
+    if degree == 0 {
+        return Ok(Vec::new());
+    }
+    let lead = scaled[degree];
+    let companion = DMatrix::from_fn(degree, degree, |i, j| {
+        if i == 0 {
+            -scaled[degree - 1 - j] / lead
+        } else if i == j + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    Ok(companion
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re * scale, z.im * scale))
+        .collect())
+}
+
+/// Eigenvalues of `section` flying at speed `v` with the loads of `rom`, linearised about the
+/// equilibrium the two reach together (module docs).
+pub fn linear_stability(
+    section: &Section,
+    rom: &Rom,
+    v: f64,
+) -> Result<LinearStability, StabilityError> {
+    let q_inf = 0.5 * v * v;
+    let b = 1.0 / (2.0 * v);
+    let d = rom.derivatives();
+    let g = |c: Coefficient, p: Parameter| d.get(c, p);
+    let at_rest = |theta: f64| {
+        rom.coefficients(&Kinematics::steady(v, theta))
+            .map_err(StabilityError::Model)
+    };
+    // The model is linear in theta: the spring balances the moment at one angle.
+    let pitch_stiffness = section.pitch_stiffness - q_inf * g(Coefficient::Cm, Parameter::Alpha);
+    if pitch_stiffness.abs() <= 1e-12 * section.pitch_stiffness {
+        return Err(StabilityError::NoEquilibrium(
+            q_inf * g(Coefficient::Cm, Parameter::Alpha),
+        ));
+    }
+    let theta_e = section.rest_angle + q_inf * at_rest(section.rest_angle)?.cm / pitch_stiffness;
+    let c_e = at_rest(theta_e)?;
+
+    // Pitch row and column: I theta'' + C theta' + K theta = M.
+    let [cm_a, cm_ad, cm_add, cm_q, cm_qd] = Parameter::ALL.map(|p| g(Coefficient::Cm, p));
+    let pitch = vec![
+        pitch_stiffness,
+        section.pitch_damping - q_inf * b * (cm_ad + cm_q),
+        section.inertia - q_inf * b * b * (cm_add + cm_qd),
+    ];
+    let scale = section
+        .wind_off_frequencies()
+        .into_iter()
+        .fold(0.0, f64::max);
+    let (characteristic, h_e) = match &section.plunge {
+        None => (pitch, 0.0),
+        Some(p) => {
+            let [cl_a, cl_ad, cl_add, cl_q, cl_qd] = Parameter::ALL.map(|p| g(Coefficient::Cl, p));
+            let coupling = p.static_moment * theta_e.cos();
+            // P(s) entries, ascending in s: [[hh, ht], [th, tt]].
+            let hh = vec![
+                p.stiffness,
+                p.damping + q_inf * (cl_a + c_e.cd) / v,
+                p.mass + q_inf * b * cl_ad / v,
+                q_inf * b * b * cl_add / v,
+            ];
+            let ht = vec![
+                -q_inf * cl_a,
+                -q_inf * b * (cl_ad + cl_q),
+                -coupling - q_inf * b * b * (cl_add + cl_qd),
+            ];
+            let th = vec![
+                0.0,
+                q_inf * cm_a / v,
+                -coupling + q_inf * b * cm_ad / v,
+                q_inf * b * b * cm_add / v,
+            ];
+            (
+                subtract(&multiply(&hh, &pitch), &multiply(&ht, &th)),
+                q_inf * c_e.cl / p.stiffness,
+            )
+        }
+    };
+    let mut modes = Vec::new();
+    let mut real_eigenvalues = Vec::new();
+    for (re, im) in roots(&characteristic, scale)? {
+        if im.abs() <= 1e-9 * re.hypot(im).max(scale) {
+            real_eigenvalues.push(re);
+        } else if im > 0.0 {
+            let frequency = re.hypot(im);
+            modes.push(LinearMode {
+                frequency,
+                reduced_frequency: frequency * b,
+                damping_ratio: -re / frequency,
+            });
+        }
+    }
+    modes.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
+    real_eigenvalues.sort_by(f64::total_cmp);
+    Ok(LinearStability {
+        equilibrium_theta_deg: theta_e.to_degrees(),
+        equilibrium_h: h_e,
+        modes,
+        real_eigenvalues,
+    })
+}
+
+/// The lowest speed of a sweep at which the section loses stability.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FlutterPoint {
+    /// The swept parameter (a typical section's reduced velocity `U* = V / (b omega_alpha)`)
+    /// at which the least damped mode's damping ratio crosses zero.
+    pub reduced_velocity: f64,
+    /// Frequency of the mode there, rad per `c / a_inf`.
+    pub frequency: f64,
+    /// Its reduced frequency `k = omega c / (2V)`.
+    pub reduced_frequency: f64,
+}
+
+/// The smallest damping ratio of the oscillatory modes, or `-inf` with a positive real
+/// eigenvalue (divergence).
+fn least_damping(s: &LinearStability) -> f64 {
+    if s.real_eigenvalues.iter().any(|&x| x > 0.0) {
+        return f64::NEG_INFINITY;
+    }
+    s.modes
+        .iter()
+        .map(|m| m.damping_ratio)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Sweeps `reduced_velocities` (ascending) through `analysis` (the linear stability at one
+/// reduced velocity) and refines the first crossing of the least damping ratio through zero
+/// by bisection to `1e-8` relative. `None` when every point of the sweep is stable.
+pub fn flutter_sweep(
+    reduced_velocities: &[f64],
+    analysis: impl Fn(f64) -> Result<LinearStability, StabilityError>,
+) -> Result<Option<FlutterPoint>, StabilityError> {
+    let mut previous: Option<(f64, f64)> = None;
+    for &u in reduced_velocities {
+        let zeta = least_damping(&analysis(u)?);
+        if let Some((u0, zeta0)) = previous
+            && zeta0 > 0.0
+            && zeta <= 0.0
+        {
+            let (mut lo, mut hi) = (u0, u);
+            while hi - lo > 1e-8 * hi {
+                let mid = 0.5 * (lo + hi);
+                if least_damping(&analysis(mid)?) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let at = analysis(hi)?;
+            let mode = at
+                .modes
+                .iter()
+                .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
+                .copied();
+            return Ok(Some(FlutterPoint {
+                reduced_velocity: hi,
+                frequency: mode.map_or(0.0, |m| m.frequency),
+                reduced_frequency: mode.map_or(0.0, |m| m.reduced_frequency),
+            }));
+        }
+        previous = Some((u, zeta));
+    }
+    Ok(None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Plunge;
+    use crate::loads::ForceCoefficients;
+    use crate::rom::ReferenceState;
+    use crate::sensitivity::StabilityDerivatives;
+
+    const V: f64 = 0.5;
+
+    fn rom(derivatives: StabilityDerivatives) -> Rom {
+        Rom::new(
+            ReferenceState {
+                parameters: [0.0; 5],
+                coefficients: ForceCoefficients::default(),
+            },
+            derivatives,
+        )
+    }
+
+    fn rig(damping: f64) -> Section {
+        Section {
+            pivot: [0.25, 0.0],
+            inertia: 40.0,
+            pitch_stiffness: 0.169,
+            pitch_damping: damping,
+            rest_angle: 0.0,
+            plunge: None,
+            stops: None,
+        }
+    }
+
+    fn typical_section() -> Section {
+        Section {
+            plunge: Some(Plunge {
+                mass: 78.54,
+                static_moment: 9.817,
+                stiffness: 2.182,
+                damping: 0.0,
+            }),
+            inertia: 4.909,
+            pitch_stiffness: 0.5454,
+            ..rig(0.0)
+        }
+    }
+
+    /// Without aerodynamic loads the eigenvalues are the wind-off ones: `+- i sqrt(K/I)` for the
+    /// rig, the two roots of the frequency equation for the typical section, and the damped
+    /// rig's `omega_n` and `zeta` are those of its damper.
+    #[test]
+    fn zero_aerodynamics_gives_the_wind_off_eigenvalues() {
+        let none = rom(StabilityDerivatives::default());
+        for section in [rig(0.0), typical_section()] {
+            let s = linear_stability(&section, &none, V).unwrap();
+            let expected = section.wind_off_frequencies();
+            assert_eq!(s.modes.len(), expected.len(), "{s:?}");
+            assert!(s.real_eigenvalues.is_empty(), "{s:?}");
+            for (m, w) in s.modes.iter().zip(&expected) {
+                assert!((m.frequency / w - 1.0).abs() < 1e-12, "{m:?} vs {w}");
+                assert!(m.damping_ratio.abs() < 1e-12, "{m:?}");
+            }
+        }
+        let damped = rig(2.0 * 0.03 * (0.169f64 * 40.0).sqrt());
+        let m = linear_stability(&damped, &none, V).unwrap().modes[0];
+        assert!(
+            (m.frequency - (0.169f64 / 40.0).sqrt()).abs() < 1e-14,
+            "{m:?}"
+        );
+        assert!((m.damping_ratio - 0.03).abs() < 1e-13, "{m:?}");
+    }
+
+    /// The rig with the pitch-damping derivative alone, `Cm_q`: the moment `q_inf Cm_q q c/(2V)`
+    /// is a damper `C = -q_inf Cm_q / (2V)`, so `zeta = C / (2 sqrt(K I))` and the natural
+    /// frequency stays `sqrt(K/I)`; `Cm_alpha` adds `-q_inf Cm_alpha` to the stiffness, the
+    /// second rates `-q_inf (Cm_alphaddot + Cm_qdot) / (2V)^2` to the inertia.
+    #[test]
+    fn pitch_damping_derivative_gives_the_closed_form_damping() {
+        let q_inf = 0.5 * V * V;
+        let (k, i): (f64, f64) = (0.169, 40.0);
+        let mut d = StabilityDerivatives::default();
+        d.cm[Parameter::Q.index()] = -std::f64::consts::FRAC_PI_2;
+        let m = linear_stability(&rig(0.0), &rom(d), V).unwrap().modes[0];
+        let c = q_inf * std::f64::consts::FRAC_PI_2 / (2.0 * V);
+        assert!((m.frequency - (k / i).sqrt()).abs() < 1e-14, "{m:?}");
+        assert!((m.damping_ratio - c / (2.0 * (k * i).sqrt())).abs() < 1e-14);
+        d.cm[Parameter::Alpha.index()] = -0.3;
+        d.cm[Parameter::AlphaDdot.index()] = 7.6;
+        d.cm[Parameter::QDot.index()] = -0.9;
+        let m = linear_stability(&rig(0.0), &rom(d), V).unwrap().modes[0];
+        let (k, i) = (k + q_inf * 0.3, i - q_inf * 6.7 / (4.0 * V * V));
+        assert!((m.frequency - (k / i).sqrt()).abs() < 1e-14, "{m:?}");
+        assert!((m.damping_ratio - c / (2.0 * (k * i).sqrt())).abs() < 1e-14);
+    }
+
+    /// The determinant expansion of the typical section: each eigenvalue makes `P(s)` singular
+    /// (its smallest singular value vanishes), with every derivative non-zero, the plunge's
+    /// third-order term included.
+    #[test]
+    fn eigenvalues_make_the_coupled_matrix_singular() {
+        let d = StabilityDerivatives {
+            cl: [7.3, -40.0, 500.0, 7.7, -35.0],
+            cd: [0.03, 0.0, 0.0, 0.0, 0.0],
+            cm: [0.03, -1.3, 7.6, -0.9, -0.9],
+        };
+        let section = typical_section();
+        let s = linear_stability(&section, &rom(d), V).unwrap();
+        assert_eq!(s.modes.len(), 2, "{s:?}");
+        assert_eq!(s.real_eigenvalues.len(), 1, "{s:?}");
+        let q = 0.125;
+        let b = 1.0;
+        let p = section.plunge.unwrap();
+        let matrix = |re: f64, im: f64| {
+            let z = nalgebra::Complex::new(re, im);
+            let poly = |c: &[f64]| {
+                c.iter()
+                    .rev()
+                    .fold(nalgebra::Complex::new(0.0, 0.0), |acc, x| acc * z + x)
+            };
+            let coupling = p.static_moment * s.equilibrium_theta_deg.to_radians().cos();
+            nalgebra::Matrix2::new(
+                poly(&[
+                    p.stiffness,
+                    q * (d.cl[0] + d.cd[0] * s.equilibrium_theta_deg.to_radians()) / V,
+                    p.mass + q * b * d.cl[1] / V,
+                    q * b * b * d.cl[2] / V,
+                ]),
+                poly(&[
+                    -q * d.cl[0],
+                    -q * b * (d.cl[1] + d.cl[3]),
+                    -coupling - q * (d.cl[2] + d.cl[4]),
+                ]),
+                poly(&[
+                    0.0,
+                    q * d.cm[0] / V,
+                    -coupling + q * d.cm[1] / V,
+                    q * d.cm[2] / V,
+                ]),
+                poly(&[
+                    section.pitch_stiffness - q * d.cm[0],
+                    -q * (d.cm[1] + d.cm[3]),
+                    section.inertia - q * (d.cm[2] + d.cm[4]),
+                ]),
+            )
+        };
+        for m in &s.modes {
+            let re = -m.damping_ratio * m.frequency;
+            let im = m.frequency * (1.0 - m.damping_ratio.powi(2)).sqrt();
+            let sv = matrix(re, im).singular_values();
+            assert!(sv[1] < 1e-12 * sv[0], "{m:?}: {sv:?}");
+        }
+    }
+}

@@ -1,0 +1,235 @@
+//! Free responses flown with a reduced-order model alone (issue 7): no grid and no flow, so they
+//! take milliseconds. The response the coupled time integration produces (exact nonlinear
+//! kinematics, predictor-corrector coupling) decays at the frequency and damping ratio the
+//! eigenvalues of the linearised system predict, for the free-to-pitch rig with the shipped
+//! reference-grid model and for a typical section with the thin-airfoil model. Model files that
+//! do not fit the scenario are bad input (exit status 2) naming the file and the key.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn run(scenario: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_aerosens"));
+    cmd.args(["run", scenario, "--quiet", "--out"]).arg(out);
+    for set in extra {
+        cmd.args(["--set", set]);
+    }
+    cmd.output().expect("the binary runs")
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+fn assert_success(output: &Output) {
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// `[frequency, damping ratio]` of `modes[i]` of `table` (`modes` or `linear_stability.modes`).
+fn mode(table: &serde_json::Value, i: usize) -> [f64; 2] {
+    let m = &table["modes"][i];
+    ["frequency", "damping_ratio"].map(|k| m[k].as_f64().unwrap_or_else(|| panic!("{table}")))
+}
+
+/// The rig of `models/free_pitch_rig.toml` with the model of the reference run at k = 0.0814:
+/// the pitch history decays at the linear prediction's frequency and damping ratio. The rig's
+/// kinematics are linear (`alpha = theta`, `q = theta_dot`), so what separates the two is the
+/// coupling's time discretisation: second order, so at 128 and 256 steps per period the
+/// difference falls about fourfold.
+#[test]
+fn rom_free_pitch_decays_as_its_eigenvalues_predict() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut differences = Vec::new();
+    for steps in [128, 256] {
+        let out = dir.path().join(format!("n{steps}"));
+        let set = format!("time.steps_per_period={steps}");
+        assert_success(&run(
+            "scenarios/free_pitch_rom.toml",
+            &out,
+            &[&set, "output.plots=false"],
+        ));
+        let s = summary(&out);
+        assert_eq!(s["aero"], "rom");
+        assert!(out.join("history.csv").is_file() && !out.join("rom_monitor.csv").exists());
+        let [omega, zeta] = mode(&s, 0);
+        let linear = &s["linear_stability"];
+        let [omega_l, zeta_l] = mode(linear, 0);
+        println!(
+            "{steps} steps per period: identified omega {omega:.7}, zeta {zeta:.6}; linear omega \
+             {omega_l:.7}, zeta {zeta_l:.6}; {} s",
+            s["wall_seconds"]
+        );
+        // The aerodynamics shift the frequency and add damping (the rig has none).
+        let wind_off = s["wind_off_frequencies"][0].as_f64().unwrap();
+        assert!(
+            (omega_l / wind_off - 1.0).abs() > 1e-4 && zeta_l > 0.03,
+            "{linear}"
+        );
+        differences.push(((omega / omega_l - 1.0).abs(), (zeta / zeta_l - 1.0).abs()));
+    }
+    println!("relative differences: {differences:?}");
+    let (omega_diff, zeta_diff) = differences[1];
+    assert!(omega_diff < 1e-4 && zeta_diff < 1e-3, "{differences:?}");
+    assert!(differences[0].1 > 2.5 * differences[1].1, "{differences:?}");
+}
+
+/// A typical section (the section of `models/pitch_plunge_section.toml` at U* = 2, below the
+/// quasi-steady flutter speed; 24 steps per period of the faster mode, where the fit of two
+/// modes to the pitch history works) with the thin-airfoil model: both identified modes are those of
+/// the linearised system. This checks the linearisation of the plunge kinematics (`alpha =
+/// theta - h_dot / V`, the flight-path angle in the vertical force) against the exact ones the
+/// time integration uses. The shipped section at U* = 3 lies past the flutter speed the sweep
+/// finds, which must therefore lie between 2 and 3.
+#[test]
+fn rom_typical_section_modes_are_the_linear_eigenvalues() {
+    let dir = tempfile::tempdir().unwrap();
+    let section = std::fs::read_to_string("models/pitch_plunge_section.toml")
+        .unwrap()
+        .replace("reduced_velocity = 3.0", "reduced_velocity = 2.0");
+    std::fs::write(dir.path().join("section.toml"), section).unwrap();
+    let scenario = std::fs::read_to_string("scenarios/pitch_plunge_rom.toml")
+        .unwrap()
+        .replace(
+            "model = \"../models/pitch_plunge_section.toml\"",
+            "model = \"section.toml\"",
+        )
+        .replace("../models/thin_airfoil_m05.toml", "model.toml");
+    std::fs::copy(
+        "models/thin_airfoil_m05.toml",
+        dir.path().join("model.toml"),
+    )
+    .unwrap();
+    let path = dir.path().join("scenario.toml");
+    std::fs::write(&path, scenario).unwrap();
+    let out = dir.path().join("out");
+    assert_success(&run(
+        path.to_str().unwrap(),
+        &out,
+        &[
+            "time.periods=8",
+            "time.steps_per_period=24",
+            "output.plots=false",
+        ],
+    ));
+    let s = summary(&out);
+    let linear = &s["linear_stability"];
+    for i in 0..2 {
+        let ([omega, zeta], [omega_l, zeta_l]) = (mode(&s, i), mode(linear, i));
+        println!("mode {i}: identified {omega:.7}, {zeta:.6}; linear {omega_l:.7}, {zeta_l:.6}");
+        assert!((omega / omega_l - 1.0).abs() < 1e-3, "{s}");
+        assert!((zeta / zeta_l - 1.0).abs() < 0.02, "{s}");
+        assert!(zeta_l > 0.0, "{linear}");
+    }
+    let flutter = s["flutter"]["reduced_velocity"].as_f64().unwrap();
+    println!("flutter at U* = {flutter}: {}", s["flutter"]);
+    assert!((2.0..3.0).contains(&flutter), "{s}");
+}
+
+fn assert_bad_input(output: &Output, names: &[&str]) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+    for name in names {
+        assert!(stderr.contains(name), "`{name}` not named: {stderr}");
+    }
+}
+
+/// A reduced-order model that does not fit: another Mach number, a rest angle outside its
+/// angle-of-attack range, a missing file, a non-finite derivative, no model for `aero = "rom"`,
+/// a model for `aero = "cfd"`, an unknown aerodynamics; each is exit status 2 from `run` and
+/// `check`, one line naming the file (or scenario key) and what is allowed.
+#[test]
+fn reduced_order_models_that_do_not_fit_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = std::fs::canonicalize("models/free_pitch_rig.toml").unwrap();
+    let paper = std::fs::canonicalize("models/paper_k0814.toml").unwrap();
+    let thin = std::fs::canonicalize("models/thin_airfoil_m05.toml").unwrap();
+    let broken = dir.path().join("broken.toml");
+    std::fs::write(
+        &broken,
+        std::fs::read_to_string(&paper)
+            .unwrap()
+            .replace("cm_q = ", "cm_q = nan\n# was "),
+    )
+    .unwrap();
+    let base = |mach: f64, model: &Path, extra: &str| {
+        format!(
+            "[case]\nname = \"rom\"\n[flow]\nmach = {mach}\nalpha_deg = 5.0\n[dynamics]\nmodel = {:?}\n\
+             release_pitch_deg = 1.0\n{extra}",
+            rig.to_str().unwrap(),
+        ) + &format!("rom_model = {:?}\n", model.to_str().unwrap())
+    };
+    let cases = [
+        (
+            base(0.6, &paper, "aero = \"rom\"\n"),
+            vec!["paper_k0814.toml", "validity.mach = 0.5", "0.6"],
+        ),
+        (
+            base(0.5, &thin, "aero = \"rom\"\n"),
+            vec![
+                "thin_airfoil_m05.toml",
+                "alpha_deg_range = [-3, 3]",
+                "alpha = 5",
+            ],
+        ),
+        (
+            base(0.5, Path::new("no_such_model.toml"), "aero = \"rom\"\n"),
+            vec!["no_such_model.toml", "cannot read"],
+        ),
+        (
+            base(0.5, &broken, "aero = \"rom\"\n"),
+            vec!["broken.toml", "derivatives.cm_q", "finite"],
+        ),
+        (
+            base(0.5, &paper, "aero = \"cfd\"\n"),
+            vec!["dynamics.rom_model", "aero = \"rom\""],
+        ),
+        (
+            base(0.5, &paper, "aero = \"panel\"\n"),
+            vec!["dynamics.aero", "cfd", "rom"],
+        ),
+        (
+            base(
+                0.5,
+                &paper,
+                "aero = \"rom\"\nswap_to_rom_after_periods = 1.0\n",
+            ),
+            vec!["swap_to_rom_after_periods", "aero = \"cfd\""],
+        ),
+        (
+            format!(
+                "[case]\nname = \"rom\"\n[flow]\nmach = 0.5\nalpha_deg = 5.0\n[dynamics]\nmodel = {:?}\n\
+                 aero = \"rom\"\n",
+                rig.to_str().unwrap()
+            ),
+            vec!["dynamics", "rom_model"],
+        ),
+        (
+            format!(
+                "[case]\nname = \"rom\"\n[flow]\nmach = 0.5\nalpha_deg = 5.0\n[dynamics]\nmodel = {:?}\n\
+                 swap_to_rom_after_periods = 1.0\n",
+                rig.to_str().unwrap()
+            ),
+            vec!["swap_to_rom_after_periods", "sensitivities.enabled"],
+        ),
+    ];
+    for (text, names) in cases {
+        let path = dir.path().join("bad.toml");
+        std::fs::write(&path, &text).unwrap();
+        let out = dir.path().join("out");
+        let output = run(path.to_str().unwrap(), &out, &[]);
+        assert_bad_input(&output, &names);
+        assert!(!out.exists(), "nothing written: {text}");
+        let check = Command::new(env!("CARGO_BIN_EXE_aerosens"))
+            .arg("check")
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert_bad_input(&check, &names);
+    }
+}
