@@ -112,6 +112,25 @@ fn live_rom_predicts_each_step_and_its_error_grows_with_the_release() {
             );
         }
         println!("monitor error over the one-step change (Cl, Cd, Cm): {ratios:.3?}");
+        // The eigenvalues with the run's own mean live derivatives (last period) against the
+        // mode fitted to its pitch history: the frequency agrees; the damping ratio is lower,
+        // because the five-parameter model holds no odd rate beyond the first, so the phase
+        // lag of the wake at the response's own reduced frequency (Theodorsen's C(k)) that
+        // damps the CFD response is missing from it (measured: 0.0287 against 0.0356).
+        let predicted = &s["linear_stability"]["modes"][0];
+        let identified = &s["modes"][0];
+        let value = |m: &serde_json::Value, k: &str| m[k].as_f64().unwrap();
+        println!(
+            "linear: omega {:.5}, zeta {:.4}; identified: omega {:.5}, zeta {:.4}",
+            value(predicted, "frequency"),
+            value(predicted, "damping_ratio"),
+            value(identified, "frequency"),
+            value(identified, "damping_ratio")
+        );
+        let omega_ratio = value(predicted, "frequency") / value(identified, "frequency");
+        assert!((omega_ratio - 1.0).abs() < 0.01, "{s}");
+        let zeta_ratio = value(predicted, "damping_ratio") / value(identified, "damping_ratio");
+        assert!((0.5..1.0).contains(&zeta_ratio), "{s}");
         assert!(ratios[0] < 0.6 && ratios[2] < 0.35, "{ratios:?}");
         absolute.push([0, 2].map(|i| monitor[["cl", "cd", "cm"][i]]["rms"].as_f64().unwrap()));
     }

@@ -1,0 +1,113 @@
+//! The reduced-order model against the CFD for the same free response (issue 7): the rig of
+//! `models/free_pitch_rig.toml` released 1 deg above rest, 4 wind-off periods of 32 steps, flown
+//! once with the CFD on the coarse grid (48 x 16, flow only, so that it runs in seconds) and
+//! once with the reduced-order model of `models/paper_k0814.toml`, both through the same driver
+//! (`driver::run`, history and summary written, no plots). Prints both wall times and their
+//! ratio, measured in this run, and the coupled loop of the model alone (no output). Run with
+//! `cargo bench --bench rom`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use aerosens::driver::{RunOptions, run};
+use aerosens::dynamics::motion::SectionMotion;
+use aerosens::dynamics::{Backend, Coupling, CouplingSettings, RigidBodyModel, SectionState};
+use aerosens::rom::{ModelFile, Rom};
+use aerosens::scenario::Scenario;
+
+const TIME: [&str; 3] = [
+    "time.periods=4",
+    "time.steps_per_period=32",
+    "output.plots=false",
+];
+
+const COARSE: [&str; 8] = [
+    "grid.ni=48",
+    "grid.nj=16",
+    "grid.wall_spacing=0.0125",
+    "grid.leading_edge_spacing=0.0125",
+    "grid.trailing_edge_spacing=0.0125",
+    "grid.far_field_radius=20",
+    "output.vtk=false",
+    "solver.threads=1",
+];
+
+/// Wall time of `driver::run` on `scenario` with `overrides`, seconds, and its headline.
+fn timed(scenario: &str, overrides: &[&str], out: &Path) -> (f64, String) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(scenario);
+    let scenario = Scenario::from_file_with_overrides(path, overrides).expect("valid scenario");
+    let options = RunOptions {
+        progress: false,
+        resume: false,
+    };
+    let start = Instant::now();
+    let summary = run(&scenario, out, &options).expect("the run succeeds");
+    (start.elapsed().as_secs_f64(), summary.headline())
+}
+
+fn main() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let cfd_overrides: Vec<&str> = COARSE.iter().chain(&TIME).copied().collect();
+    let (cfd, cfd_line) = timed(
+        "scenarios/free_pitch.toml",
+        &cfd_overrides,
+        &dir.path().join("cfd"),
+    );
+    println!("CFD (48 x 16):           {cfd:9.4} s  {cfd_line}");
+    // The model runs are short: the best of several, so that one slow start does not count.
+    let rom = (0..20)
+        .map(|i| {
+            timed(
+                "scenarios/free_pitch_rom.toml",
+                &TIME,
+                &dir.path().join(format!("rom{i}")),
+            )
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .expect("runs");
+    println!("reduced-order model:     {:9.6} s  {}", rom.0, rom.1);
+    println!(
+        "speed-up of the reduced-order model over the CFD, same free response: {:.3e}",
+        cfd / rom.0
+    );
+    let loop_only = (0..20).map(|_| rom_loop()).fold(f64::INFINITY, f64::min);
+    println!(
+        "the model's coupled loop alone (128 steps, no output): {loop_only:.3e} s, {:.3e} times \
+         faster than the CFD run",
+        cfd / loop_only
+    );
+}
+
+/// Wall time of the 128 coupled steps of the same release with the model, no output.
+fn rom_loop() -> f64 {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let rig = RigidBodyModel::from_file(&root.join("models/free_pitch_rig.toml")).expect("rig");
+    let rom = Rom::from_model_file(
+        &ModelFile::load(root.join("models/paper_k0814.toml")).expect("model"),
+    );
+    let v = 0.5;
+    let section = rig.section(v);
+    let release = SectionState {
+        theta: section.rest_angle + 1f64.to_radians(),
+        ..SectionState::default()
+    };
+    let start = SectionMotion {
+        state: release,
+        ..SectionMotion::default()
+    }
+    .kinematics(v);
+    let dt = 2.0 * std::f64::consts::PI / section.wind_off_frequencies()[0] / 32.0;
+    let t0 = Instant::now();
+    let c0 = rom.coefficients(&start).expect("loads");
+    let mut coupling = Coupling::new(
+        Backend::Ode.plant(section, release),
+        rom,
+        v,
+        c0,
+        CouplingSettings::default(),
+    );
+    for _ in 0..128 {
+        coupling.step(dt).expect("step");
+    }
+    t0.elapsed().as_secs_f64()
+}
