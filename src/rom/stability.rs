@@ -372,6 +372,51 @@ mod tests {
         assert!((m.damping_ratio - c / (2.0 * (k * i).sqrt())).abs() < 1e-14);
     }
 
+    /// The plunge alone (no static unbalance, no moment derivatives) with lift from alpha and
+    /// alpha_ddot: `a3 s^3 + a2 s^2 + a1 s + a0` with `a3 = q_inf Cl_alphaddot b^2 / V` (the
+    /// plunge jerk in alpha_ddot), `a2 = m`, `a1 = q_inf Cl_alpha / V`, `a0 = K_h`. Routh: it is
+    /// stable while `a2 a1 > a3 a0`; on the boundary its roots are `+- i sqrt(a0 / a2)` and
+    /// `-a2 / a3`. A positive `Cl_alphaddot` large enough (the CFD's 1445 is) destabilises the
+    /// plunge, whatever the pitch does.
+    #[test]
+    fn plunge_jerk_term_destabilises_past_the_routh_boundary() {
+        let q_inf = 0.5 * V * V;
+        let b = 1.0 / (2.0 * V);
+        let mut section = typical_section();
+        let p = section.plunge.as_mut().unwrap();
+        p.static_moment = 0.0;
+        let (m, k_h) = (p.mass, p.stiffness);
+        let cl_alpha = 7.3;
+        let (a2, a1, a0) = (m, q_inf * cl_alpha / V, k_h);
+        let boundary = a2 * a1 / a0 / (q_inf * b * b / V);
+        let plunge_mode = |cl_alphaddot: f64| {
+            let mut d = StabilityDerivatives::default();
+            d.cl[Parameter::Alpha.index()] = cl_alpha;
+            d.cl[Parameter::AlphaDdot.index()] = cl_alphaddot;
+            let s = linear_stability(&section, &rom(d), V).unwrap();
+            let pitch = (section.pitch_stiffness / section.inertia).sqrt();
+            let plunge: Vec<_> = s
+                .modes
+                .iter()
+                .filter(|m| (m.frequency / pitch - 1.0).abs() > 1e-9)
+                .copied()
+                .collect();
+            assert_eq!(plunge.len(), 1, "{s:?}");
+            assert_eq!(s.real_eigenvalues.len(), 1, "{s:?}");
+            (plunge[0], s.real_eigenvalues[0])
+        };
+        let (on, real) = plunge_mode(boundary);
+        assert!(on.damping_ratio.abs() < 1e-9, "{on:?}");
+        assert!(
+            (on.frequency / (a0 / a2).sqrt() - 1.0).abs() < 1e-9,
+            "{on:?}"
+        );
+        assert!((real / (-a2 / (q_inf * b * b * boundary / V)) - 1.0).abs() < 1e-9);
+        assert!(plunge_mode(0.9 * boundary).0.damping_ratio > 0.0);
+        assert!(plunge_mode(1.1 * boundary).0.damping_ratio < 0.0);
+        println!("Routh boundary Cl_alphaddot = {boundary}");
+    }
+
     /// The determinant expansion of the typical section: each eigenvalue makes `P(s)` singular
     /// (its smallest singular value vanishes), with every derivative non-zero, the plunge's
     /// third-order term included.
