@@ -141,8 +141,9 @@ fn assert_bad_input(output: &Output, names: &[&str]) {
 
 /// A reduced-order model that does not fit: another Mach number, a rest angle outside its
 /// angle-of-attack range, a missing file, a non-finite derivative, no model for `aero = "rom"`,
-/// a model for `aero = "cfd"`, an unknown aerodynamics; each is exit status 2 from `run` and
-/// `check`, one line naming the file (or scenario key) and what is allowed.
+/// a model for `aero = "cfd"`, an unknown aerodynamics, a swap without the live derivatives or
+/// after the end of the run; each is exit status 2 from `run` and `check`, one line naming the
+/// file (or scenario key) and what is allowed.
 #[test]
 fn reduced_order_models_that_do_not_fit_are_bad_input() {
     let dir = tempfile::tempdir().unwrap();
@@ -216,6 +217,15 @@ fn reduced_order_models_that_do_not_fit_are_bad_input() {
                 rig.to_str().unwrap()
             ),
             vec!["swap_to_rom_after_periods", "sensitivities.enabled"],
+        ),
+        (
+            format!(
+                "[case]\nname = \"rom\"\n[flow]\nmach = 0.5\nalpha_deg = 5.0\n[dynamics]\n\
+                 model = {:?}\nswap_to_rom_after_periods = 2.5\n[sensitivities]\n\
+                 enabled = true\n[time]\nperiods = 2.0\n",
+                rig.to_str().unwrap()
+            ),
+            vec!["swap_to_rom_after_periods = 2.5", "time.periods = 2"],
         ),
     ];
     for (text, names) in cases {

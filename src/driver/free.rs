@@ -362,7 +362,7 @@ impl Release {
         })
     }
 
-    /// Steps in `periods` periods of the fastest wind-off mode.
+    /// Steps in `periods` periods of the fastest wind-off mode, at least one.
     fn steps_in(&self, free: &FreeResponse, periods: f64) -> usize {
         let TimeSpan::Periodic {
             steps_per_period, ..
@@ -370,7 +370,7 @@ impl Release {
         else {
             unreachable!("a free response's time span is periodic (scenario::free_response)");
         };
-        (periods * steps_per_period as f64).round() as usize
+        ((periods * steps_per_period as f64).round() as usize).max(1)
     }
 }
 

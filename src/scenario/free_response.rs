@@ -50,7 +50,7 @@ pub struct DynamicsConfig {
     pub rom_model: Option<PathBuf>,
     /// With `aero = "cfd"` and the sensitivities on: run the CFD for this many periods of the
     /// fastest wind-off mode, then continue with the reduced-order model of the last step's
-    /// live derivatives (default: no swap); finite, `> 0`.
+    /// live derivatives (default: no swap); finite, `> 0` and below `time.periods`.
     #[serde(default)]
     pub swap_to_rom_after_periods: Option<f64>,
 }
@@ -209,12 +209,17 @@ pub(super) fn validate(free: &FreeResponse) -> Result<(), InvalidValue> {
         d.sub_iteration_tolerance > 0.0,
         "the sub-iteration tolerance (radians, chords) must be > 0",
     )?;
-    if let Some(periods) = d.swap_to_rom_after_periods {
+    if let (Some(window), TimeSpan::Periodic { periods, .. }) =
+        (d.swap_to_rom_after_periods, free.time.span)
+    {
         real(
             "dynamics.swap_to_rom_after_periods",
-            periods,
-            periods > 0.0,
-            "the CFD window before the swap to the reduced-order model must be > 0 periods",
+            window,
+            window > 0.0 && window < periods,
+            &format!(
+                "the CFD window before the swap to the reduced-order model must lie in (0, \
+                 time.periods = {periods}) periods"
+            ),
         )?;
     }
     validate_time(&free.time)
