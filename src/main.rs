@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use aerosens::driver::{self, RunOptions};
 use aerosens::export::jsbsim::{self, WingGeometry};
 use aerosens::geometry::quality::GridQuality;
-use aerosens::rom::{BuildOptions, ModelError, ModelFile};
+use aerosens::rom::{BuildOptions, FlutterSweep, ModelError, ModelFile};
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario, ScenarioError};
 use clap::{Args, Parser, Subcommand};
 
@@ -42,6 +42,14 @@ enum Command {
     },
     /// Validate a scenario and print its setup without running it.
     Check {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Eigenvalues of a free-response scenario's section flying with its reduced-order model
+    /// (`[dynamics] aero = "rom"`), and a typical section's flutter point, without running.
+    Stability {
         /// Scenario file (TOML).
         scenario: PathBuf,
         #[command(flatten)]
@@ -208,6 +216,53 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             writeln!(stdout, "{scenario}")?;
             writeln!(stdout, "{quality}")?;
             writeln!(stdout, "{}: valid", path.display())?;
+            Ok(())
+        }
+        Command::Stability {
+            scenario: path,
+            overrides,
+        } => {
+            let scenario = load(Some(&path), &overrides.set)?;
+            let Some(free) = &scenario.free_response else {
+                return Err(Failure::Input(format!(
+                    "{}: the linear analysis needs a free response ([dynamics] with aero = \
+                     \"rom\")",
+                    path.display()
+                )));
+            };
+            let report = driver::free::rom_stability(&scenario, free)
+                .map_err(|e| Failure::Input(e.to_string()))?;
+            let mut stdout = io::stdout().lock();
+            let l = &report.linear;
+            writeln!(
+                stdout,
+                "equilibrium  theta = {:.6} deg, h = {:.6} chords",
+                l.equilibrium_theta_deg, l.equilibrium_h
+            )?;
+            for m in &l.modes {
+                writeln!(
+                    stdout,
+                    "mode         omega = {:.7} (k = {:.5}), zeta = {:.6}",
+                    m.frequency, m.reduced_frequency, m.damping_ratio
+                )?;
+            }
+            for x in &l.real_eigenvalues {
+                writeln!(stdout, "real root    s = {x:.7}")?;
+            }
+            if let Some([lo, hi]) = report.flutter_sweep_reduced_velocity {
+                match &report.flutter {
+                    Some(FlutterSweep::Crossing(f)) => writeln!(
+                        stdout,
+                        "flutter      U* = {:.6}, omega = {:.6} (k = {:.5}); swept U* in [{lo}, {hi}]",
+                        f.reduced_velocity, f.frequency, f.reduced_frequency
+                    )?,
+                    Some(FlutterSweep::UnstableThroughout) => writeln!(
+                        stdout,
+                        "flutter      unstable already at U* = {lo} (swept U* in [{lo}, {hi}])"
+                    )?,
+                    _ => writeln!(stdout, "flutter      none for U* in [{lo}, {hi}]")?,
+                }
+            }
             Ok(())
         }
         Command::Model { action } => model_command(action),

@@ -125,7 +125,9 @@ fn rom_typical_section_modes_are_the_linear_eigenvalues() {
         assert!((zeta / zeta_l - 1.0).abs() < 0.02, "{s}");
         assert!(zeta_l > 0.0, "{linear}");
     }
-    let flutter = s["flutter"]["reduced_velocity"].as_f64().unwrap();
+    let flutter = s["flutter"]["crossing"]["reduced_velocity"]
+        .as_f64()
+        .unwrap();
     println!("flutter at U* = {flutter}: {}", s["flutter"]);
     assert!((2.0..3.0).contains(&flutter), "{s}");
 }
@@ -242,4 +244,60 @@ fn reduced_order_models_that_do_not_fit_are_bad_input() {
             .unwrap();
         assert_bad_input(&check, &names);
     }
+}
+
+fn stability(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .arg("stability")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// `aerosens stability` prints the eigenvalues a run of the same scenario reports, without
+/// running; a scenario flying the CFD is bad input. The typical section flown with the
+/// reference-grid model (its spring relaxed at the model's 5 deg) is unstable already at the
+/// lowest reduced velocity of the sweep: the model's Cl_alphaddot = 1445 lies far past the
+/// Routh boundary of the plunge (263 for this section at U* = 3).
+#[test]
+fn stability_command_reports_the_linear_analysis() {
+    let output = stability(&["scenarios/free_pitch_rom.toml"]);
+    assert_eq!(output.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&output.stdout).to_string();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    assert_success(&run(
+        "scenarios/free_pitch_rom.toml",
+        &out,
+        &["output.plots=false"],
+    ));
+    let [omega, zeta] = mode(&summary(&out)["linear_stability"], 0);
+    println!("{text}");
+    assert!(
+        text.contains(&format!("omega = {omega:.7}"))
+            && text.contains(&format!("zeta = {zeta:.6}")),
+        "{text}"
+    );
+    assert_bad_input(
+        &stability(&["scenarios/free_pitch.toml"]),
+        &["free_pitch", "aero = \"rom\""],
+    );
+
+    let section = std::fs::read_to_string("models/pitch_plunge_section.toml")
+        .unwrap()
+        .replace("rest_angle_deg = 0.0", "rest_angle_deg = 5.0");
+    std::fs::write(dir.path().join("section.toml"), section).unwrap();
+    std::fs::copy("models/paper_k0814.toml", dir.path().join("paper.toml")).unwrap();
+    let scenario = std::fs::read_to_string("scenarios/pitch_plunge_rom.toml")
+        .unwrap()
+        .replace("../models/pitch_plunge_section.toml", "section.toml")
+        .replace("../models/thin_airfoil_m05.toml", "paper.toml");
+    let path = dir.path().join("scenario.toml");
+    std::fs::write(&path, scenario).unwrap();
+    let output = stability(&[path.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&output.stdout).to_string();
+    println!("{text}");
+    assert_eq!(output.status.code(), Some(0), "{text}");
+    assert!(text.contains("unstable already at U* = 0.5"), "{text}");
+    assert!(text.contains("zeta = -"), "{text}");
 }

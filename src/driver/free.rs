@@ -32,7 +32,7 @@ use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::rom::{
-    FlutterPoint, LinearStability, ModelFile, MonitorSample, MonitorSummary, Monitored, Rom,
+    FlutterSweep, LinearStability, ModelFile, MonitorSample, MonitorSummary, Monitored, Rom,
     RomMonitor, flutter_sweep, linear_stability,
 };
 use crate::scenario::{AeroChoice, FreeResponse, PlantBackend, Scenario, TimeSpan};
@@ -137,9 +137,10 @@ pub struct FreeSummary {
     pub linear_stability_source: Option<String>,
     /// Why the linear analysis failed, if it did.
     pub linear_stability_error: Option<String>,
-    /// The typical section's flutter point with the model flown (`aero = "rom"`), from a sweep
-    /// of the reduced velocity over `flutter_sweep_reduced_velocity`; `None` if stable there.
-    pub flutter: Option<FlutterPoint>,
+    /// What a sweep of the typical section's reduced velocity over
+    /// `flutter_sweep_reduced_velocity` finds with the model flown (`aero = "rom"`): `stable`,
+    /// `unstable_throughout`, or the `crossing` (the flutter point).
+    pub flutter: Option<FlutterSweep>,
     /// The range of reduced velocities swept for `flutter`.
     pub flutter_sweep_reduced_velocity: Option<[f64; 2]>,
 }
@@ -185,11 +186,16 @@ impl FreeSummary {
                 .collect();
             line.push_str(&format!("; linear model: {}", predicted.join("; ")));
         }
-        if let Some(f) = &self.flutter {
-            line.push_str(&format!(
+        match &self.flutter {
+            Some(FlutterSweep::Crossing(f)) => line.push_str(&format!(
                 "; flutter at U* = {:.4} (k = {:.4})",
                 f.reduced_velocity, f.reduced_frequency
-            ));
+            )),
+            Some(FlutterSweep::UnstableThroughout) => {
+                line.push_str("; unstable over the whole reduced-velocity sweep")
+            }
+            Some(FlutterSweep::Stable) => line.push_str("; no flutter in the sweep"),
+            None => {}
         }
         if let Some(m) = &self.rom_monitor {
             let pct = |x: Option<f64>| x.map_or("-".to_owned(), |p| format!("{p:.3} %"));
@@ -703,10 +709,6 @@ fn fly(
         ),
     };
     let stability = stability_rom.map(|rom| linear_stability(&section, &rom, v));
-    let flutter = match (flies_rom_from_start, &stability_rom) {
-        (true, Some(rom)) if section.plunge.is_some() => flutter_of(free, rom, v),
-        _ => None,
-    };
 
     let mut summary = summarise(
         scenario,
@@ -740,8 +742,10 @@ fn fly(
         Some(Err(e)) => summary.linear_stability_error = Some(e.to_string()),
         None => {}
     }
-    if flies_rom_from_start && section.plunge.is_some() {
-        summary.flutter = flutter;
+    if let (true, FreeAero::Rom(rom)) = (flies_rom_from_start, coupling.aero())
+        && section.plunge.is_some()
+    {
+        summary.flutter = flutter_of(free, rom, v);
         summary.flutter_sweep_reduced_velocity = Some(FLUTTER_SWEEP);
     }
     if scenario.output.plots {
@@ -780,13 +784,60 @@ fn mean_of_last_period(
     Some(mean)
 }
 
+/// The linear analysis of a section flying with a reduced-order model.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StabilityReport {
+    /// Eigenvalues of the linearised coupled system.
+    pub linear: LinearStability,
+    /// What a sweep of a typical section's reduced velocity over
+    /// `flutter_sweep_reduced_velocity` finds; `None` for a free-to-pitch rig.
+    pub flutter: Option<FlutterSweep>,
+    /// The reduced velocities swept (typical sections only).
+    pub flutter_sweep_reduced_velocity: Option<[f64; 2]>,
+}
+
+/// The linear analysis of the scenario's section flying with its model file's reduced-order
+/// model (`aero = "rom"`), without running: input errors as for a run, and one naming
+/// `dynamics.aero` for a scenario that flies the CFD.
+pub fn rom_stability(
+    scenario: &Scenario,
+    free: &FreeResponse,
+) -> Result<StabilityReport, DriverError> {
+    let Some(rom) = load_rom(scenario, free)? else {
+        return Err(DriverError::DynamicsInput {
+            origin: format!("scenario `{}` [dynamics]", scenario.case.name),
+            message: "the linear analysis needs a model file: set aero = \"rom\" and \
+                      rom_model"
+                .to_owned(),
+        });
+    };
+    let section = load_section(scenario, free)?;
+    let v = scenario.flow.mach;
+    let linear =
+        linear_stability(&section, &rom, v).map_err(|error| DriverError::DynamicsInput {
+            origin: format!("scenario `{}` [dynamics]", scenario.case.name),
+            message: error.to_string(),
+        })?;
+    let typical = section.plunge.is_some();
+    Ok(StabilityReport {
+        linear,
+        flutter: if typical {
+            flutter_of(free, &rom, v)
+        } else {
+            None
+        },
+        flutter_sweep_reduced_velocity: typical.then_some(FLUTTER_SWEEP),
+    })
+}
+
 /// Reduced velocities `U*` swept for the flutter point.
 const FLUTTER_SWEEP: [f64; 2] = [0.5, 30.0];
 
-/// The flutter point of the scenario's typical section flying with `rom` at speed `v`, by a
+/// The sweep for the flutter point of the scenario's typical section flying with `rom` at
+/// speed `v` (`None` if the model cannot be read again or the analysis fails), by a
 /// sweep of its reduced velocity `U*` over [`FLUTTER_SWEEP`] in steps of 0.05 (the structure's
 /// frequencies follow `U*` at the fixed Mach number of the model).
-fn flutter_of(free: &FreeResponse, rom: &Rom, v: f64) -> Option<FlutterPoint> {
+fn flutter_of(free: &FreeResponse, rom: &Rom, v: f64) -> Option<FlutterSweep> {
     let model = RigidBodyModel::from_file(&free.dynamics.model).ok()?;
     let RigidBodyModel::PitchPlunge(section) = model else {
         return None;
@@ -802,7 +853,6 @@ fn flutter_of(free: &FreeResponse, rom: &Rom, v: f64) -> Option<FlutterPoint> {
         linear_stability(&at.section(v), rom, v)
     })
     .ok()
-    .flatten()
 }
 
 fn response_row(

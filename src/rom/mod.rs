@@ -22,7 +22,9 @@ pub mod stability;
 
 pub use model_file::{BuildOptions, ModelError, ModelFile, Provenance, Validity};
 pub use monitor::{MonitorSample, MonitorSummary, Monitored, RomMonitor};
-pub use stability::{FlutterPoint, LinearMode, LinearStability, flutter_sweep, linear_stability};
+pub use stability::{
+    FlutterPoint, FlutterSweep, LinearMode, LinearStability, flutter_sweep, linear_stability,
+};
 
 use crate::aero_model::{AeroLoads, AeroModel};
 use crate::kinematics::Kinematics;

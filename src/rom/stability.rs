@@ -238,16 +238,31 @@ fn least_damping(s: &LinearStability) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// What a sweep of the reduced velocity found.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlutterSweep {
+    /// Every point of the sweep is stable.
+    Stable,
+    /// The first point of the sweep is already unstable: no flutter speed within it.
+    UnstableThroughout,
+    /// The least damped mode loses its damping here.
+    Crossing(FlutterPoint),
+}
+
 /// Sweeps `reduced_velocities` (ascending) through `analysis` (the linear stability at one
 /// reduced velocity) and refines the first crossing of the least damping ratio through zero
-/// by bisection to `1e-8` relative. `None` when every point of the sweep is stable.
+/// by bisection to `1e-8` relative.
 pub fn flutter_sweep(
     reduced_velocities: &[f64],
     analysis: impl Fn(f64) -> Result<LinearStability, StabilityError>,
-) -> Result<Option<FlutterPoint>, StabilityError> {
+) -> Result<FlutterSweep, StabilityError> {
     let mut previous: Option<(f64, f64)> = None;
     for &u in reduced_velocities {
         let zeta = least_damping(&analysis(u)?);
+        if previous.is_none() && zeta <= 0.0 {
+            return Ok(FlutterSweep::UnstableThroughout);
+        }
         if let Some((u0, zeta0)) = previous
             && zeta0 > 0.0
             && zeta <= 0.0
@@ -267,7 +282,7 @@ pub fn flutter_sweep(
                 .iter()
                 .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
                 .copied();
-            return Ok(Some(FlutterPoint {
+            return Ok(FlutterSweep::Crossing(FlutterPoint {
                 reduced_velocity: hi,
                 frequency: mode.map_or(0.0, |m| m.frequency),
                 reduced_frequency: mode.map_or(0.0, |m| m.reduced_frequency),
@@ -275,7 +290,7 @@ pub fn flutter_sweep(
         }
         previous = Some((u, zeta));
     }
-    Ok(None)
+    Ok(FlutterSweep::Stable)
 }
 
 #[cfg(test)]
@@ -370,6 +385,32 @@ mod tests {
         let (k, i) = (k + q_inf * 0.3, i - q_inf * 6.7 / (4.0 * V * V));
         assert!((m.frequency - (k / i).sqrt()).abs() < 1e-14, "{m:?}");
         assert!((m.damping_ratio - c / (2.0 * (k * i).sqrt())).abs() < 1e-14);
+    }
+
+    /// A rig whose damper `C = 1 - u` loses its damping at `u = 1`: the sweep finds the
+    /// crossing there to the bisection's tolerance with the undamped frequency `sqrt(K/I)`; a
+    /// sweep starting past it is unstable throughout, one ending before it stable.
+    #[test]
+    fn flutter_sweep_finds_the_loss_of_damping() {
+        let none = rom(StabilityDerivatives::default());
+        let analysis = |u: f64| linear_stability(&rig(1.0 - u), &none, V);
+        let sweep: Vec<f64> = (0..=40).map(|i| 0.05 * i as f64).collect();
+        let FlutterSweep::Crossing(f) = flutter_sweep(&sweep, analysis).unwrap() else {
+            panic!("no crossing");
+        };
+        assert!((f.reduced_velocity - 1.0).abs() < 2e-8, "{f:?}");
+        assert!(
+            (f.frequency - (0.169f64 / 40.0).sqrt()).abs() < 1e-9,
+            "{f:?}"
+        );
+        assert_eq!(
+            flutter_sweep(&[1.5, 2.0], analysis).unwrap(),
+            FlutterSweep::UnstableThroughout
+        );
+        assert_eq!(
+            flutter_sweep(&[0.2, 0.5, 0.9], analysis).unwrap(),
+            FlutterSweep::Stable
+        );
     }
 
     /// The plunge alone (no static unbalance, no moment derivatives) with lift from alpha and
