@@ -230,7 +230,7 @@ fn dispatch(command: Command) -> Result<(), Failure> {
                     path.display()
                 )));
             };
-            let report = driver::free::rom_stability(&scenario, free)
+            let report = driver::stability::rom_stability(&scenario, free)
                 .map_err(|e| Failure::Input(e.to_string()))?;
             let mut stdout = io::stdout().lock();
             let l = &report.linear;

@@ -17,6 +17,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::derivatives::{self, DerivativeRow, DerivativeWriter};
+use super::stability::{FLUTTER_SWEEP, flutter_of, mean_of_last_period};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use crate::aero_model::{AeroLoads, AeroModel};
 use crate::cfd_model::CfdModel;
@@ -33,10 +34,10 @@ use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::rom::{
     FlutterSweep, LinearStability, ModelFile, MonitorSample, MonitorSummary, Monitored, Rom,
-    RomMonitor, flutter_sweep, linear_stability,
+    RomMonitor, linear_stability,
 };
 use crate::scenario::{AeroChoice, FreeResponse, PlantBackend, Scenario, TimeSpan};
-use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives, TangentSolver};
+use crate::sensitivity::{StabilityDerivatives, TangentSolver};
 use crate::time::{DualTimeSettings, Sensitivities, SteadySolver};
 
 /// One row of a free response's `history.csv`.
@@ -754,105 +755,6 @@ fn fly(
     summary.wall_seconds = start_clock.elapsed().as_secs_f64();
     write_json(&out_dir.join("summary.json"), &summary)?;
     Ok(summary)
-}
-
-/// The mean of the derivatives `(t, d)` over the last `period` of the run (all of it if
-/// shorter); `None` without derivatives.
-fn mean_of_last_period(
-    derivatives: &[(f64, StabilityDerivatives)],
-    period: f64,
-) -> Option<StabilityDerivatives> {
-    let t_end = derivatives.last()?.0;
-    let last: Vec<&StabilityDerivatives> = derivatives
-        .iter()
-        .filter(|(t, _)| *t > t_end - period * (1.0 + 1e-9))
-        .map(|(_, d)| d)
-        .collect();
-    let mut mean = StabilityDerivatives::default();
-    let n = last.len() as f64;
-    for g in Parameter::ALL {
-        let i = g.index();
-        for c in Coefficient::ALL {
-            let m = last.iter().map(|d| d.get(c, g)).sum::<f64>() / n;
-            match c {
-                Coefficient::Cl => mean.cl[i] = m,
-                Coefficient::Cd => mean.cd[i] = m,
-                Coefficient::Cm => mean.cm[i] = m,
-            }
-        }
-    }
-    Some(mean)
-}
-
-/// The linear analysis of a section flying with a reduced-order model.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StabilityReport {
-    /// Eigenvalues of the linearised coupled system.
-    pub linear: LinearStability,
-    /// What a sweep of a typical section's reduced velocity over
-    /// `flutter_sweep_reduced_velocity` finds; `None` for a free-to-pitch rig.
-    pub flutter: Option<FlutterSweep>,
-    /// The reduced velocities swept (typical sections only).
-    pub flutter_sweep_reduced_velocity: Option<[f64; 2]>,
-}
-
-/// The linear analysis of the scenario's section flying with its model file's reduced-order
-/// model (`aero = "rom"`), without running: input errors as for a run, and one naming
-/// `dynamics.aero` for a scenario that flies the CFD.
-pub fn rom_stability(
-    scenario: &Scenario,
-    free: &FreeResponse,
-) -> Result<StabilityReport, DriverError> {
-    let Some(rom) = load_rom(scenario, free)? else {
-        return Err(DriverError::DynamicsInput {
-            origin: format!("scenario `{}` [dynamics]", scenario.case.name),
-            message: "the linear analysis needs a model file: set aero = \"rom\" and \
-                      rom_model"
-                .to_owned(),
-        });
-    };
-    let section = load_section(scenario, free)?;
-    let v = scenario.flow.mach;
-    let linear =
-        linear_stability(&section, &rom, v).map_err(|error| DriverError::DynamicsInput {
-            origin: format!("scenario `{}` [dynamics]", scenario.case.name),
-            message: error.to_string(),
-        })?;
-    let typical = section.plunge.is_some();
-    Ok(StabilityReport {
-        linear,
-        flutter: if typical {
-            flutter_of(free, &rom, v)
-        } else {
-            None
-        },
-        flutter_sweep_reduced_velocity: typical.then_some(FLUTTER_SWEEP),
-    })
-}
-
-/// Reduced velocities `U*` swept for the flutter point.
-const FLUTTER_SWEEP: [f64; 2] = [0.5, 30.0];
-
-/// The sweep for the flutter point of the scenario's typical section flying with `rom` at
-/// speed `v` (`None` if the model cannot be read again or the analysis fails), by a
-/// sweep of its reduced velocity `U*` over [`FLUTTER_SWEEP`] in steps of 0.05 (the structure's
-/// frequencies follow `U*` at the fixed Mach number of the model).
-fn flutter_of(free: &FreeResponse, rom: &Rom, v: f64) -> Option<FlutterSweep> {
-    let model = RigidBodyModel::from_file(&free.dynamics.model).ok()?;
-    let RigidBodyModel::PitchPlunge(section) = model else {
-        return None;
-    };
-    let [lo, hi] = FLUTTER_SWEEP;
-    let n = ((hi - lo) / 0.05).round() as usize;
-    let sweep: Vec<f64> = (0..=n).map(|i| lo + 0.05 * i as f64).collect();
-    flutter_sweep(&sweep, |u| {
-        let at = RigidBodyModel::PitchPlunge(crate::dynamics::TypicalSection {
-            reduced_velocity: u,
-            ..section.clone()
-        });
-        linear_stability(&at.section(v), rom, v)
-    })
-    .ok()
 }
 
 fn response_row(

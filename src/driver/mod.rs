@@ -4,6 +4,7 @@
 
 pub mod derivatives;
 pub mod free;
+pub mod stability;
 pub mod unsteady;
 pub mod verification;
 
