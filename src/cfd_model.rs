@@ -9,8 +9,10 @@ use crate::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver, StepRepor
 /// A conservative state, one `[rho, rho u, rho v, rho E]` per cell.
 type State = Vec<[f64; 4]>;
 
-/// The time levels a step starts from: flow now and before, and the tangents likewise.
-struct Levels {
+/// The time levels a step starts from: flow now and before, and the tangents likewise. All
+/// the state of the CFD between steps: restoring them repeats the steps that followed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeLevels {
     state: State,
     previous: State,
     tangents: Option<(TangentFields, Option<TangentFields>)>,
@@ -21,7 +23,7 @@ pub struct CfdModel {
     bdf2: Bdf2,
     settings: DualTimeSettings,
     /// The time levels before the last step, to take it again.
-    before_last_step: Option<Levels>,
+    before_last_step: Option<TimeLevels>,
     last_report: Option<StepReport>,
 }
 
@@ -53,18 +55,38 @@ impl CfdModel {
     pub fn last_report(&self) -> Option<&StepReport> {
         self.last_report.as_ref()
     }
-}
 
-impl AeroModel for CfdModel {
-    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
-        let before = Levels {
+    /// The time levels the next step starts from.
+    pub fn time_levels(&self) -> TimeLevels {
+        TimeLevels {
             state: self.bdf2.solver().state().to_vec(),
             previous: self.bdf2.previous_state().to_vec(),
             tangents: self
                 .bdf2
                 .sensitivities()
                 .map(|s| (s.current().clone(), s.previous().cloned())),
-        };
+        }
+    }
+
+    /// Puts back saved time levels (the solver is rebuilt from a copy, as a restart would, so
+    /// the next step is the step a fresh run from those levels would take). Nothing is left
+    /// to undo.
+    pub fn restore(&mut self, levels: TimeLevels) {
+        let solver = self.bdf2.solver().clone();
+        let sensitivities = self.bdf2.take_sensitivities();
+        let mut bdf2 = Bdf2::resume(solver, &levels.state, &levels.previous, self.settings);
+        if let (Some(mut s), Some((current, previous))) = (sensitivities, levels.tangents) {
+            s.restore(current, previous);
+            bdf2 = bdf2.with_sensitivities(s);
+        }
+        self.bdf2 = bdf2;
+        self.before_last_step = None;
+    }
+}
+
+impl AeroModel for CfdModel {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+        let before = self.time_levels();
         let report = self.bdf2.step(kin, dt)?;
         self.before_last_step = Some(before);
         self.last_report = Some(report);
@@ -74,20 +96,12 @@ impl AeroModel for CfdModel {
         })
     }
 
-    /// Restores the two time levels from before the last step (the solver is rebuilt from a
-    /// copy, as a restart would, so the repeated step is the step a fresh run would take).
+    /// Restores the two time levels from before the last step ([`CfdModel::restore`]).
     fn undo_step(&mut self) -> anyhow::Result<()> {
         let Some(levels) = self.before_last_step.take() else {
             anyhow::bail!("no step to undo");
         };
-        let solver = self.bdf2.solver().clone();
-        let sensitivities = self.bdf2.take_sensitivities();
-        let mut bdf2 = Bdf2::resume(solver, &levels.state, &levels.previous, self.settings);
-        if let (Some(mut s), Some((current, previous))) = (sensitivities, levels.tangents) {
-            s.restore(current, previous);
-            bdf2 = bdf2.with_sensitivities(s);
-        }
-        self.bdf2 = bdf2;
+        self.restore(levels);
         Ok(())
     }
 }

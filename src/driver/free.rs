@@ -9,9 +9,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::derivatives::{self, DerivativeRow, DerivativeWriter};
+use super::derivatives::{DerivativeRow, DerivativeWriter};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
-use crate::cfd_model::CfdModel;
 use crate::dynamics::identification::{FittedMode, fit_damped_modes};
 use crate::dynamics::motion::SectionMotion;
 use crate::dynamics::{
@@ -22,8 +21,7 @@ use crate::geometry::Grid;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::scenario::{FreeResponse, PlantBackend, Scenario, TimeSpan};
-use crate::sensitivity::TangentSolver;
-use crate::time::{DualTimeSettings, Sensitivities, SteadySolver};
+use crate::time::DualTimeSettings;
 
 /// One row of a free response's `history.csv`.
 #[derive(Debug, Clone, Serialize)]
@@ -187,6 +185,25 @@ pub fn load_section(scenario: &Scenario, free: &FreeResponse) -> Result<Section,
     Ok(section)
 }
 
+/// The time step and the number of steps of a free response: `time.steps_per_period` steps
+/// per period of the fastest wind-off mode of `section`, for `time.periods` periods.
+pub fn step_plan(section: &Section, free: &FreeResponse) -> (f64, usize) {
+    let fastest = section
+        .wind_off_frequencies()
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    let TimeSpan::Periodic {
+        periods,
+        steps_per_period,
+    } = free.time.span
+    else {
+        unreachable!("a free response's time span is periodic (scenario::free_response)");
+    };
+    let dt = 2.0 * PI / fastest / steps_per_period as f64;
+    (dt, (periods * steps_per_period as f64).round() as usize)
+}
+
 /// Runs a free response into `out_dir`.
 pub(super) fn run_free(
     scenario: &Scenario,
@@ -212,16 +229,7 @@ pub(super) fn run_free(
         ..SectionState::default()
     };
     let wind_off = section.wind_off_frequencies();
-    let fastest = wind_off.iter().copied().fold(0.0, f64::max);
-    let TimeSpan::Periodic {
-        periods,
-        steps_per_period,
-    } = free.time.span
-    else {
-        unreachable!("a free response's time span is periodic (scenario::free_response)");
-    };
-    let dt = 2.0 * PI / fastest / steps_per_period as f64;
-    let steps = (periods * steps_per_period as f64).round() as usize;
+    let (dt, steps) = step_plan(&section, free);
 
     // Steady flow at the release attitude, at rest.
     let start_kinematics = SectionMotion {
@@ -229,36 +237,29 @@ pub(super) fn run_free(
         ..SectionMotion::default()
     }
     .kinematics(v);
-    let mut steady = SteadySolver::new(disc, start_kinematics, super::steady_settings(scenario));
     let bar = progress_bar(options, scenario.solver.max_iterations, "steady start");
-    let steady_iterations = loop {
-        let report = steady.iterate().map_err(|error| DriverError::Diverged {
-            error,
-            out_dir: out_dir.to_path_buf(),
-        })?;
-        bar.set_position(report.iteration as u64);
-        if steady.converged(&report) || report.iteration >= scenario.solver.max_iterations {
-            break report.iteration;
-        }
-    };
-    bar.finish_and_clear();
-    let c0 = steady.current_coefficients();
-    let disc_for_output = steady.discretisation().clone();
-    let tangent_settings = scenario.sensitivities.settings();
-    let start_tangents = tangent_settings.map(|t| derivatives::steady_tangents(&steady, t));
-    let tangent_solver = tangent_settings.map(|t| TangentSolver::new(steady.discretisation(), t));
-    let mut aero = CfdModel::new(
-        steady,
+    let start = super::start_cfd(
+        scenario,
+        disc,
+        start_kinematics,
         DualTimeSettings {
             inner_iterations: free.time.inner_iterations,
             inner_drop_orders: free.time.inner_drop_orders,
         },
-    );
+        scenario.sensitivities.settings(),
+        |report| bar.set_position(report.iteration as u64),
+    )
+    .map_err(|error| DriverError::Diverged {
+        error,
+        out_dir: out_dir.to_path_buf(),
+    })?;
+    bar.finish_and_clear();
+    let (aero, steady_iterations, c0) = (start.model, start.steady_iterations, start.coefficients);
+    let disc_for_output = aero.bdf2().solver().discretisation().clone();
     let derivatives_path = out_dir.join("derivatives.csv");
     let mut derivative_rows = Vec::new();
     let mut derivative_writer = None;
-    if let (Some(solver), Some((report, initial))) = (tangent_solver, start_tangents) {
-        aero = aero.with_sensitivities(Sensitivities::new(solver, initial));
+    if let Some(report) = start.tangents {
         derivative_rows.push(DerivativeRow::new(
             0,
             0.0,

@@ -15,6 +15,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
+use crate::cfd_model::CfdModel;
 use crate::flow::{Discretisation, FluxScheme, Reconstruction};
 use crate::gas::Gas;
 use crate::geometry::naca::{NacaSection, TrailingEdge};
@@ -28,9 +29,11 @@ use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::vtk::write_structured_grid;
 use crate::scenario::{self, GridConfig, Scenario};
-use crate::sensitivity::TangentSolver;
 use crate::sensitivity::tangent::zero_tangents;
-use crate::time::{IterationReport, SolverError, SteadySettings, SteadySolver};
+use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver};
+use crate::time::{
+    DualTimeSettings, IterationReport, Sensitivities, SolverError, SteadySettings, SteadySolver,
+};
 pub use free::FreeSummary;
 pub use unsteady::UnsteadySummary;
 
@@ -336,6 +339,57 @@ pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
         },
         ..SteadySettings::default()
     }
+}
+
+/// The CFD of a time-accurate run at its start: the steady flow at the start kinematics,
+/// converged, ready to step, carrying its steady tangents when sensitivities are on.
+pub struct CfdStart {
+    /// The flow behind the [`AeroModel`](crate::aero_model::AeroModel) interface.
+    pub model: CfdModel,
+    /// Steady iterations run.
+    pub steady_iterations: usize,
+    /// Cl, Cd, Cm of the converged steady flow.
+    pub coefficients: ForceCoefficients<f64>,
+    /// The steady tangent solve, when sensitivities are on: the derivatives at the start.
+    pub tangents: Option<TangentReport>,
+}
+
+/// Converges the steady flow of `disc` at `start` with the scenario's steady settings (until
+/// converged or at the iteration limit, `on_iteration` told of each iteration), solves its
+/// steady tangents when `tangents` is given, and starts the CFD model from there.
+pub fn start_cfd(
+    scenario: &Scenario,
+    disc: Discretisation,
+    start: Kinematics,
+    dual_time: DualTimeSettings,
+    tangents: Option<TangentSettings>,
+    mut on_iteration: impl FnMut(&IterationReport),
+) -> Result<CfdStart, SolverError> {
+    let mut steady = SteadySolver::new(disc, start, steady_settings(scenario));
+    let steady_iterations = loop {
+        let report = steady.iterate()?;
+        on_iteration(&report);
+        if steady.converged(&report) || report.iteration >= scenario.solver.max_iterations {
+            break report.iteration;
+        }
+    };
+    let coefficients = steady.current_coefficients();
+    let start_tangents = tangents.map(|t| (t, derivatives::steady_tangents(&steady, t)));
+    let solver = start_tangents
+        .as_ref()
+        .map(|(t, _)| TangentSolver::new(steady.discretisation(), *t));
+    let mut model = CfdModel::new(steady, dual_time);
+    let mut report = None;
+    if let (Some(solver), Some((_, (r, initial)))) = (solver, start_tangents) {
+        model = model.with_sensitivities(Sensitivities::new(solver, initial));
+        report = Some(r);
+    }
+    Ok(CfdStart {
+        model,
+        steady_iterations,
+        coefficients,
+        tangents: report,
+    })
 }
 
 /// One row of `history.csv`.

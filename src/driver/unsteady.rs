@@ -204,8 +204,13 @@ pub fn build_maneuver(
         .map_err(|error| DriverError::Motion { origin, error })
 }
 
-/// The time step and the number of steps of a run.
-fn step_plan(scenario: &Scenario, unsteady: &Unsteady, history_end: Option<f64>) -> (f64, usize) {
+/// The time step and the number of steps of a run (a prescribed history without
+/// `time.duration` ends at `history_end`).
+pub fn step_plan(
+    scenario: &Scenario,
+    unsteady: &Unsteady,
+    history_end: Option<f64>,
+) -> (f64, usize) {
     let v = scenario.flow.mach;
     match unsteady.time.span {
         TimeSpan::Periodic {
