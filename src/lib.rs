@@ -29,7 +29,8 @@
 //! - [`checkpoint`]: restart files of unsteady runs;
 //! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary;
 //! - [`rom`]: the reduced-order model linear in the five parameters, and its model files;
-//! - [`export`]: derived models for other tools (the JSBSim aerodynamics section).
+//! - [`export`]: derived models for other tools (the JSBSim aerodynamics section);
+//! - [`fmi`]: the aerodynamic model as an FMI 2.0 Co-Simulation FMU (this crate's `cdylib`).
 
 pub mod aero_model;
 pub mod cfd_model;
@@ -38,6 +39,7 @@ pub mod driver;
 pub mod dynamics;
 pub mod export;
 pub mod flow;
+pub mod fmi;
 pub mod gas;
 pub mod geometry;
 pub mod kinematics;

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use aerosens::driver::{self, RunOptions};
 use aerosens::export::jsbsim::{self, WingGeometry};
+use aerosens::fmi::package::{self, PackageError};
 use aerosens::geometry::quality::GridQuality;
 use aerosens::rom::{BuildOptions, ModelError, ModelFile};
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario, ScenarioError};
@@ -65,6 +66,17 @@ enum Command {
         /// Span of the wing, feet (wing area = chord x span).
         #[arg(long, value_name = "B")]
         span_ft: f64,
+    },
+    /// Package the aerodynamic model of a scenario as an FMI 2.0 Co-Simulation FMU.
+    Fmu {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// FMU file to write.
+        #[arg(long, value_name = "NAME.fmu")]
+        out: PathBuf,
+        /// Reduced-order model file for `fidelity = "rom"` (then the default fidelity).
+        #[arg(long, value_name = "MODEL.toml")]
+        model: Option<PathBuf>,
     },
 }
 
@@ -224,6 +236,23 @@ fn dispatch(command: Command) -> Result<(), Failure> {
                 "JSBSim aerodynamics in {}",
                 out.display()
             )?;
+            Ok(())
+        }
+        Command::Fmu {
+            scenario,
+            out,
+            model,
+        } => {
+            let packaged = package::library_beside_executable()
+                .and_then(|library| package::write_fmu(&scenario, model.as_deref(), &library, &out))
+                .map_err(|e| match e {
+                    PackageError::Scenario(e) => Failure::from(e),
+                    PackageError::Model(e) => Failure::from(e),
+                    e => Failure::Runtime(e.into()),
+                })?;
+            let mut stdout = io::stdout().lock();
+            writeln!(stdout, "FMU {} (guid {})", out.display(), packaged.guid)?;
+            writeln!(stdout, "resources: {}", packaged.resources.join(", "))?;
             Ok(())
         }
     }
