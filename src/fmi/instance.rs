@@ -694,3 +694,117 @@ impl Instance {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::resources::guid;
+    use crate::fmi::variables::value_reference;
+    use crate::rom::{BuildOptions, ModelFile};
+    use crate::scenario::Scenario;
+
+    const SCENARIO: &str = "[case]\nname = \"rom\"\n[flow]\nmach = 0.5\nalpha_deg = 5.0\n";
+
+    /// An instance flying the ROM of the fixture model file (made-up derivatives), initialised
+    /// at `alpha = 0.1`, `alpha_dot = 0.02`, and the model itself.
+    fn rom_instance() -> (Instance, Rom) {
+        let summary = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/rom_steady_run/summary.json"
+        );
+        let options = BuildOptions {
+            pivot: Some([0.25, 0.0]),
+            ..BuildOptions::default()
+        };
+        let model = ModelFile::from_summary_json(summary, &options).unwrap();
+        let rom = Rom::from_model_file(&model);
+        let mut instance = Instance::new(Resources {
+            scenario: Scenario::from_toml_str(SCENARIO, "test").unwrap(),
+            rom: Some(model),
+            guid: guid(SCENARIO, None),
+        });
+        instance.enter_initialization_mode().unwrap();
+        set(&mut instance, Input::Alpha, 0.1);
+        set(&mut instance, Input::AlphaDot, 0.02);
+        instance.exit_initialization_mode().unwrap();
+        (instance, rom)
+    }
+
+    fn vr(input: Input) -> u32 {
+        value_reference(Role::Input(input))
+    }
+
+    fn set(instance: &mut Instance, input: Input, value: f64) {
+        instance.set_reals(&[vr(input)], &[value]).unwrap();
+    }
+
+    fn cl(instance: &Instance) -> f64 {
+        instance
+            .get_real(value_reference(Role::Output(Output::Coefficient(
+                Coefficient::Cl,
+            ))))
+            .unwrap()
+    }
+
+    /// Over a step with input derivatives the inputs go linearly, and the derivative of
+    /// `alpha_dot` is the `alpha_ddot` of the kinematics: the loads at the end of the step are
+    /// the ROM's at `u + u' h`. The derivatives hold for that step only: the next step holds
+    /// the inputs as set, with `alpha_ddot = 0`.
+    #[test]
+    fn input_derivatives_interpolate_over_the_step() {
+        let (mut instance, rom) = rom_instance();
+        let (h, d_alpha, d_alpha_dot) = (2.0, 0.02, 0.003);
+        instance
+            .set_input_derivatives(
+                &[vr(Input::Alpha), vr(Input::AlphaDot)],
+                &[1, 1],
+                &[d_alpha, d_alpha_dot],
+            )
+            .unwrap();
+        instance.do_step(0.0, h).unwrap();
+        let expected = |alpha, alpha_dot, alpha_ddot| Kinematics {
+            alpha_dot,
+            alpha_ddot,
+            ..Kinematics::steady(0.5, alpha)
+        };
+        let interpolated = rom
+            .coefficients(&expected(
+                0.1 + d_alpha * h,
+                0.02 + d_alpha_dot * h,
+                d_alpha_dot,
+            ))
+            .unwrap();
+        assert_eq!(cl(&instance), interpolated.cl);
+        instance.do_step(h, h).unwrap();
+        let held = rom.coefficients(&expected(0.1, 0.02, 0.0)).unwrap();
+        assert_eq!(cl(&instance), held.cl);
+        assert_ne!(held.cl, interpolated.cl);
+        assert_eq!(instance.time(), 2.0 * h);
+    }
+
+    /// Derivatives of order 2, of outputs or not finite are refused and change nothing; so is
+    /// a change of the communication step (BDF2 steps are constant) or a communication point
+    /// other than the time reached.
+    #[test]
+    fn bad_derivatives_and_steps_are_refused() {
+        let (mut instance, _) = rom_instance();
+        let cl_vr = value_reference(Role::Output(Output::Coefficient(Coefficient::Cl)));
+        for (vr, order, value, words) in [
+            (vr(Input::Alpha), 2, 0.1, "order 2"),
+            (cl_vr, 1, 0.1, "not an input"),
+            (vr(Input::Q), 1, f64::INFINITY, "must be finite"),
+        ] {
+            let error = instance
+                .set_input_derivatives(&[vr], &[order], &[value])
+                .unwrap_err();
+            assert!(error.0.contains(words), "{error}");
+        }
+        assert_eq!(instance.slopes, [0.0; 11]);
+        instance.do_step(0.0, 1.0).unwrap();
+        let error = instance.do_step(1.0, 1.5).unwrap_err();
+        assert!(error.0.contains("BDF2 needs a constant step"), "{error}");
+        let error = instance.do_step(3.0, 1.0).unwrap_err();
+        assert!(error.0.contains("not the time reached, 1"), "{error}");
+        instance.do_step(1.0, 1.0).unwrap();
+    }
+}
