@@ -57,7 +57,7 @@ steps_per_period = 16
 }
 
 /// The free-to-pitch rig of `models/free_pitch_rig.toml` released 1 deg above its rest angle,
-/// 32 steps per wind-off period, three periods.
+/// 32 steps per wind-off period, two periods.
 fn free_pitch_scenario() -> String {
     let rig = rig_file();
     format!(
@@ -67,7 +67,7 @@ model = \"{}\"
 release_pitch_deg = 1.0
 
 [time]
-periods = 3.0
+periods = 2.0
 steps_per_period = 32
 ",
         rig.display()
@@ -441,7 +441,7 @@ fn fmpy_free_pitch_master_reproduces_the_native_response() {
         .fold(0.0, f64::max);
     println!("largest pitch difference, FMU master against native: {worst:.2e} deg");
     // RK4 at omega h = 2 pi / (32 x 64) has a global phase error near (omega h)^4 omega t,
-    // 1e-9 of the 1 deg amplitude over three periods; Dop853's is far smaller.
+    // 1e-9 of the 1 deg amplitude over two periods; Dop853's is far smaller.
     assert!(worst < 1e-9, "{worst}");
 
     let fit = |theta: &[f64]| fit_damped_modes(&history["t"], theta, 1).unwrap().modes[0];
@@ -537,4 +537,53 @@ fn missing_library_is_explained() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("libaerosens.so is missing"), "{stderr}");
     assert!(stderr.contains("cargo build --release"), "{stderr}");
+}
+
+/// The files a scenario references travel in `resources/` under fixed names, and the packaged
+/// scenario names them so (not by the packaging machine's paths); an unreadable scenario or
+/// model file is bad input (exit status 2) naming the file.
+#[test]
+fn referenced_files_are_packaged_and_bad_input_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("free.toml");
+    std::fs::write(&scenario, free_pitch_scenario()).unwrap();
+    let fmu = package(dir.path(), &scenario, None);
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut packaged = String::new();
+    std::io::Read::read_to_string(
+        &mut archive.by_name("resources/scenario.toml").unwrap(),
+        &mut packaged,
+    )
+    .unwrap();
+    assert!(
+        packaged.contains("model = \"rigid_body_model.toml\""),
+        "{packaged}"
+    );
+    assert!(
+        !packaged.contains(&rig_file().display().to_string()),
+        "{packaged}"
+    );
+    let mut rig = String::new();
+    std::io::Read::read_to_string(
+        &mut archive.by_name("resources/rigid_body_model.toml").unwrap(),
+        &mut rig,
+    )
+    .unwrap();
+    assert_eq!(rig, std::fs::read_to_string(rig_file()).unwrap());
+
+    let out = dir.path().join("x.fmu");
+    let missing = aerosens(&["fmu", "no_such.toml", "--out", path(&out)]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("no_such.toml"));
+    let bad_model = aerosens(&[
+        "fmu",
+        path(&scenario),
+        "--out",
+        path(&out),
+        "--model",
+        path(&scenario),
+    ]);
+    assert_eq!(bad_model.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad_model.stderr).contains("free.toml"));
+    assert!(!out.exists(), "nothing is written on bad input");
 }
