@@ -7,7 +7,7 @@ use crate::loads::ForceCoefficients;
 use crate::sensitivity::StabilityDerivatives;
 
 /// Loads at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AeroLoads {
     /// Cl, Cd, Cm about the pivot.
     pub coefficients: ForceCoefficients<f64>,

@@ -11,7 +11,7 @@ type State = Vec<[f64; 4]>;
 
 /// The time levels a step starts from: flow now and before, and the tangents likewise. All
 /// the state of the CFD between steps: restoring them repeats the steps that followed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TimeLevels {
     state: State,
     previous: State,

@@ -11,7 +11,7 @@ use crate::scalar::Real;
 ///
 /// The five motion parameters the sensitivities are taken with respect to (`alpha`,
 /// `alpha_dot`, `alpha_ddot`, `q`, `q_dot`) are of the scalar type `T`; the speed is not.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Kinematics<T = f64> {
     /// Flight speed `V` in units of `a_inf` (the Mach number).
     pub v: f64,

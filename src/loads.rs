@@ -10,7 +10,7 @@ use crate::kinematics::Kinematics;
 use crate::scalar::Real;
 
 /// Lift, drag and pitching-moment coefficients.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ForceCoefficients<T> {
     /// Lift coefficient.
     pub cl: T,

@@ -468,7 +468,8 @@ fn fmpy_free_pitch_master_reproduces_the_native_response() {
 /// stored), a parameter after initialisation, a step at a supersonic speed (the flow is put
 /// back, the next step runs); a master that saves the FMU state, steps twice, restores (the
 /// inputs come back too), sets the same input and steps again gets the same loads and
-/// derivatives bit for bit; a step after terminate is refused.
+/// derivatives bit for bit, also through a serialized state, and bytes that are no state of
+/// this FMU are refused; a step after terminate is refused.
 #[test]
 fn fmpy_bad_calls_return_errors_with_messages() {
     if !fmpy_available() {
@@ -512,6 +513,12 @@ fn fmpy_bad_calls_return_errors_with_messages() {
     );
     let redo = &checks["redo after restore"];
     assert_eq!(redo["first"], redo["again"], "{redo}");
+    assert_eq!(redo["first"], redo["from_bytes"], "{redo}");
+    println!("serialized FMU state: {} bytes", redo["serialized_bytes"]);
+    expect_error(
+        "foreign serialized state",
+        "not a serialized state of this FMU",
+    );
     // The saved state holds the inputs as they were set when it was taken.
     assert_eq!(redo["restored_alpha"], checks["alpha kept"]["value"]);
 }

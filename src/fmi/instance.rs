@@ -38,7 +38,7 @@ fn fail<T>(message: impl Into<String>) -> Result<T, FmuError> {
 }
 
 /// Where the instance is in the FMI 2.0 Co-Simulation state machine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Phase {
     /// After `fmi2Instantiate` (or `fmi2Reset`): parameters and inputs may be set.
     Instantiated,
@@ -62,7 +62,7 @@ impl Phase {
 }
 
 /// The kinematics and loads at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Sample {
     kinematics: Kinematics,
     loads: AeroLoads,
@@ -88,7 +88,7 @@ struct Running {
 
 /// A saved FMU state: the flow and its tangents (two time levels each), and the few numbers
 /// around them.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
     phase: Phase,
     time: f64,
@@ -98,7 +98,7 @@ pub struct Snapshot {
     running: Option<RunningSnapshot>,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct RunningSnapshot {
     levels: Option<TimeLevels>,
     last: Sample,
@@ -659,6 +659,25 @@ impl Instance {
                 dt: r.dt,
             }),
         }
+    }
+
+    /// `fmi2SerializeFMUstate`: the state as bytes (postcard), tagged with the FMU's GUID.
+    pub fn serialize(&self, snapshot: &Snapshot) -> Result<Vec<u8>, FmuError> {
+        postcard::to_stdvec(&(self.resources.guid.as_str(), snapshot))
+            .map_err(|e| FmuError(format!("cannot serialize the FMU state: {e}")))
+    }
+
+    /// `fmi2DeSerializeFMUstate`: a state serialized by an instance of this FMU.
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot, FmuError> {
+        let (guid, snapshot): (String, Snapshot) = postcard::from_bytes(bytes)
+            .map_err(|e| FmuError(format!("not a serialized state of this FMU: {e}")))?;
+        if guid != self.resources.guid {
+            return fail(format!(
+                "the serialized state comes from the FMU `{guid}`, not from this one, `{}`",
+                self.resources.guid
+            ));
+        }
+        Ok(snapshot)
     }
 
     /// `fmi2SetFMUstate`: back to a saved state of this instance's model.

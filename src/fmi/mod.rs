@@ -9,8 +9,8 @@
 //! but `fmi2FreeInstance`.
 //!
 //! What FMI 2.0 offers and this FMU does not (each returns `fmi2Error` with a message):
-//! serialized FMU states, directional derivatives, output derivatives, asynchronous steps
-//! (`fmi2CancelStep`, the status queries other than the last successful time).
+//! directional derivatives, output derivatives, asynchronous steps (`fmi2CancelStep`, the
+//! status queries other than the last successful time).
 //!
 //! Module map: [`variables`] (the one table of variables), [`resources`] (what the FMU
 //! carries, the start values), [`description`] (`modelDescription.xml`), [`instance`] (the
@@ -592,12 +592,17 @@ fn unsupported(what: &str) -> Result<(), FmuError> {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: *mut c_void,
-    _state: *mut c_void,
-    _size: *mut usize,
+    state: *mut c_void,
+    size: *mut usize,
 ) -> c_int {
     unsafe {
-        call(c, "fmi2SerializedFMUstateSize", |_| {
-            unsupported("serialized FMU states (canSerializeFMUstate = false)")
+        call(c, "fmi2SerializedFMUstateSize", |component| {
+            if state.is_null() || size.is_null() {
+                return Err(FmuError("FMUstate or size: a null pointer".to_owned()));
+            }
+            let bytes = component.instance.serialize(&*state.cast::<Snapshot>())?;
+            *size = bytes.len();
+            Ok(())
         })
     }
 }
@@ -605,13 +610,24 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: *mut c_void,
-    _state: *mut c_void,
-    _serialized: *mut c_char,
-    _size: usize,
+    state: *mut c_void,
+    serialized: *mut c_char,
+    size: usize,
 ) -> c_int {
     unsafe {
-        call(c, "fmi2SerializeFMUstate", |_| {
-            unsupported("serialized FMU states (canSerializeFMUstate = false)")
+        call(c, "fmi2SerializeFMUstate", |component| {
+            if state.is_null() {
+                return Err(FmuError("FMUstate: a null state".to_owned()));
+            }
+            let bytes = component.instance.serialize(&*state.cast::<Snapshot>())?;
+            if bytes.len() != size {
+                return Err(FmuError(format!(
+                    "the buffer holds {size} bytes, the state {} (fmi2SerializedFMUstateSize)",
+                    bytes.len()
+                )));
+            }
+            slice_mut(serialized.cast::<u8>(), size, "serializedState")?.copy_from_slice(&bytes);
+            Ok(())
         })
     }
 }
@@ -619,13 +635,23 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: *mut c_void,
-    _serialized: *const c_char,
-    _size: usize,
-    _state: *mut *mut c_void,
+    serialized: *const c_char,
+    size: usize,
+    state: *mut *mut c_void,
 ) -> c_int {
     unsafe {
-        call(c, "fmi2DeSerializeFMUstate", |_| {
-            unsupported("serialized FMU states (canSerializeFMUstate = false)")
+        call(c, "fmi2DeSerializeFMUstate", |component| {
+            if state.is_null() {
+                return Err(FmuError("FMUstate: a null pointer".to_owned()));
+            }
+            let bytes = slice(serialized.cast::<u8>(), size, "serializedState")?;
+            let snapshot = component.instance.deserialize(bytes)?;
+            if (*state).is_null() {
+                *state = Box::into_raw(Box::new(snapshot)).cast::<c_void>();
+            } else {
+                *(*state).cast::<Snapshot>() = snapshot;
+            }
+            Ok(())
         })
     }
 }

@@ -16,7 +16,7 @@ pub const SCENARIO_FILE: &str = "scenario.toml";
 pub const ROM_MODEL_FILE: &str = "rom_model.toml";
 
 /// Which aerodynamic model an instance flies with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Fidelity {
     /// The Euler CFD with its sensitivities.
     Cfd,
@@ -50,7 +50,7 @@ impl fmt::Display for Fidelity {
 }
 
 /// The parameters of an instance.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     /// Default `rom` when a model file is packaged, else `cfd`.
     pub fidelity: Fidelity,

@@ -172,9 +172,20 @@ def errors(path, dt):
     fmu.setReal([refs["alpha"]], [alpha + 0.01])
     fmu.doStep(dt, dt)
     again = fmu.getReal([refs["Cl"], refs["Cm"], refs["Cl_q"]])
+    # The same through a serialized state, as a master that stores states would.
+    serialized = fmu.serializeFMUstate(state)
+    fmu.freeFMUstate(state)
+    state = fmu.deSerializeFMUstate(serialized)
+    fmu.doStep(2 * dt, dt)
+    fmu.setFMUstate(state)
+    fmu.setReal([refs["alpha"]], [alpha + 0.01])
+    fmu.doStep(dt, dt)
+    from_bytes = fmu.getReal([refs["Cl"], refs["Cm"], refs["Cl_q"]])
     fmu.freeFMUstate(state)
     print(json.dumps({"check": "redo after restore", "first": first, "again": again,
-                      "restored_alpha": restored_alpha}))
+                      "from_bytes": from_bytes, "restored_alpha": restored_alpha,
+                      "serialized_bytes": len(serialized)}))
+    check("foreign serialized state", lambda: fmu.deSerializeFMUstate(b"not a state"))
     fmu.terminate()
     check("step after terminate", lambda: fmu.doStep(3 * dt, dt))
     fmu.freeInstance()
