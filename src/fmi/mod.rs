@@ -3,7 +3,7 @@
 //! This package's `cdylib` exports the 34 functions of FMI 2.0 for Co-Simulation (common and
 //! co-simulation ones) with C linkage; `aerosens fmu` zips it with `modelDescription.xml` and
 //! `resources/` ([`package`]). Each function only translates between C and the plain-Rust
-//! [`Instance`](instance::Instance): pointers to slices, `fmi2Status` from `Result`, every error
+//! [`Instance`]: pointers to slices, `fmi2Status` from `Result`, every error
 //! reported to the master's logger as one line and returned as `fmi2Error`. A panic never
 //! crosses the boundary: it is caught, logged, and leaves the instance refusing everything
 //! but `fmi2FreeInstance`.
