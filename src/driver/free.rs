@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::derivatives::{self, DerivativeRow, DerivativeWriter};
+use super::derivatives::{DerivativeRow, DerivativeWriter};
 use super::stability::{FLUTTER_SWEEP, flutter_of, mean_of_last_period};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use crate::aero_model::{AeroLoads, AeroModel};
@@ -37,8 +37,8 @@ use crate::rom::{
     RomMonitor, linear_stability,
 };
 use crate::scenario::{AeroChoice, FreeResponse, PlantBackend, Scenario, TimeSpan};
-use crate::sensitivity::{StabilityDerivatives, TangentSolver};
-use crate::time::{DualTimeSettings, Sensitivities, SteadySolver};
+use crate::sensitivity::StabilityDerivatives;
+use crate::time::DualTimeSettings;
 
 /// One row of a free response's `history.csv`.
 #[derive(Debug, Clone, Serialize)]
@@ -326,6 +326,25 @@ impl AeroModel for FreeAero {
     }
 }
 
+/// The time step and the number of steps of a free response: `time.steps_per_period` steps
+/// per period of the fastest wind-off mode of `section`, for `time.periods` periods.
+pub fn step_plan(section: &Section, free: &FreeResponse) -> (f64, usize) {
+    let fastest = section
+        .wind_off_frequencies()
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    let TimeSpan::Periodic {
+        periods,
+        steps_per_period,
+    } = free.time.span
+    else {
+        unreachable!("a free response's time span is periodic (scenario::free_response)");
+    };
+    let dt = 2.0 * PI / fastest / steps_per_period as f64;
+    (dt, (periods * steps_per_period as f64).round() as usize)
+}
+
 /// What every free response starts from: the section, its release, the step.
 struct Release {
     section: Section,
@@ -345,14 +364,7 @@ impl Release {
             ..SectionState::default()
         };
         let wind_off = section.wind_off_frequencies();
-        let fastest = wind_off.iter().copied().fold(0.0, f64::max);
-        let TimeSpan::Periodic {
-            periods,
-            steps_per_period,
-        } = free.time.span
-        else {
-            unreachable!("a free response's time span is periodic (scenario::free_response)");
-        };
+        let (dt, steps) = step_plan(&section, free);
         // At rest at the release attitude.
         let kinematics = SectionMotion {
             state,
@@ -364,8 +376,8 @@ impl Release {
             state,
             kinematics,
             wind_off,
-            dt: 2.0 * PI / fastest / steps_per_period as f64,
-            steps: (periods * steps_per_period as f64).round() as usize,
+            dt,
+            steps,
         })
     }
 
@@ -403,34 +415,27 @@ pub(super) fn run_free(
     let start_kinematics = release.kinematics;
 
     // Steady flow at the release attitude, at rest.
-    let mut steady = SteadySolver::new(disc, start_kinematics, super::steady_settings(scenario));
     let bar = progress_bar(options, scenario.solver.max_iterations, "steady start");
-    let steady_iterations = loop {
-        let report = steady.iterate().map_err(|error| DriverError::Diverged {
-            error,
-            out_dir: out_dir.to_path_buf(),
-        })?;
-        bar.set_position(report.iteration as u64);
-        if steady.converged(&report) || report.iteration >= scenario.solver.max_iterations {
-            break report.iteration;
-        }
-    };
-    bar.finish_and_clear();
-    let c0 = steady.current_coefficients();
-    let disc_for_output = steady.discretisation().clone();
-    let tangent_settings = scenario.sensitivities.settings();
-    let start_tangents = tangent_settings.map(|t| derivatives::steady_tangents(&steady, t));
-    let tangent_solver = tangent_settings.map(|t| TangentSolver::new(steady.discretisation(), t));
-    let cfd = CfdModel::new(
-        steady,
+    let start = super::start_cfd(
+        scenario,
+        disc,
+        start_kinematics,
         DualTimeSettings {
             inner_iterations: free.time.inner_iterations,
             inner_drop_orders: free.time.inner_drop_orders,
         },
-    );
-    let (aero, derivative_writer) = match (tangent_solver, start_tangents) {
-        (Some(solver), Some((report, initial))) => {
-            let cfd = cfd.with_sensitivities(Sensitivities::new(solver, initial));
+        scenario.sensitivities.settings(),
+        |report| bar.set_position(report.iteration as u64),
+    )
+    .map_err(|error| DriverError::Diverged {
+        error,
+        out_dir: out_dir.to_path_buf(),
+    })?;
+    bar.finish_and_clear();
+    let (cfd, steady_iterations, c0) = (start.model, start.steady_iterations, start.coefficients);
+    let disc_for_output = cfd.bdf2().solver().discretisation().clone();
+    let (aero, derivative_writer) = match start.tangents {
+        Some(report) => {
             let first = DerivativeRow::new(
                 0,
                 0.0,
@@ -446,7 +451,7 @@ pub(super) fn run_free(
                 Some(writer),
             )
         }
-        _ => (FreeAero::Cfd(Box::new(cfd)), None),
+        None => (FreeAero::Cfd(Box::new(cfd)), None),
     };
     let flow = FlowOutput {
         grid,

@@ -989,10 +989,11 @@ mod tests {
             ),
             (1.25, 0.2, 0.0004, -0.003)
         );
+        // The values `derivative_members` wrote, parsed back exactly.
         assert_eq!(m.derivatives.cl[0], 1.0); // cl_alpha
-        assert_eq!(m.derivatives.cl[3], 1.03); // cl_q
-        assert_eq!(m.derivatives.cd[1], 1.06); // cd_alphadot
-        assert_eq!(m.derivatives.cm[4], 1.14); // cm_qdot
+        assert_eq!(m.derivatives.cl[3], 1.0 + 3.0 / 100.0); // cl_q
+        assert_eq!(m.derivatives.cd[1], 1.0 + 6.0 / 100.0); // cd_alphadot
+        assert_eq!(m.derivatives.cm[4], 1.0 + 14.0 / 100.0); // cm_qdot
         // Without a pivot from anywhere the build says where it could come from.
         let error = ModelFile::from_summary_json(&path, &BuildOptions::default()).unwrap_err();
         assert!(
