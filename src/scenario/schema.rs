@@ -351,7 +351,7 @@ pub struct SensitivityConfig {
     /// scheme `time.scheme = "bdf2"` in an unsteady run.
     pub enabled: bool,
     /// Defect of each tangent equation relative to its forcing at which a solve stops;
-    /// default 1e-6, in `(0, 1)`.
+    /// default 1e-8, in `(0, 1)`.
     pub tolerance: f64,
     /// Krylov vectors per GMRES cycle of the tangent solve; default 60, `> 0`.
     pub krylov_dimension: usize,

@@ -45,10 +45,8 @@ pub fn zero_tangents(n: usize) -> TangentFields {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentSettings {
     /// The defect of every tangent equation must fall below this fraction of the norm of its
-    /// forcing (`dR/dp_g` and the lag term); default 1e-6. Against 1e-8, on the coarse
-    /// reference pitching case (64 x 24), the cycle means of the Cl derivatives moved by at
-    /// most 1.6e-5 and those of the small Cm derivatives by at most 6e-4 (1e-4 absolute), for
-    /// half the GMRES iterations; the finite-difference checks ask for 1e-11.
+    /// forcing (`dR/dp_g` and the lag term); default 1e-8, which leaves the derivatives of
+    /// the reference case within about 1e-6 of the fully converged ones.
     pub tolerance: f64,
     /// Krylov vectors per GMRES cycle; default 60 (with 30 the steady tangents of the
     /// reference grid reached only 1.2e-4 in 1200 iterations each, with 60 1e-8 in about 1600).
@@ -60,7 +58,7 @@ pub struct TangentSettings {
 impl Default for TangentSettings {
     fn default() -> Self {
         Self {
-            tolerance: 1e-6,
+            tolerance: 1e-8,
             krylov_dimension: 60,
             max_cycles: 50,
         }
