@@ -51,21 +51,26 @@ pub struct Packaged {
     pub resources: Vec<String>,
 }
 
-/// The shared library built with the executable running now (`libaerosens.so` beside it).
+/// The shared library built with the executable running now: `libaerosens.so` beside it
+/// (where `cargo build` puts it) or in `deps/` beside it (where cargo leaves it when the
+/// library was built only as a dependency, as `cargo test` does); the newer of the two.
 pub fn library_beside_executable() -> Result<PathBuf, PackageError> {
     let exe = std::env::current_exe().map_err(|source| PackageError::Io {
         path: PathBuf::from("the running executable"),
         source,
     })?;
-    let path = exe
-        .parent()
-        .unwrap_or(Path::new("."))
-        .join(format!("lib{MODEL_IDENTIFIER}.so"));
-    if path.is_file() {
-        Ok(path)
-    } else {
-        Err(PackageError::MissingLibrary { path })
-    }
+    let dir = exe.parent().unwrap_or(Path::new("."));
+    let name = format!("lib{MODEL_IDENTIFIER}.so");
+    let beside = dir.join(&name);
+    [beside.clone(), dir.join("deps").join(&name)]
+        .into_iter()
+        .filter_map(|path| {
+            let modified = std::fs::metadata(&path).ok()?.modified().ok()?;
+            Some((modified, path))
+        })
+        .max_by_key(|(modified, _)| *modified)
+        .map(|(_, path)| path)
+        .ok_or(PackageError::MissingLibrary { path: beside })
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> PackageError + '_ {
