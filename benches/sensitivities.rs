@@ -2,8 +2,11 @@
 //! about the quarter chord, alpha = 5 + 0.2 sin(2 V k t) deg, k = 0.0814): wall time of
 //! BDF2 steps with the five tangents against the same steps of the flow alone, measured in
 //! the same run from the same steady start, and the same ratio for the steady start itself.
+//! With a TOLERANCE, the steps are also run with that tolerance for the time steps' tangents,
+//! and the derivatives after the last step are compared with those at the default: what the
+//! cheaper tolerance costs in accuracy, measured in the same run.
 //! Run with `cargo bench --bench sensitivities [-- STEPS STEPS_PER_PERIOD TOLERANCE]`
-//! (default 8 128 and the default tangent tolerance).
+//! (default 8 128, no comparison).
 
 use std::time::Instant;
 
@@ -22,14 +25,8 @@ fn main() {
         .collect();
     let steps = args.first().and_then(|a| a.parse().ok()).unwrap_or(8);
     let per_period = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(128);
-    let settings = TangentSettings {
-        tolerance: args
-            .get(2)
-            .and_then(|a| a.parse().ok())
-            .unwrap_or(TangentSettings::default().tolerance),
-        ..TangentSettings::default()
-    };
-    println!("tangent tolerance {:e}", settings.tolerance);
+    let settings = TangentSettings::default();
+    let compared: Option<f64> = args.get(2).and_then(|a| a.parse().ok());
     let scenario = Scenario::from_file(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml"),
     )
@@ -73,13 +70,14 @@ fn main() {
     );
 
     let dt = maneuver.period().expect("periodic") / per_period as f64;
-    let run = |with_tangents: bool| {
+    let v = maneuver.kinematics(0.0).v;
+    let run = |tangents: Option<TangentSettings>| {
         let mut bdf2 = Bdf2::new(steady.clone(), DualTimeSettings::default());
-        if with_tangents {
-            let solver = TangentSolver::new(steady.discretisation(), settings);
+        if let Some(t) = tangents {
+            let solver = TangentSolver::new(steady.discretisation(), t);
             bdf2 = bdf2.with_sensitivities(Sensitivities::new(solver, fields.clone()));
         }
-        let (mut seconds, mut inner, mut krylov) = (0.0, 0, 0);
+        let (mut seconds, mut inner, mut krylov, mut last) = (0.0, 0, 0, None);
         for n in 1..=steps {
             let t = Instant::now();
             let r = bdf2
@@ -87,20 +85,49 @@ fn main() {
                 .expect("step");
             seconds += t.elapsed().as_secs_f64();
             inner += r.inner_iterations;
-            krylov += r.tangents.map_or(0, |t| t.krylov_iterations);
+            krylov += r.tangents.as_ref().map_or(0, |t| t.krylov_iterations);
+            last = r.tangents.map(|t| t.derivatives(v));
         }
-        (seconds, inner, krylov)
+        (seconds, inner, krylov, last)
     };
-    let (flow, inner, _) = run(false);
-    let (both, _, tangent_krylov) = run(true);
+    let (flow, inner, _, _) = run(None);
     println!(
         "{steps} BDF2 steps at {per_period} steps/period: flow {:.2} s/step ({:.1} inner \
-         iterations), flow + tangents {:.2} s/step ({:.1} tangent GMRES iterations); \
-         (flow + tangents) / flow = {:.2}",
+         iterations)",
         flow / steps as f64,
         inner as f64 / steps as f64,
-        both / steps as f64,
-        tangent_krylov as f64 / steps as f64,
-        both / flow
     );
+    let mut reference = None;
+    for tolerance in std::iter::once(settings.tolerance).chain(compared) {
+        let (both, _, krylov, last) = run(Some(TangentSettings {
+            tolerance,
+            ..settings
+        }));
+        println!(
+            "  tangent tolerance {tolerance:e}: flow + tangents {:.2} s/step ({:.1} tangent GMRES \
+             iterations); (flow + tangents) / flow = {:.2}",
+            both / steps as f64,
+            krylov as f64 / steps as f64,
+            both / flow
+        );
+        let last = last.expect("tangents were solved");
+        match reference {
+            None => reference = Some(last),
+            Some(r) => {
+                // The largest relative change among the Cl and Cm derivatives (the Cd ones
+                // are small differences), with its name.
+                let (change, name) = r
+                    .named()
+                    .into_iter()
+                    .zip(last.named())
+                    .filter(|((name, _), _)| !name.starts_with("cd"))
+                    .map(|((name, a), (_, b))| (((b - a) / a).abs(), name))
+                    .fold((0.0, String::new()), |w, c| if c.0 > w.0 { c } else { w });
+                println!(
+                    "    derivatives after the last step against the default: largest \
+                     relative change {change:.1e} ({name})"
+                );
+            }
+        }
+    }
 }

@@ -382,3 +382,14 @@ fn sensitivities_with_the_explicit_scheme_are_bad_input() {
         &["sensitivities.enabled", "bdf2"],
     );
 }
+
+/// The tangent tolerances must lie in (0, 1); the error names the key.
+#[test]
+fn tangent_tolerances_outside_the_unit_interval_are_bad_input() {
+    for (key, value) in [
+        ("sensitivities.tolerance", "0"),
+        ("sensitivities.steady_tolerance", "1.5"),
+    ] {
+        assert_rejected(VALID, &[&format!("{key}={value}")], &[key]);
+    }
+}

@@ -57,6 +57,7 @@ fn steady(kin: Kinematics) -> SteadySolver {
 fn tight() -> TangentSettings {
     TangentSettings {
         tolerance: 1e-11,
+        steady_tolerance: 1e-11,
         ..TangentSettings::default()
     }
 }

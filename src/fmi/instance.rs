@@ -16,7 +16,7 @@ use crate::dynamics::motion::SectionMotion;
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::rom::{MonitorSample, Rom, RomMonitor};
-use crate::sensitivity::{Coefficient, TangentSettings};
+use crate::sensitivity::Coefficient;
 use crate::time::DualTimeSettings;
 
 use super::resources::{Fidelity, Resources, Settings};
@@ -250,12 +250,7 @@ impl Instance {
         };
         // The FMU always carries the tangents: the derivatives are outputs and the monitor
         // needs them.
-        let config = &scenario.sensitivities;
-        let tangents = TangentSettings {
-            tolerance: config.tolerance,
-            krylov_dimension: config.krylov_dimension,
-            max_cycles: config.max_cycles,
-        };
+        let tangents = scenario.sensitivities.solver_settings();
         let dual_time = DualTimeSettings {
             inner_iterations: self.settings.inner_iterations,
             inner_drop_orders: self.settings.inner_drop_orders,

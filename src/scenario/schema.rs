@@ -353,6 +353,9 @@ pub struct SensitivityConfig {
     /// Defect of each tangent equation relative to its forcing at which a solve stops;
     /// default 1e-8, in `(0, 1)`.
     pub tolerance: f64,
+    /// The same for the steady tangents that start a maneuver or end a steady run
+    /// (`sensitivities.steady_tolerance`); default 1e-8, in `(0, 1)`.
+    pub steady_tolerance: f64,
     /// Krylov vectors per GMRES cycle of the tangent solve; default 60, `> 0`.
     pub krylov_dimension: usize,
     /// GMRES cycles per solve at most; default 50, `> 0`.
@@ -371,6 +374,7 @@ impl Default for SensitivityConfig {
         Self {
             enabled: false,
             tolerance: t.tolerance,
+            steady_tolerance: t.steady_tolerance,
             krylov_dimension: t.krylov_dimension,
             max_cycles: t.max_cycles,
             plunge_cross_check: false,
@@ -381,11 +385,17 @@ impl Default for SensitivityConfig {
 impl SensitivityConfig {
     /// The tangent-solver settings, `None` when off.
     pub fn settings(&self) -> Option<TangentSettings> {
-        self.enabled.then_some(TangentSettings {
+        self.enabled.then_some(self.solver_settings())
+    }
+
+    /// The tangent-solver settings of the table, whether or not the sensitivities are on.
+    pub fn solver_settings(&self) -> TangentSettings {
+        TangentSettings {
             tolerance: self.tolerance,
+            steady_tolerance: self.steady_tolerance,
             krylov_dimension: self.krylov_dimension,
             max_cycles: self.max_cycles,
-        })
+        }
     }
 }
 

@@ -241,6 +241,12 @@ impl Scenario {
             sensitivities.tolerance > 0.0 && sensitivities.tolerance < 1.0,
             "the relative tolerance of the tangent solve must lie in (0, 1)",
         )?;
+        real(
+            "sensitivities.steady_tolerance",
+            sensitivities.steady_tolerance,
+            sensitivities.steady_tolerance > 0.0 && sensitivities.steady_tolerance < 1.0,
+            "the relative tolerance of the steady tangent solve must lie in (0, 1)",
+        )?;
         count(
             "sensitivities.krylov_dimension",
             sensitivities.krylov_dimension,

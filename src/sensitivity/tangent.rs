@@ -44,10 +44,13 @@ pub fn zero_tangents(n: usize) -> TangentFields {
 /// Settings of the tangent solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentSettings {
-    /// The defect of every tangent equation must fall below this fraction of the norm of its
-    /// forcing (`dR/dp_g` and the lag term); default 1e-8, which leaves the derivatives of
-    /// the reference case within about 1e-6 of the fully converged ones.
+    /// The defect of every tangent equation of a time step must fall below this fraction of
+    /// the norm of its forcing (`dR/dp_g` and the lag term); default 1e-8.
     pub tolerance: f64,
+    /// The same for the steady tangents (d/dt = 0) that start a maneuver or are the result
+    /// of a steady run; default 1e-8. Without a physical-time term these equations are far
+    /// worse conditioned: on the reference grid a defect of 1e-6 still left Cl_q 1.6 % off.
+    pub steady_tolerance: f64,
     /// Krylov vectors per GMRES cycle; default 60 (with 30 the steady tangents of the
     /// reference grid reached only 1.2e-4 in 1200 iterations each, with 60 1e-8 in about 1600).
     pub krylov_dimension: usize,
@@ -59,6 +62,7 @@ impl Default for TangentSettings {
     fn default() -> Self {
         Self {
             tolerance: 1e-8,
+            steady_tolerance: 1e-8,
             krylov_dimension: 60,
             max_cycles: 50,
         }
@@ -222,6 +226,11 @@ impl TangentSolver {
     ) -> TangentReport {
         let area = &disc.metrics.area;
         let c_time = time.map_or(0.0, |t| t.coefficient);
+        let tolerance = if time.is_some() {
+            self.settings.tolerance
+        } else {
+            self.settings.steady_tolerance
+        };
         self.jacobian.assemble(disc, state, kin, time_term);
         let plain_kin = constant_kinematics(kin);
         let mut report = TangentReport {
@@ -278,14 +287,14 @@ impl TangentSolver {
                     &mut self.defect,
                 );
                 let relative = norm(&self.defect) / reference;
-                if relative <= self.settings.tolerance || cycles >= self.settings.max_cycles {
+                if relative <= tolerance || cycles >= self.settings.max_cycles {
                     report.relative_defect = report.relative_defect.max(relative);
                     break;
                 }
                 for (r, d) in self.rhs.iter_mut().zip(&self.defect) {
                     *r = d.map(|x| -x);
                 }
-                let target = (self.settings.tolerance / relative).min(0.5);
+                let target = (tolerance / relative).min(0.5);
                 let Self {
                     plain,
                     dual_state,
