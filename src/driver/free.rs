@@ -393,6 +393,18 @@ impl Release {
     }
 }
 
+/// Free responses write no checkpoints, so `--resume` is an error.
+fn refuse_resume(options: &RunOptions) -> Result<(), DriverError> {
+    if options.resume {
+        return Err(DriverError::Resume {
+            message: "free-response runs write no checkpoints and cannot be resumed; run \
+                      without --resume"
+                .to_owned(),
+        });
+    }
+    Ok(())
+}
+
 /// Runs a free response with the CFD into `out_dir`.
 pub(super) fn run_free(
     scenario: &Scenario,
@@ -403,13 +415,7 @@ pub(super) fn run_free(
     options: &RunOptions,
 ) -> Result<FreeSummary, DriverError> {
     let start_clock = Instant::now();
-    if options.resume {
-        return Err(DriverError::Resume {
-            message: "free-response runs write no checkpoints and cannot be resumed; run \
-                      without --resume"
-                .to_owned(),
-        });
-    }
+    refuse_resume(options)?;
     let release = Release::new(scenario, free)?;
     let v = scenario.flow.mach;
     let start_kinematics = release.kinematics;
@@ -481,13 +487,7 @@ pub(super) fn run_free_rom(
     options: &RunOptions,
 ) -> Result<FreeSummary, DriverError> {
     let start_clock = Instant::now();
-    if options.resume {
-        return Err(DriverError::Resume {
-            message: "free-response runs write no checkpoints and cannot be resumed; run \
-                      without --resume"
-                .to_owned(),
-        });
-    }
+    refuse_resume(options)?;
     let release = Release::new(scenario, free)?;
     let c0 = rom
         .coefficients(&release.kinematics)

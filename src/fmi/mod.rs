@@ -171,6 +171,28 @@ unsafe fn slice_mut<'a, T>(pointer: *mut T, n: usize, what: &str) -> Result<&'a 
     Ok(unsafe { std::slice::from_raw_parts_mut(pointer, n) })
 }
 
+/// The body of the `fmi2Get*` functions: the value of each reference in `vr` into `value`,
+/// read by `get`; all or nothing.
+unsafe fn get_values<T: Copy>(
+    c: *mut c_void,
+    function: &str,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut T,
+    get: impl Fn(&Instance, u32) -> Result<T, FmuError>,
+) -> c_int {
+    unsafe {
+        call(c, function, |component| {
+            let values: Vec<T> = slice(vr, nvr, "vr")?
+                .iter()
+                .map(|&r| get(&component.instance, r))
+                .collect::<Result<_, _>>()?;
+            slice_mut(value, nvr, "value")?.copy_from_slice(&values);
+            Ok(())
+        })
+    }
+}
+
 /// A string from C, or `None` for a null pointer.
 unsafe fn text(pointer: *const c_char) -> Option<String> {
     // SAFETY: a non-null pointer is a NUL-terminated string (the caller's contract).
@@ -394,17 +416,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut f64,
 ) -> c_int {
-    unsafe {
-        call(c, "fmi2GetReal", |component| {
-            let vrs = slice(vr, nvr, "vr")?;
-            let values: Vec<f64> = vrs
-                .iter()
-                .map(|&r| component.instance.get_real(r))
-                .collect::<Result<_, _>>()?;
-            slice_mut(value, nvr, "value")?.copy_from_slice(&values);
-            Ok(())
-        })
-    }
+    unsafe { get_values(c, "fmi2GetReal", vr, nvr, value, |i, r| i.get_real(r)) }
 }
 
 #[unsafe(no_mangle)]
@@ -414,17 +426,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut c_int,
 ) -> c_int {
-    unsafe {
-        call(c, "fmi2GetInteger", |component| {
-            let vrs = slice(vr, nvr, "vr")?;
-            let values: Vec<c_int> = vrs
-                .iter()
-                .map(|&r| component.instance.get_integer(r))
-                .collect::<Result<_, _>>()?;
-            slice_mut(value, nvr, "value")?.copy_from_slice(&values);
-            Ok(())
-        })
-    }
+    unsafe { get_values(c, "fmi2GetInteger", vr, nvr, value, |i, r| i.get_integer(r)) }
 }
 
 #[unsafe(no_mangle)]
@@ -435,14 +437,8 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     value: *mut c_int,
 ) -> c_int {
     unsafe {
-        call(c, "fmi2GetBoolean", |component| {
-            let vrs = slice(vr, nvr, "vr")?;
-            let values: Vec<c_int> = vrs
-                .iter()
-                .map(|&r| component.instance.get_boolean(r).map(c_int::from))
-                .collect::<Result<_, _>>()?;
-            slice_mut(value, nvr, "value")?.copy_from_slice(&values);
-            Ok(())
+        get_values(c, "fmi2GetBoolean", vr, nvr, value, |i, r| {
+            i.get_boolean(r).map(c_int::from)
         })
     }
 }
@@ -463,14 +459,8 @@ pub unsafe extern "C" fn fmi2GetString(
     value: *mut *const c_char,
 ) -> c_int {
     unsafe {
-        call(c, "fmi2GetString", |component| {
-            let vrs = slice(vr, nvr, "vr")?;
-            let values: Vec<*const c_char> = vrs
-                .iter()
-                .map(|&r| component.instance.get_string(r).map(static_c_string))
-                .collect::<Result<_, _>>()?;
-            slice_mut(value, nvr, "value")?.copy_from_slice(&values);
-            Ok(())
+        get_values(c, "fmi2GetString", vr, nvr, value, |i, r| {
+            i.get_string(r).map(static_c_string)
         })
     }
 }
