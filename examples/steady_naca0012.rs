@@ -5,7 +5,10 @@
 
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::kinematics::Kinematics;
-use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario};
+use aerosens::scenario::Scenario;
+
+/// The steady reference case, `scenarios/naca0012_steady.toml`, the base of these runs.
+const STEADY_REFERENCE: &str = include_str!("../scenarios/naca0012_steady.toml");
 use aerosens::time::SteadySolver;
 
 fn main() -> anyhow::Result<()> {
@@ -13,8 +16,8 @@ fn main() -> anyhow::Result<()> {
     let ni = args.first().map_or("128", String::as_str);
     let nj = args.get(1).map_or("48", String::as_str);
     let scenario = Scenario::from_toml_str_with_overrides(
-        EMBEDDED_DEFAULT_TOML,
-        EMBEDDED_DEFAULT_ORIGIN,
+        STEADY_REFERENCE,
+        "naca0012_steady.toml",
         &[format!("grid.ni={ni}"), format!("grid.nj={nj}")],
     )?;
     let grid = build_grid(&scenario)?;

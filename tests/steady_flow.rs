@@ -6,16 +6,15 @@
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::kinematics::Kinematics;
 use aerosens::loads::ForceCoefficients;
-use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario};
+use aerosens::scenario::Scenario;
+
+/// The steady reference case, `scenarios/naca0012_steady.toml`, the base of these runs.
+const STEADY_REFERENCE: &str = include_str!("../scenarios/naca0012_steady.toml");
 use aerosens::time::SteadySolver;
 
 fn scenario(overrides: &[&str]) -> Scenario {
-    Scenario::from_toml_str_with_overrides(
-        EMBEDDED_DEFAULT_TOML,
-        EMBEDDED_DEFAULT_ORIGIN,
-        overrides,
-    )
-    .expect("valid test scenario")
+    Scenario::from_toml_str_with_overrides(STEADY_REFERENCE, "naca0012_steady.toml", overrides)
+        .expect("valid test scenario")
 }
 
 /// Converges a scenario and returns its coefficients and the residual drop reached.

@@ -11,15 +11,18 @@ use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::flow::{Discretisation, FluxScheme, InnerBoundary, Workspace};
 use aerosens::kinematics::Kinematics;
 use aerosens::maneuver::{Maneuver, Ramp};
-use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario};
+use aerosens::scenario::Scenario;
+
+/// The steady reference case, `scenarios/naca0012_steady.toml`, the base of these runs.
+const STEADY_REFERENCE: &str = include_str!("../scenarios/naca0012_steady.toml");
 use aerosens::sensitivity::tangent::{Dual5, TangentFields, zero_tangents};
 use aerosens::sensitivity::{Parameter, TangentReport, TangentSettings, TangentSolver};
 use aerosens::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver};
 
 fn coarse() -> Scenario {
     Scenario::from_toml_str_with_overrides(
-        EMBEDDED_DEFAULT_TOML,
-        EMBEDDED_DEFAULT_ORIGIN,
+        STEADY_REFERENCE,
+        "naca0012_steady.toml",
         &[
             "grid.ni=48",
             "grid.nj=16",
@@ -491,12 +494,9 @@ fn lift_slope_matches_the_published_data_on_the_fine_grid() {
             format!("grid.trailing_edge_spacing={h}"),
         ];
         let refs: Vec<&str> = overrides.iter().map(String::as_str).collect();
-        let scenario = Scenario::from_toml_str_with_overrides(
-            EMBEDDED_DEFAULT_TOML,
-            EMBEDDED_DEFAULT_ORIGIN,
-            &refs,
-        )
-        .unwrap();
+        let scenario =
+            Scenario::from_toml_str_with_overrides(STEADY_REFERENCE, "naca0012_steady.toml", &refs)
+                .unwrap();
         let grid = build_grid(&scenario).unwrap();
         let disc = build_discretisation(&scenario, &grid);
         let kin = Kinematics::steady(0.5, 1.25f64.to_radians());

@@ -6,7 +6,10 @@
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::kinematics::Kinematics;
 use aerosens::maneuver::{ForcedPitch, Maneuver};
-use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario};
+use aerosens::scenario::Scenario;
+
+/// The steady reference case, `scenarios/naca0012_steady.toml`, the base of these runs.
+const STEADY_REFERENCE: &str = include_str!("../scenarios/naca0012_steady.toml");
 use aerosens::time::{Bdf2, DualTimeSettings, SspRk3, SteadySolver};
 
 fn motion() -> ForcedPitch {
@@ -24,8 +27,8 @@ fn end_time() -> f64 {
 /// The steady pull-up at the initial pitch rate, the start the unsteady driver uses.
 fn initial_flow() -> SteadySolver {
     let scenario = Scenario::from_toml_str_with_overrides(
-        EMBEDDED_DEFAULT_TOML,
-        EMBEDDED_DEFAULT_ORIGIN,
+        STEADY_REFERENCE,
+        "naca0012_steady.toml",
         &[
             "grid.ni=48",
             "grid.nj=16",
