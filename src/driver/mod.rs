@@ -337,6 +337,9 @@ pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
         first_order_iterations: s.first_order_iterations,
         krylov_dimension: s.krylov_dimension,
         preconditioner: match s.preconditioner {
+            scenario::Preconditioner::LineGaussSeidel => {
+                crate::time::Preconditioner::LineGaussSeidel
+            }
             scenario::Preconditioner::BlockGaussSeidel => {
                 crate::time::Preconditioner::BlockGaussSeidel
             }

@@ -6,7 +6,9 @@
 //! by hand. Left out: the second-order reconstruction (its stencil is wider) and the global
 //! coupling of the far-field vortex to the lift. Applied as one symmetric block Gauss-Seidel
 //! sweep, `(D + L) D^-1 (D + U)`, it preconditions the Newton-GMRES iteration far better than
-//! the scalar LU-SGS diagonal.
+//! the scalar LU-SGS diagonal; with `D` the block-tridiagonal matrix of each wall-normal grid
+//! line (line Gauss-Seidel) it also inverts the stiff coupling across the thin cells at the
+//! wall exactly.
 
 use nalgebra::{Const, Matrix4, U1};
 use num_dual::DualSVec64;
@@ -34,31 +36,65 @@ fn block<const N: usize>(rows: &[[f64; N]; 4], offset: usize) -> Matrix4<f64> {
     Matrix4::from_fn(|r, c| rows[r][offset + c])
 }
 
-/// The first-order block Jacobian `area/dt + dR/dU` of a state, with its diagonal inverted.
+/// How the Gauss-Seidel sweep groups the unknowns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Relaxation {
+    /// Cell by cell: each 4 x 4 diagonal block inverted on its own.
+    Point,
+    /// Grid line by grid line outward from the wall: the block-tridiagonal system of each
+    /// wall-normal line solved exactly (Thomas algorithm), the lines swept around the body.
+    /// The strong coupling of the thin cells near the wall, which a point sweep leaves to
+    /// the Krylov iteration, is inverted directly.
+    #[default]
+    Line,
+}
+
+/// The first-order block Jacobian `area/dt + dR/dU` of a state, factored for its
+/// Gauss-Seidel sweep.
 #[derive(Debug, Clone)]
 pub struct BlockJacobian {
     ni: usize,
     nj: usize,
-    diagonal_inverse: Vec<Matrix4<f64>>,
+    relaxation: Relaxation,
+    /// The diagonal block of each cell.
+    diagonal: Vec<Matrix4<f64>>,
+    /// Point: the inverse diagonal. Line: the inverse pivots `P_j^-1` of the line's block LU
+    /// factors, stored line by line (`i nj + j`).
+    pivot_inverse: Vec<Matrix4<f64>>,
+    /// Line: `P_j^-1 U_j`, with `U_j` the block of the outer neighbour (`i nj + j`).
+    pivot_upper: Vec<Matrix4<f64>>,
     /// `[dF/dU_left, dF/dU_right]` of each i-face.
     i_faces: Vec<[Matrix4<f64>; 2]>,
     /// The same for each j-face (`ni (nj + 1)`; the boundary rows are not used).
     j_faces: Vec<[Matrix4<f64>; 2]>,
     /// `dR/dU` of the second cell row in the first, through the extrapolated wall pressure.
     wall_north: Vec<Matrix4<f64>>,
+    /// Line-ordered work space of the line sweep: the solution, and the coupling to the
+    /// next line in the backward sweep.
+    line_scratch: Vec<[f64; 4]>,
+    line_coupling: Vec<[f64; 4]>,
 }
 
 impl BlockJacobian {
     /// Storage for a grid of `ni x nj` cells.
-    pub fn new(ni: usize, nj: usize) -> Self {
+    pub fn new(ni: usize, nj: usize, relaxation: Relaxation) -> Self {
         let zero = Matrix4::zeros();
+        let lines = match relaxation {
+            Relaxation::Point => 0,
+            Relaxation::Line => ni * nj,
+        };
         Self {
             ni,
             nj,
-            diagonal_inverse: vec![zero; ni * nj],
+            relaxation,
+            diagonal: vec![zero; ni * nj],
+            pivot_inverse: vec![zero; ni * nj],
+            pivot_upper: vec![zero; lines],
             i_faces: vec![[zero; 2]; ni * nj],
             j_faces: vec![[zero; 2]; ni * (nj + 1)],
             wall_north: vec![zero; ni],
+            line_scratch: vec![[0.0; 4]; lines],
+            line_coupling: vec![[0.0; 4]; lines],
         }
     }
 
@@ -117,7 +153,7 @@ impl BlockJacobian {
                 InnerBoundary::FarField => Matrix4::zeros(),
             })
             .collect();
-        self.diagonal_inverse
+        self.diagonal
             .par_chunks_mut(ni)
             .enumerate()
             .for_each(|(j, diag)| {
@@ -169,23 +205,197 @@ impl BlockJacobian {
                         let ghost = far_field_state(&gas, &w, &ext, disc.far_normal[i]);
                         a += block(&rows(&flux.flux(&gas, &w, &ghost, n)), 0);
                     }
-                    *d = a.try_inverse().unwrap_or_else(|| {
-                        Matrix4::identity() * (1.0 / time_term[k].max(f64::MIN_POSITIVE))
-                    });
+                    *d = a;
                 }
             });
         self.wall_north = wall_north;
+        self.factor(time_term);
     }
 
-    /// `x = (D + U)^-1 D (D + L)^-1 b`: one symmetric block Gauss-Seidel sweep, one block of
-    /// grid rows per thread (the faces between blocks are left out).
-    pub fn apply(&self, b: &[[f64; 4]], x: &mut [[f64; 4]]) {
+    /// The inverse diagonal (point) or the block LU factors of every wall-normal line (line).
+    /// A singular block, possible only far from any physical state, is replaced by the
+    /// inverse of its time term.
+    fn factor(&mut self, time_term: &[f64]) {
+        let (ni, nj) = (self.ni, self.nj);
+        let invert = |a: &Matrix4<f64>, k: usize| {
+            a.try_inverse().unwrap_or_else(|| {
+                Matrix4::identity() * (1.0 / time_term[k].max(f64::MIN_POSITIVE))
+            })
+        };
+        match self.relaxation {
+            Relaxation::Point => {
+                let diagonal = &self.diagonal;
+                self.pivot_inverse
+                    .par_iter_mut()
+                    .enumerate()
+                    .for_each(|(k, p)| *p = invert(&diagonal[k], k));
+            }
+            Relaxation::Line => {
+                let (diagonal, j_faces, wall_north) =
+                    (&self.diagonal, &self.j_faces, &self.wall_north);
+                self.pivot_inverse
+                    .par_chunks_mut(nj)
+                    .zip(self.pivot_upper.par_chunks_mut(nj))
+                    .enumerate()
+                    .for_each(|(i, (pivot_inverse, pivot_upper))| {
+                        for j in 0..nj {
+                            let k = j * ni + i;
+                            let mut pivot = diagonal[k];
+                            if j > 0 {
+                                pivot += j_faces[k][0] * pivot_upper[j - 1];
+                            }
+                            pivot_inverse[j] = invert(&pivot, k);
+                            if j + 1 < nj {
+                                let mut upper = j_faces[k + ni][1];
+                                if j == 0 {
+                                    upper += wall_north[i];
+                                }
+                                pivot_upper[j] = pivot_inverse[j] * upper;
+                            }
+                        }
+                    });
+            }
+        }
+    }
+
+    /// `x = (D + U)^-1 D (D + L)^-1 b`: one symmetric block Gauss-Seidel sweep, point or
+    /// line by line, split into one part of the grid per thread (the faces between parts are
+    /// left out).
+    pub fn apply(&mut self, b: &[[f64; 4]], x: &mut [[f64; 4]]) {
+        match self.relaxation {
+            Relaxation::Point => self.apply_points(b, x),
+            Relaxation::Line => self.apply_lines(b, x),
+        }
+    }
+
+    /// The point sweep, one block of grid rows per thread.
+    fn apply_points(&self, b: &[[f64; 4]], x: &mut [[f64; 4]]) {
         let (ni, nj) = (self.ni, self.nj);
         let blocks = rayon::current_num_threads().clamp(1, (nj / 4).max(1));
         let rows_per_block = nj.div_ceil(blocks);
         x.par_chunks_mut(rows_per_block * ni)
             .enumerate()
             .for_each(|(blk, x)| self.sweep(b, blk * rows_per_block, x));
+    }
+
+    /// The line sweep, one arc of wall-normal lines per thread. The arcs are turned by half
+    /// an arc so that none ends at the wake cut (`i = 0`), where the grid lines meet behind
+    /// the trailing edge.
+    fn apply_lines(&mut self, b: &[[f64; 4]], x: &mut [[f64; 4]]) {
+        let (ni, nj) = (self.ni, self.nj);
+        let arcs = rayon::current_num_threads().clamp(1, (ni / 8).max(1));
+        let per_arc = ni.div_ceil(arcs);
+        let shift = if arcs > 1 { ni - per_arc / 2 } else { 0 };
+        let mut scratch = std::mem::take(&mut self.line_scratch);
+        let mut coupling = std::mem::take(&mut self.line_coupling);
+        let this = &*self;
+        scratch
+            .par_chunks_mut(per_arc * nj)
+            .zip(coupling.par_chunks_mut(per_arc * nj))
+            .enumerate()
+            .for_each(|(arc, (lines, upper))| {
+                this.sweep_lines(b, arc * per_arc, shift, arcs == 1, lines, &mut upper[..nj]);
+            });
+        x.par_chunks_mut(ni).enumerate().for_each(|(j, row)| {
+            for (i, x) in row.iter_mut().enumerate() {
+                *x = scratch[((i + ni - shift) % ni) * nj + j];
+            }
+        });
+        self.line_scratch = scratch;
+        self.line_coupling = coupling;
+    }
+
+    /// Solves one line's block-tridiagonal system in place: `line` holds the right-hand
+    /// side on entry and the solution on exit.
+    fn solve_line(&self, i: usize, line: &mut [[f64; 4]]) {
+        let (ni, nj) = (self.ni, self.nj);
+        let v = |a: &[f64; 4]| nalgebra::Vector4::from_column_slice(a);
+        let factors = i * nj..(i + 1) * nj;
+        let (pivot_inverse, pivot_upper) = (
+            &self.pivot_inverse[factors.clone()],
+            &self.pivot_upper[factors],
+        );
+        let mut below = nalgebra::Vector4::zeros();
+        for (j, y) in line.iter_mut().enumerate() {
+            let mut r = v(y);
+            if j > 0 {
+                r += self.j_faces[j * ni + i][0] * below;
+            }
+            below = pivot_inverse[j] * r;
+            y.copy_from_slice(below.as_slice());
+        }
+        for j in (0..nj - 1).rev() {
+            let y = v(&line[j]) - pivot_upper[j] * v(&line[j + 1]);
+            line[j].copy_from_slice(y.as_slice());
+        }
+    }
+
+    /// Forward and backward line sweeps over the lines at positions `p0 ..` of the turned
+    /// order (`i = (p + shift) mod ni`), held line by line in `lines`. `closed` couples the
+    /// first and last line of the arc (one arc around the whole body); `upper` is one line
+    /// of work space.
+    fn sweep_lines(
+        &self,
+        b: &[[f64; 4]],
+        p0: usize,
+        shift: usize,
+        closed: bool,
+        lines: &mut [[f64; 4]],
+        upper: &mut [[f64; 4]],
+    ) {
+        let (ni, nj) = (self.ni, self.nj);
+        let count = lines.len() / nj;
+        let line_of = |p: usize| (p0 + p + shift) % ni;
+        let v = |a: &[f64; 4]| nalgebra::Vector4::from_column_slice(a);
+        let add = |x: &mut [f64; 4], y: nalgebra::Vector4<f64>| {
+            for c in 0..4 {
+                x[c] += y[c];
+            }
+        };
+        // (D + L) y = b: the lower neighbours are the west line, and for a closed arc the
+        // east neighbour of the last line.
+        for p in 0..count {
+            let i = line_of(p);
+            let east = (i + 1) % ni;
+            let (done, rest) = lines.split_at_mut(p * nj);
+            let line = &mut rest[..nj];
+            for (j, r) in line.iter_mut().enumerate() {
+                let k = j * ni + i;
+                *r = b[k];
+                if p > 0 {
+                    add(r, self.i_faces[k][0] * v(&done[(p - 1) * nj + j]));
+                }
+                if closed && p + 1 == count && count > 1 {
+                    add(r, -(self.i_faces[j * ni + east][1] * v(&done[j])));
+                }
+            }
+            self.solve_line(i, line);
+        }
+        // (D + U) x = D y, so x = y - D^-1 U x: the upper neighbours are the east line, and
+        // for a closed arc the west neighbour of the first line.
+        for p in (0..count).rev() {
+            let i = line_of(p);
+            let east = (i + 1) % ni;
+            for (j, s) in upper.iter_mut().enumerate() {
+                let k = j * ni + i;
+                *s = [0.0; 4];
+                if p + 1 < count {
+                    add(
+                        s,
+                        self.i_faces[j * ni + east][1] * v(&lines[(p + 1) * nj + j]),
+                    );
+                }
+                if closed && p == 0 && count > 1 {
+                    add(s, -(self.i_faces[k][0] * v(&lines[(count - 1) * nj + j])));
+                }
+            }
+            self.solve_line(i, upper);
+            for (x, z) in lines[p * nj..(p + 1) * nj].iter_mut().zip(upper.iter()) {
+                for c in 0..4 {
+                    x[c] -= z[c];
+                }
+            }
+        }
     }
 
     fn sweep(&self, b: &[[f64; 4]], j0: usize, x: &mut [[f64; 4]]) {
@@ -211,7 +421,7 @@ impl BlockJacobian {
                 if jl > 0 {
                     r += self.j_faces[k][0] * v(&x[k - ni - base]);
                 }
-                store(&mut x[k - base], self.diagonal_inverse[k] * r);
+                store(&mut x[k - base], self.pivot_inverse[k] * r);
             }
         }
         // Upper neighbours: east (i < ni - 1), the periodic west neighbour of i = 0, north.
@@ -233,7 +443,7 @@ impl BlockJacobian {
                     }
                     s += north * v(&x[k + ni - base]);
                 }
-                let y = v(&x[k - base]) - self.diagonal_inverse[k] * s;
+                let y = v(&x[k - base]) - self.pivot_inverse[k] * s;
                 store(&mut x[k - base], y);
             }
         }
@@ -258,7 +468,7 @@ mod tests {
             .map(|k| {
                 let (i, j) = (k % ni, k / ni);
                 let (west, east) = (j * ni + (i + ni - 1) % ni, j * ni + (i + 1) % ni);
-                let d = jac.diagonal_inverse[k].try_inverse().unwrap();
+                let d = jac.diagonal[k];
                 let mut y = d * v(&x[k]);
                 y -= jac.i_faces[k][0] * v(&x[west]);
                 y += jac.i_faces[east][1] * v(&x[east]);
@@ -277,15 +487,20 @@ mod tests {
             .collect()
     }
 
-    /// The assembled blocks are the derivative of the first-order residual: their product
-    /// with a vector equals the dual part of the residual evaluated on `U + eps v`, in every
-    /// cell (interior, wall, far field) of a pitching and plunging frame.
-    #[test]
-    fn blocks_are_the_derivative_of_the_first_order_residual() {
+    /// A perturbed free stream on a small O-grid in a pitching and plunging frame, and a
+    /// vector to multiply.
+    struct Fixture {
+        disc: Discretisation,
+        kin: Kinematics,
+        state: Vec<[f64; 4]>,
+        x: Vec<[f64; 4]>,
+    }
+
+    fn fixture(nj: usize) -> Fixture {
         let section = NacaSection::new(0.12, TrailingEdge::Sharp).unwrap();
         let params = OGridParams {
             ni: 16,
-            nj: 4,
+            nj,
             far_field_radius: 5.0,
             wall_spacing: 0.02,
             leading_edge_spacing: 0.02,
@@ -306,7 +521,6 @@ mod tests {
             q_dot: 0.01,
             ..Kinematics::steady(0.5, 0.05)
         };
-        let n = grid.cell_count();
         let state: Vec<[f64; 4]> = disc
             .free_stream(&kin)
             .iter()
@@ -316,7 +530,7 @@ mod tests {
                 [u[0] * s, u[1] * s, u[2] * s * s, u[3] * s]
             })
             .collect();
-        let x: Vec<[f64; 4]> = (0..n)
+        let x: Vec<[f64; 4]> = (0..grid.cell_count())
             .map(|k| {
                 let t = k as f64;
                 [
@@ -327,8 +541,93 @@ mod tests {
                 ]
             })
             .collect();
-        let mut jac = BlockJacobian::new(grid.ni, grid.nj);
-        jac.assemble(&disc, &state, &kin, &vec![0.0; n]);
+        Fixture {
+            disc,
+            kin,
+            state,
+            x,
+        }
+    }
+
+    fn assembled(f: &Fixture, relaxation: Relaxation, time_term: f64) -> BlockJacobian {
+        let (ni, nj) = (f.disc.ni(), f.disc.nj());
+        let mut jac = BlockJacobian::new(ni, nj, relaxation);
+        jac.assemble(&f.disc, &f.state, &f.kin, &vec![time_term; ni * nj]);
+        jac
+    }
+
+    fn largest_difference(a: &[[f64; 4]], b: &[[f64; 4]]) -> f64 {
+        a.as_flattened()
+            .iter()
+            .zip(b.as_flattened())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Without the coupling around the body the line sweep is the exact inverse: each
+    /// wall-normal line, wall and far-field blocks included, solved by its block LU factors.
+    #[test]
+    fn line_sweep_inverts_uncoupled_lines_exactly() {
+        let f = fixture(12);
+        let mut jac = assembled(&f, Relaxation::Line, 50.0);
+        for faces in &mut jac.i_faces {
+            *faces = [Matrix4::zeros(); 2];
+        }
+        let mut solution = vec![[0.0; 4]; f.x.len()];
+        jac.apply(&f.x, &mut solution);
+        let back = multiply(&jac, &solution);
+        let error = largest_difference(&back, &f.x);
+        assert!(error < 1e-11, "A (line sweep b) - b = {error:e}");
+    }
+
+    /// On one thread, with the wall-normal coupling removed, every line is one cell and the
+    /// line sweep is the point sweep, the coupling around the body (the periodic wrap at the
+    /// wake cut included) in the same order: both give the same vector to round-off.
+    #[test]
+    fn line_sweep_of_single_cell_lines_is_the_point_sweep() {
+        let f = fixture(2);
+        let single = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let swept = |relaxation| {
+            let mut jac = assembled(&f, relaxation, 50.0);
+            for faces in &mut jac.j_faces {
+                *faces = [Matrix4::zeros(); 2];
+            }
+            jac.wall_north.fill(Matrix4::zeros());
+            jac.factor(&vec![50.0; f.x.len()]);
+            let mut out = vec![[0.0; 4]; f.x.len()];
+            single.install(|| jac.apply(&f.x, &mut out));
+            out
+        };
+        let (point, line) = (swept(Relaxation::Point), swept(Relaxation::Line));
+        let scale = point
+            .as_flattened()
+            .iter()
+            .map(|x| x.abs())
+            .fold(0.0, f64::max);
+        let error = largest_difference(&point, &line);
+        assert!(
+            error < 1e-13 * scale,
+            "point and line sweeps differ by {error:e}"
+        );
+    }
+
+    /// The assembled blocks are the derivative of the first-order residual: their product
+    /// with a vector equals the dual part of the residual evaluated on `U + eps v`, in every
+    /// cell (interior, wall, far field) of a pitching and plunging frame.
+    #[test]
+    fn blocks_are_the_derivative_of_the_first_order_residual() {
+        let f = fixture(4);
+        let jac = assembled(&f, Relaxation::Point, 0.0);
+        let Fixture {
+            disc,
+            kin,
+            state,
+            x,
+        } = f;
+        let n = state.len();
         let blocks = multiply(&jac, &x);
 
         let dual_state: Vec<[Dual64; 4]> = state

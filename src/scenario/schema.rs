@@ -263,7 +263,7 @@ pub struct SolverConfig {
     /// Krylov vectors of each Newton-GMRES step; default 20. 0 makes every iteration a
     /// single LU-SGS sweep pair.
     pub krylov_dimension: usize,
-    /// Preconditioner of the Newton-GMRES steps; default [`Preconditioner::BlockGaussSeidel`].
+    /// Preconditioner of the Newton-GMRES steps; default [`Preconditioner::LineGaussSeidel`].
     pub preconditioner: Preconditioner,
     /// Worker threads; default 0, meaning all cores.
     pub threads: usize,
@@ -286,6 +286,7 @@ impl Default for SolverConfig {
             first_order_iterations: steady.first_order_iterations,
             krylov_dimension: steady.krylov_dimension,
             preconditioner: match steady.preconditioner {
+                crate::time::Preconditioner::LineGaussSeidel => Preconditioner::LineGaussSeidel,
                 crate::time::Preconditioner::BlockGaussSeidel => Preconditioner::BlockGaussSeidel,
                 crate::time::Preconditioner::LuSgs => Preconditioner::LuSgs,
             },
@@ -298,7 +299,10 @@ impl Default for SolverConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Preconditioner {
-    /// Symmetric Gauss-Seidel with the first-order block Jacobian.
+    /// Symmetric line Gauss-Seidel with the first-order block Jacobian, each wall-normal
+    /// grid line solved exactly.
+    LineGaussSeidel,
+    /// Symmetric point Gauss-Seidel with the first-order block Jacobian.
     BlockGaussSeidel,
     /// LU-SGS (scalar diagonal, no stored Jacobian).
     LuSgs,
@@ -395,6 +399,7 @@ impl SensitivityConfig {
             steady_tolerance: self.steady_tolerance,
             krylov_dimension: self.krylov_dimension,
             max_cycles: self.max_cycles,
+            ..TangentSettings::default()
         }
     }
 }

@@ -99,6 +99,7 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
         solver.cfl_max,
         {
             let sweeps = match solver.preconditioner {
+                super::Preconditioner::LineGaussSeidel => "line Gauss-Seidel",
                 super::Preconditioner::BlockGaussSeidel => "block Gauss-Seidel",
                 super::Preconditioner::LuSgs => "LU-SGS",
             };

@@ -23,7 +23,7 @@ use nalgebra::{Const, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64};
 use rayon::prelude::*;
 
-use crate::flow::jacobian::BlockJacobian;
+use crate::flow::jacobian::{BlockJacobian, Relaxation};
 use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
@@ -56,6 +56,8 @@ pub struct TangentSettings {
     pub krylov_dimension: usize,
     /// Largest number of GMRES cycles; default 50.
     pub max_cycles: usize,
+    /// The sweep of the block Jacobian that preconditions GMRES; default line by line.
+    pub relaxation: Relaxation,
 }
 
 impl Default for TangentSettings {
@@ -65,6 +67,7 @@ impl Default for TangentSettings {
             steady_tolerance: 1e-8,
             krylov_dimension: 60,
             max_cycles: 50,
+            relaxation: Relaxation::default(),
         }
     }
 }
@@ -189,7 +192,7 @@ impl TangentSolver {
             plain: disc.workspace(),
             dual_state: vec![zero; n],
             dual_res: vec![zero; n],
-            jacobian: BlockJacobian::new(disc.ni(), disc.nj()),
+            jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation),
             gmres: Gmres::new(4 * n, settings.krylov_dimension),
             defect: vec![[0.0; 4]; n],
             rhs: vec![[0.0; 4]; n],

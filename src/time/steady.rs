@@ -11,22 +11,24 @@
 //! With `krylov_dimension > 0` each iteration is instead an inexact Newton step of pseudo-time
 //! continuation, `(area/dt + dR/dU) dU = -R(U)`, solved by GMRES with the exact Jacobian-vector
 //! product `dR/dU v = (R(U + e v) - R(U)) / e` (finite difference of the one residual), right
-//! preconditioned by symmetric block Gauss-Seidel sweeps of the first-order block Jacobian
-//! ([`Preconditioner::BlockGaussSeidel`], the default) or by the LU-SGS sweeps above (Luo,
-//! Baum and Lohner 1998).
+//! preconditioned by a symmetric Gauss-Seidel sweep of the first-order block Jacobian, line by
+//! wall-normal line ([`Preconditioner::LineGaussSeidel`], the default) or cell by cell
+//! ([`Preconditioner::BlockGaussSeidel`]), or by the LU-SGS sweeps above (Luo, Baum and Lohner
+//! 1998).
 //!
 //! The same iteration converges the inner problems of dual time stepping: with a physical-time
 //! term `area (c U + h)` added to the residual (BDF2: `c = 3/(2 dt)`,
 //! `h = (-4 U^n + U^(n-1)) / (2 dt)`), see [`SteadySolver::set_physical_time`].
 //!
-//! Both cores: the grid rows are split into one block per thread; each block is swept on its
-//! own and the faces between blocks are treated explicitly (block Jacobi between the blocks).
+//! Both cores: the grid is split into one block per thread (arcs of grid lines for the line
+//! sweep, bands of grid rows otherwise); each block is swept on its own and the faces between
+//! blocks are treated explicitly (block Jacobi between the blocks).
 
 use num_dual::Dual64;
 use rayon::prelude::*;
 
 use crate::flow::flux::{euler_flux, face_length};
-use crate::flow::jacobian::BlockJacobian;
+use crate::flow::jacobian::{BlockJacobian, Relaxation};
 use crate::flow::reconstruction::Reconstruction;
 use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
@@ -63,12 +65,26 @@ pub struct SteadySettings {
 /// How the implicit operator is approximately inverted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Preconditioner {
-    /// Symmetric Gauss-Seidel with the exact first-order block Jacobian
-    /// ([`BlockJacobian`]), assembled every iteration.
+    /// Symmetric line Gauss-Seidel with the exact first-order block Jacobian
+    /// ([`BlockJacobian`]), assembled every iteration: each wall-normal grid line solved
+    /// exactly.
     #[default]
+    LineGaussSeidel,
+    /// Symmetric point Gauss-Seidel with the same Jacobian.
     BlockGaussSeidel,
     /// LU-SGS: scalar diagonal, Rusanov off-diagonal blocks, no storage.
     LuSgs,
+}
+
+impl Preconditioner {
+    /// The relaxation of the block Jacobian's sweep, if the preconditioner has one.
+    pub fn relaxation(self) -> Option<Relaxation> {
+        match self {
+            Self::LineGaussSeidel => Some(Relaxation::Line),
+            Self::BlockGaussSeidel => Some(Relaxation::Point),
+            Self::LuSgs => None,
+        }
+    }
 }
 
 impl Default for SteadySettings {
@@ -165,8 +181,10 @@ impl SteadySolver {
             rhs: vec![[0.0; 4]; n],
             pseudo_time: vec![0.0; n],
         });
-        let jacobian = (settings.preconditioner == Preconditioner::BlockGaussSeidel)
-            .then(|| BlockJacobian::new(ni, nj));
+        let jacobian = settings
+            .preconditioner
+            .relaxation()
+            .map(|r| BlockJacobian::new(ni, nj, r));
         Self {
             newton,
             jacobian,
@@ -401,8 +419,8 @@ impl SteadySolver {
             omega: self.settings.omega,
         };
         let state = &self.state;
-        let jacobian = self.jacobian.as_ref();
-        let precondition_cells = |v: &[[f64; 4]], out: &mut [[f64; 4]]| match jacobian {
+        let mut jacobian = self.jacobian.as_mut();
+        let mut precondition_cells = |v: &[[f64; 4]], out: &mut [[f64; 4]]| match &mut jacobian {
             Some(j) => j.apply(v, out),
             None => sweep.apply(state, v, out),
         };
