@@ -55,7 +55,8 @@ pub struct SteadySettings {
     /// Krylov vectors of the Newton-GMRES step; 0 makes each iteration one plain LU-SGS
     /// step. Default 20.
     pub krylov_dimension: usize,
-    /// Relative residual the GMRES solve stops at (inexact Newton forcing term); default 0.05.
+    /// Relative residual (of `R / area`) the GMRES solve stops at (inexact Newton forcing
+    /// term); default 0.1.
     pub krylov_tolerance: f64,
     /// The preconditioner (and, without Krylov vectors, the stationary iteration); default
     /// [`Preconditioner::BlockGaussSeidel`].
@@ -98,7 +99,7 @@ impl Default for SteadySettings {
             first_order_iterations: 0,
             omega: 1.0,
             krylov_dimension: 20,
-            krylov_tolerance: 0.05,
+            krylov_tolerance: 0.1,
             preconditioner: Preconditioner::default(),
         }
     }
@@ -180,6 +181,7 @@ impl SteadySolver {
             workspace: disc.workspace(),
             rhs: vec![[0.0; 4]; n],
             pseudo_time: vec![0.0; n],
+            area_weighted: vec![[0.0; 4]; n],
         });
         let jacobian = settings
             .preconditioner
@@ -429,14 +431,17 @@ impl SteadySolver {
             precondition_cells(&rhs, &mut self.delta);
             return 0;
         };
-        for (b, r) in nk.rhs.iter_mut().zip(&self.res) {
-            *b = r.map(|x| -x);
+        // GMRES minimises the 2-norm of `R / area`, the norm the iteration's convergence is
+        // judged by: unscaled, the large far-field cells dominate, and a solve that meets its
+        // tolerance can leave the residual of the thin wall cells as it was.
+        let area = &self.disc.metrics.area;
+        for ((b, r), a) in nk.rhs.iter_mut().zip(&self.res).zip(area) {
+            *b = r.map(|x| -x / a);
         }
         let res = &self.res;
         let disc = &self.disc;
         let kinematics = &self.kinematics;
         let physical_time = self.physical_time.as_ref();
-        let area = &self.disc.metrics.area;
         // The residual difference below carries the physical-time term; add only the
         // pseudo-time part of the diagonal.
         let NewtonKrylov {
@@ -446,6 +451,7 @@ impl SteadySolver {
             workspace,
             rhs,
             pseudo_time,
+            area_weighted,
         } = nk;
         let physical = physical_time.map_or(0.0, |t| t.coefficient);
         for ((p, t), a) in pseudo_time.iter_mut().zip(&self.time_term).zip(area) {
@@ -476,12 +482,16 @@ impl SteadySolver {
             let out = out.as_chunks_mut::<4>().0;
             for k in 0..out.len() {
                 for c in 0..4 {
-                    out[k][c] = pseudo_time[k] * v[k][c] + (perturbed_res[k][c] - res[k][c]) / eps;
+                    let product = (perturbed_res[k][c] - res[k][c]) / eps;
+                    out[k][c] = pseudo_time[k] / area[k] * v[k][c] + product / area[k];
                 }
             }
         };
         let precondition = |v: &[f64], out: &mut [f64]| {
-            precondition_cells(v.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
+            for ((s, v), a) in area_weighted.iter_mut().zip(v.as_chunks::<4>().0).zip(area) {
+                *s = v.map(|x| x * a);
+            }
+            precondition_cells(area_weighted, out.as_chunks_mut::<4>().0);
         };
         let report = gmres.solve(
             rhs.as_flattened(),
@@ -565,6 +575,8 @@ struct NewtonKrylov {
     workspace: Workspace<f64>,
     rhs: Vec<[f64; 4]>,
     pseudo_time: Vec<f64>,
+    /// `area v` of a vector `v` of the area-scaled system, for the preconditioner.
+    area_weighted: Vec<[f64; 4]>,
 }
 
 impl Sweep<'_> {
