@@ -44,12 +44,16 @@ pub fn zero_tangents(n: usize) -> TangentFields {
 /// Settings of the tangent solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentSettings {
-    /// The defect of every tangent equation of a time step must fall below this fraction of
-    /// the norm of its forcing (`dR/dp_g` and the lag term); default 1e-8.
+    /// The defect of every tangent equation of a time step, per unit area like the flow's
+    /// residual, must fall below this fraction of the norm of its forcing (`dR/dp_g` and the
+    /// lag term); default 1e-2. From an extrapolated start each step needs little: on the
+    /// reference grid, after 32 steps at 128 per period, every derivative at 1e-2 was within
+    /// 7e-5 (relative) of a solve to 1e-9.
     pub tolerance: f64,
     /// The same for the steady tangents (d/dt = 0) that start a maneuver or are the result
-    /// of a steady run; default 1e-8. Without a physical-time term these equations are far
-    /// worse conditioned: on the reference grid a defect of 1e-6 still left Cl_q 1.6 % off.
+    /// of a steady run; default 1e-8. These start from zero and, without a physical-time term,
+    /// are far worse conditioned: on the reference grid 1e-4 left Cl_qdot 0.07 % off and cost
+    /// 63 % of the iterations of 1e-8.
     pub steady_tolerance: f64,
     /// Krylov vectors per GMRES cycle; default 60 (with 30 the steady tangents of the
     /// reference grid reached only 1.2e-4 in 1200 iterations each, with 60 1e-8 in about 1600).
@@ -63,7 +67,7 @@ pub struct TangentSettings {
 impl Default for TangentSettings {
     fn default() -> Self {
         Self {
-            tolerance: 1e-8,
+            tolerance: 1e-2,
             steady_tolerance: 1e-8,
             krylov_dimension: 60,
             max_cycles: 50,
@@ -170,6 +174,8 @@ pub struct TangentSolver {
     defect: Vec<[f64; 4]>,
     rhs: Vec<[f64; 4]>,
     correction: Vec<[f64; 4]>,
+    /// `area z` of a vector `z` of the area-scaled system, for the preconditioner.
+    area_weighted: Vec<[f64; 4]>,
 }
 
 /// The order of the solves: each lagging tangent after the one it lags.
@@ -197,6 +203,7 @@ impl TangentSolver {
             defect: vec![[0.0; 4]; n],
             rhs: vec![[0.0; 4]; n],
             correction: vec![[0.0; 4]; n],
+            area_weighted: vec![[0.0; 4]; n],
         }
     }
 
@@ -305,6 +312,7 @@ impl TangentSolver {
                     jacobian,
                     gmres,
                     correction,
+                    area_weighted,
                     ..
                 } = self;
                 let apply = |z: &[f64], out: &mut [f64]| {
@@ -314,12 +322,16 @@ impl TangentSolver {
                     let out = out.as_chunks_mut::<4>().0;
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
                         *o = std::array::from_fn(|c| {
-                            area[k] * c_time * z[k][c] + dual_res[k][c].eps
+                            c_time * z[k][c] + dual_res[k][c].eps / area[k]
                         });
                     });
                 };
                 let precondition = |z: &[f64], out: &mut [f64]| {
-                    jacobian.apply(z.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
+                    for ((w, z), a) in area_weighted.iter_mut().zip(z.as_chunks::<4>().0).zip(area)
+                    {
+                        *w = z.map(|x| x * a);
+                    }
+                    jacobian.apply(area_weighted, out.as_chunks_mut::<4>().0);
                 };
                 let k = gmres.solve(
                     self.rhs.as_flattened(),
@@ -379,7 +391,9 @@ fn seed_one(state: &[[f64; 4]], v: &[[f64; 4]], out: &mut [[Dual64; 4]]) {
         .for_each(|(d, (u, v))| *d = std::array::from_fn(|c| Dual64::new(u[c], v[c])));
 }
 
-/// The defect of one tangent equation, `area (c v + h + v_lag) + eps-part of R`, into `out`.
+/// The defect of one tangent equation per unit area, `c v + h + v_lag + (eps-part of R) / area`,
+/// into `out`: measured like the flow's residual, so that the thin wall cells, which carry the
+/// loads, count as much as the large far-field cells.
 fn defect(
     area: &[f64],
     c_time: f64,
@@ -398,7 +412,7 @@ fn defect(
             if let Some(l) = lag {
                 t += l[k][c];
             }
-            area[k] * t + res[k][c].eps
+            t + res[k][c].eps / area[k]
         });
     });
 }
