@@ -480,7 +480,7 @@ fn unsteady_tangents_are_the_derivatives_of_the_maneuver() {
 /// within 2 % of the slope derived from the published converged lift, 8.24 per radian.
 /// Run with `cargo test --release --test tangents -- --ignored --nocapture`.
 #[test]
-#[ignore = "validation run: tens of minutes on two cores"]
+#[ignore = "validation run: minutes on two cores"]
 fn lift_slope_matches_the_published_data_on_the_fine_grid() {
     const PUBLISHED_SLOPE: f64 = 8.24;
     const CHORD: f64 = 1.008930411365;
@@ -500,6 +500,7 @@ fn lift_slope_matches_the_published_data_on_the_fine_grid() {
         let grid = build_grid(&scenario).unwrap();
         let disc = build_discretisation(&scenario, &grid);
         let kin = Kinematics::steady(0.5, 1.25f64.to_radians());
+        let start = std::time::Instant::now();
         let mut flow = SteadySolver::new(disc, kin, steady_settings(&scenario));
         loop {
             let report = flow.iterate().unwrap();
@@ -507,10 +508,32 @@ fn lift_slope_matches_the_published_data_on_the_fine_grid() {
                 break;
             }
         }
-        let (report, _) = steady_tangents(&flow);
+        let flow_seconds = start.elapsed().as_secs_f64();
+        // The default tolerance: the validation is of the method as users run it.
+        let settings = TangentSettings::default();
+        let disc = flow.discretisation();
+        let mut tangents = zero_tangents(flow.state().len());
+        let report = TangentSolver::new(disc, settings).solve(
+            disc,
+            flow.state(),
+            flow.kinematics(),
+            None,
+            flow.time_term(),
+            &mut tangents,
+        );
+        assert!(
+            report.relative_defect <= settings.steady_tolerance,
+            "{ni}x{nj}: steady tangents not converged: {report:?}"
+        );
         let slope = report.coefficient_tangents.cl[0] * CHORD;
         let error = (slope - PUBLISHED_SLOPE) / PUBLISHED_SLOPE * 100.0;
-        println!("{ni}x{nj}: Cl_alpha = {slope:.4} per rad ({error:+.2} % from {PUBLISHED_SLOPE})");
+        println!(
+            "{ni}x{nj}: Cl_alpha = {slope:.4} per rad ({error:+.2} % from {PUBLISHED_SLOPE}); \
+             flow {flow_seconds:.0} s, tangents {:.0} s ({} GMRES iterations, defect {:.1e})",
+            start.elapsed().as_secs_f64() - flow_seconds,
+            report.krylov_iterations,
+            report.relative_defect
+        );
         if ni == 600 {
             assert!(error.abs() < 2.0, "{slope}");
         }

@@ -16,7 +16,9 @@
 //! evaluation with a one-direction dual (`U + eps U_g`, `p_g + eps`); each equation is solved
 //! in turn, a lagging tangent after the one it lags, by restarted GMRES with the exact
 //! Jacobian-vector product (the same evaluation with unseeded parameters) preconditioned by
-//! the block Gauss-Seidel sweep of the first-order block Jacobian. The force-coefficient
+//! the block Gauss-Seidel sweep of the first-order block Jacobian; a steady solve adds the
+//! flow's last pseudo-time term to the operator GMRES inverts (pseudo-transient continuation,
+//! as the flow itself converges), which leaves its solution unchanged. The force-coefficient
 //! derivatives come from one five-direction evaluation of the force integral.
 
 use nalgebra::{Const, SVector, U1};
@@ -51,9 +53,8 @@ pub struct TangentSettings {
     /// 7e-5 (relative) of a solve to 1e-9.
     pub tolerance: f64,
     /// The same for the steady tangents (d/dt = 0) that start a maneuver or are the result
-    /// of a steady run; default 1e-8. These start from zero and, without a physical-time term,
-    /// are far worse conditioned: on the reference grid 1e-4 left Cl_qdot 0.07 % off and cost
-    /// 63 % of the iterations of 1e-8.
+    /// of a steady run, with the defect not scaled per unit area; default 1e-8. These start
+    /// from zero and, without a physical-time term, are far worse conditioned.
     pub steady_tolerance: f64,
     /// Krylov vectors per GMRES cycle; default 60 (with 30 the steady tangents of the
     /// reference grid reached only 1.2e-4 in 1200 iterations each, with 60 1e-8 in about 1600).
@@ -174,9 +175,16 @@ pub struct TangentSolver {
     defect: Vec<[f64; 4]>,
     rhs: Vec<[f64; 4]>,
     correction: Vec<[f64; 4]>,
-    /// `area z` of a vector `z` of the area-scaled system, for the preconditioner.
+    /// The vector the preconditioner sweeps: `area z` for a vector `z` of a system scaled per
+    /// unit area, `z` itself otherwise.
     area_weighted: Vec<[f64; 4]>,
+    /// The time term per unit area of the operator GMRES inverts: the physical-time
+    /// coefficient in a time step, the flow's pseudo-time term in a steady solve.
+    operator_time: Vec<f64>,
 }
+
+/// The forcing term of each correction of a steady solve (the flow's default).
+const STEADY_FORCING: f64 = 0.1;
 
 /// The order of the solves: each lagging tangent after the one it lags.
 const SOLVE_ORDER: [Parameter; 5] = [
@@ -204,6 +212,7 @@ impl TangentSolver {
             rhs: vec![[0.0; 4]; n],
             correction: vec![[0.0; 4]; n],
             area_weighted: vec![[0.0; 4]; n],
+            operator_time: vec![0.0; n],
         }
     }
 
@@ -236,6 +245,20 @@ impl TangentSolver {
     ) -> TangentReport {
         let area = &disc.metrics.area;
         let c_time = time.map_or(0.0, |t| t.coefficient);
+        let steady = time.is_none();
+        // Time steps measure their defects per unit area, like the flow's residual, so that
+        // the thin wall cells that carry the loads count as much as the far-field cells (the
+        // same accuracy for fewer iterations than unscaled). Steady solves do not: on the
+        // 600 x 200 grid the alpha tangent then stalled at 0.9 of its forcing, while unscaled
+        // it converges.
+        let per_area = !steady;
+        for (o, (t, a)) in self
+            .operator_time
+            .iter_mut()
+            .zip(time_term.iter().zip(area))
+        {
+            *o = if steady { t / a } else { c_time };
+        }
         let tolerance = if time.is_some() {
             self.settings.tolerance
         } else {
@@ -274,6 +297,7 @@ impl TangentSolver {
                 None,
                 lag,
                 &self.dual_res,
+                per_area,
                 &mut self.defect,
             );
             let forcing = norm(&self.defect);
@@ -294,6 +318,7 @@ impl TangentSolver {
                     history,
                     lag,
                     &self.dual_res,
+                    per_area,
                     &mut self.defect,
                 );
                 let relative = norm(&self.defect) / reference;
@@ -304,7 +329,15 @@ impl TangentSolver {
                 for (r, d) in self.rhs.iter_mut().zip(&self.defect) {
                     *r = d.map(|x| -x);
                 }
-                let target = (tolerance / relative).min(0.5);
+                // A steady solve is a pseudo-transient continuation like the flow's: each
+                // correction solves `(area/dtau + dR/dU) c = -defect` with the flow's last
+                // pseudo-time term, to the flow's forcing term, which keeps the slow
+                // far-field modes of fine grids within reach of restarted GMRES.
+                let target = if steady {
+                    (tolerance / relative).clamp(STEADY_FORCING, 0.5)
+                } else {
+                    (tolerance / relative).min(0.5)
+                };
                 let Self {
                     plain,
                     dual_state,
@@ -313,6 +346,7 @@ impl TangentSolver {
                     gmres,
                     correction,
                     area_weighted,
+                    operator_time,
                     ..
                 } = self;
                 let apply = |z: &[f64], out: &mut [f64]| {
@@ -322,14 +356,15 @@ impl TangentSolver {
                     let out = out.as_chunks_mut::<4>().0;
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
                         *o = std::array::from_fn(|c| {
-                            c_time * z[k][c] + dual_res[k][c].eps / area[k]
+                            let d = area[k] * operator_time[k] * z[k][c] + dual_res[k][c].eps;
+                            if per_area { d / area[k] } else { d }
                         });
                     });
                 };
                 let precondition = |z: &[f64], out: &mut [f64]| {
                     for ((w, z), a) in area_weighted.iter_mut().zip(z.as_chunks::<4>().0).zip(area)
                     {
-                        *w = z.map(|x| x * a);
+                        *w = if per_area { z.map(|x| x * a) } else { *z };
                     }
                     jacobian.apply(area_weighted, out.as_chunks_mut::<4>().0);
                 };
@@ -391,9 +426,9 @@ fn seed_one(state: &[[f64; 4]], v: &[[f64; 4]], out: &mut [[Dual64; 4]]) {
         .for_each(|(d, (u, v))| *d = std::array::from_fn(|c| Dual64::new(u[c], v[c])));
 }
 
-/// The defect of one tangent equation per unit area, `c v + h + v_lag + (eps-part of R) / area`,
-/// into `out`: measured like the flow's residual, so that the thin wall cells, which carry the
-/// loads, count as much as the large far-field cells.
+/// The defect of one tangent equation, `area (c v + h + v_lag) + eps-part of R`, into `out`,
+/// divided by the cell area when `per_area`.
+#[allow(clippy::too_many_arguments)]
 fn defect(
     area: &[f64],
     c_time: f64,
@@ -401,6 +436,7 @@ fn defect(
     history: Option<&[[f64; 4]]>,
     lag: Option<&[[f64; 4]]>,
     res: &[[Dual64; 4]],
+    per_area: bool,
     out: &mut [[f64; 4]],
 ) {
     out.par_iter_mut().enumerate().for_each(|(k, d)| {
@@ -412,7 +448,8 @@ fn defect(
             if let Some(l) = lag {
                 t += l[k][c];
             }
-            t + res[k][c].eps / area[k]
+            let d = area[k] * t + res[k][c].eps;
+            if per_area { d / area[k] } else { d }
         });
     });
 }
