@@ -1,7 +1,8 @@
 //! Cost of the sensitivities on the reference case (NACA 0012, 300 x 100, M = 0.5, pitching
 //! about the quarter chord, alpha = 5 + 0.2 sin(2 V k t) deg, k = 0.0814): wall time of
 //! BDF2 steps with the five tangents against the same steps of the flow alone, measured in
-//! the same run from the same steady start, and the same ratio for the steady start itself.
+//! the same run from the same steady start (the runs advance in lockstep, a step of each in
+//! turn), and the same ratio for the steady start itself.
 //! With a TOLERANCE, the steps are also run with that tolerance for the time steps' tangents,
 //! and the derivatives after the last step are compared with those at the default: what the
 //! cheaper tolerance costs in accuracy, measured in the same run.
@@ -71,26 +72,47 @@ fn main() {
 
     let dt = maneuver.period().expect("periodic") / per_period as f64;
     let v = maneuver.kinematics(0.0).v;
-    let run = |tangents: Option<TangentSettings>| {
-        let mut bdf2 = Bdf2::new(steady.clone(), DualTimeSettings::default());
-        if let Some(t) = tangents {
-            let solver = TangentSolver::new(steady.discretisation(), t);
-            bdf2 = bdf2.with_sensitivities(Sensitivities::new(solver, fields.clone()));
-        }
-        let (mut seconds, mut inner, mut krylov, mut last) = (0.0, 0, 0, None);
-        for n in 1..=steps {
+    // The runs advance in lockstep, one step of each in turn, so that a change of the
+    // machine's load during the benchmark falls on all of them alike.
+    let tolerances: Vec<f64> = std::iter::once(settings.tolerance)
+        .chain(compared)
+        .collect();
+    let mut runs: Vec<Bdf2> = std::iter::once(None)
+        .chain(tolerances.iter().map(|&tolerance| {
+            Some(TangentSettings {
+                tolerance,
+                ..settings
+            })
+        }))
+        .map(|tangents| {
+            let bdf2 = Bdf2::new(steady.clone(), DualTimeSettings::default());
+            match tangents {
+                None => bdf2,
+                Some(t) => {
+                    let solver = TangentSolver::new(steady.discretisation(), t);
+                    bdf2.with_sensitivities(Sensitivities::new(solver, fields.clone()))
+                }
+            }
+        })
+        .collect();
+    let mut seconds = vec![0.0; runs.len()];
+    let mut krylov = vec![0; runs.len()];
+    let mut inner = 0;
+    let mut last = vec![None; runs.len()];
+    for n in 1..=steps {
+        let kin = maneuver.kinematics(n as f64 * dt);
+        for (r, bdf2) in runs.iter_mut().enumerate() {
             let t = Instant::now();
-            let r = bdf2
-                .step(&maneuver.kinematics(n as f64 * dt), dt)
-                .expect("step");
-            seconds += t.elapsed().as_secs_f64();
-            inner += r.inner_iterations;
-            krylov += r.tangents.as_ref().map_or(0, |t| t.krylov_iterations);
-            last = r.tangents.map(|t| t.derivatives(v));
+            let report = bdf2.step(&kin, dt).expect("step");
+            seconds[r] += t.elapsed().as_secs_f64();
+            if r == 0 {
+                inner += report.inner_iterations;
+            }
+            krylov[r] += report.tangents.as_ref().map_or(0, |t| t.krylov_iterations);
+            last[r] = report.tangents.map(|t| t.derivatives(v));
         }
-        (seconds, inner, krylov, last)
-    };
-    let (flow, inner, _, _) = run(None);
+    }
+    let flow = seconds[0];
     println!(
         "{steps} BDF2 steps at {per_period} steps/period: flow {:.2} s/step ({:.1} inner \
          iterations)",
@@ -98,22 +120,19 @@ fn main() {
         inner as f64 / steps as f64,
     );
     let mut reference = None;
-    for tolerance in std::iter::once(settings.tolerance).chain(compared) {
-        let (both, _, krylov, last) = run(Some(TangentSettings {
-            tolerance,
-            ..settings
-        }));
+    for (r, tolerance) in tolerances.iter().enumerate().map(|(r, t)| (r + 1, t)) {
+        let both = seconds[r];
         println!(
             "  tangent tolerance {tolerance:e}: flow + tangents {:.2} s/step ({:.1} tangent GMRES \
              iterations); (flow + tangents) / flow = {:.2}",
             both / steps as f64,
-            krylov as f64 / steps as f64,
+            krylov[r] as f64 / steps as f64,
             both / flow
         );
-        let last = last.expect("tangents were solved");
+        let last = last[r].take().expect("tangents were solved");
         match reference {
             None => reference = Some(last),
-            Some(r) => {
+            Some(ref r) => {
                 // The largest relative change among the Cl and Cm derivatives (the Cd ones
                 // are small differences), with its name.
                 let (change, name) = r
