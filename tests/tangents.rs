@@ -65,11 +65,13 @@ fn tight() -> TangentSettings {
     }
 }
 
-fn steady_tangents(flow: &SteadySolver) -> (TangentReport, TangentFields) {
+fn solve_steady_tangents(
+    flow: &SteadySolver,
+    settings: TangentSettings,
+) -> (TangentReport, TangentFields) {
     let disc = flow.discretisation();
-    let mut solver = TangentSolver::new(disc, tight());
     let mut tangents = zero_tangents(flow.state().len());
-    let report = solver.solve(
+    let report = TangentSolver::new(disc, settings).solve(
         disc,
         flow.state(),
         flow.kinematics(),
@@ -77,6 +79,11 @@ fn steady_tangents(flow: &SteadySolver) -> (TangentReport, TangentFields) {
         flow.time_term(),
         &mut tangents,
     );
+    (report, tangents)
+}
+
+fn steady_tangents(flow: &SteadySolver) -> (TangentReport, TangentFields) {
+    let (report, tangents) = solve_steady_tangents(flow, tight());
     assert!(report.relative_defect <= 1e-9, "{report:?}");
     (report, tangents)
 }
@@ -511,16 +518,7 @@ fn lift_slope_matches_the_published_data_on_the_fine_grid() {
         let flow_seconds = start.elapsed().as_secs_f64();
         // The default tolerance: the validation is of the method as users run it.
         let settings = TangentSettings::default();
-        let disc = flow.discretisation();
-        let mut tangents = zero_tangents(flow.state().len());
-        let report = TangentSolver::new(disc, settings).solve(
-            disc,
-            flow.state(),
-            flow.kinematics(),
-            None,
-            flow.time_term(),
-            &mut tangents,
-        );
+        let (report, _) = solve_steady_tangents(&flow, settings);
         assert!(
             report.relative_defect <= settings.steady_tolerance,
             "{ni}x{nj}: steady tangents not converged: {report:?}"
