@@ -15,22 +15,18 @@ use aerosens::dynamics::{Backend, Coupling, CouplingSettings, RigidBodyModel, Se
 use aerosens::rom::{ModelFile, Rom};
 use aerosens::scenario::Scenario;
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::COARSE_GRID;
+
 const TIME: [&str; 3] = [
     "time.periods=4",
     "time.steps_per_period=32",
     "output.plots=false",
 ];
 
-const COARSE: [&str; 8] = [
-    "grid.ni=48",
-    "grid.nj=16",
-    "grid.wall_spacing=0.0125",
-    "grid.leading_edge_spacing=0.0125",
-    "grid.trailing_edge_spacing=0.0125",
-    "grid.far_field_radius=20",
-    "output.vtk=false",
-    "solver.threads=1",
-];
+/// What the CFD run sets besides the coarse grid.
+const COARSE_EXTRA: [&str; 2] = ["output.vtk=false", "solver.threads=1"];
 
 /// Wall time of `driver::run` on `scenario` with `overrides`, seconds, and its headline.
 fn timed(scenario: &str, overrides: &[&str], out: &Path) -> (f64, String) {
@@ -47,7 +43,12 @@ fn timed(scenario: &str, overrides: &[&str], out: &Path) -> (f64, String) {
 
 fn main() {
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let cfd_overrides: Vec<&str> = COARSE.iter().chain(&TIME).copied().collect();
+    let cfd_overrides: Vec<&str> = COARSE_GRID
+        .iter()
+        .chain(&COARSE_EXTRA)
+        .chain(&TIME)
+        .copied()
+        .collect();
     let (cfd, cfd_line) = timed(
         "scenarios/free_pitch.toml",
         &cfd_overrides,

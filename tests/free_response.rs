@@ -6,22 +6,17 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-const COARSE: [&str; 8] = [
-    "grid.ni=48",
-    "grid.nj=16",
-    "grid.wall_spacing=0.0125",
-    "grid.leading_edge_spacing=0.0125",
-    "grid.trailing_edge_spacing=0.0125",
-    "grid.far_field_radius=20",
-    "output.vtk=false",
-    "solver.threads=1",
-];
+mod common;
+use common::COARSE_GRID;
+
+/// What these tests set besides the coarse grid.
+const COARSE_EXTRA: [&str; 2] = ["output.vtk=false", "solver.threads=1"];
 
 /// Runs `scenario` on the coarse grid with `extra` overrides into `out`.
 fn run(scenario: &str, out: &Path, extra: &[&str]) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_aerosens"));
     cmd.args(["run", scenario, "--quiet", "--out"]).arg(out);
-    for set in COARSE.iter().chain(extra) {
+    for set in COARSE_GRID.iter().chain(&COARSE_EXTRA).chain(extra) {
         cmd.args(["--set", set]);
     }
     cmd.output().expect("the binary runs")

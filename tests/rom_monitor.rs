@@ -8,13 +8,11 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::process::{Command, Output};
 
-const COARSE: [&str; 10] = [
-    "grid.ni=48",
-    "grid.nj=16",
-    "grid.wall_spacing=0.0125",
-    "grid.leading_edge_spacing=0.0125",
-    "grid.trailing_edge_spacing=0.0125",
-    "grid.far_field_radius=20",
+mod common;
+use common::COARSE_GRID;
+
+/// What these tests set besides the coarse grid.
+const COARSE_EXTRA: [&str; 4] = [
     "output.vtk=false",
     "output.plots=false",
     "solver.threads=1",
@@ -25,7 +23,7 @@ fn run(out: &Path, extra: &[&str]) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_aerosens"));
     cmd.args(["run", "scenarios/free_pitch.toml", "--quiet", "--out"])
         .arg(out);
-    for set in COARSE.iter().chain(extra) {
+    for set in COARSE_GRID.iter().chain(&COARSE_EXTRA).chain(extra) {
         cmd.args(["--set", set]);
     }
     let output = cmd.output().expect("the binary runs");

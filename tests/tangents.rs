@@ -19,20 +19,12 @@ use aerosens::sensitivity::tangent::{Dual5, TangentFields, zero_tangents};
 use aerosens::sensitivity::{Parameter, TangentReport, TangentSettings, TangentSolver};
 use aerosens::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver};
 
+mod common;
+use common::COARSE_GRID;
+
 fn coarse() -> Scenario {
-    Scenario::from_toml_str_with_overrides(
-        STEADY_REFERENCE,
-        "naca0012_steady.toml",
-        &[
-            "grid.ni=48",
-            "grid.nj=16",
-            "grid.wall_spacing=0.0125",
-            "grid.leading_edge_spacing=0.0125",
-            "grid.trailing_edge_spacing=0.0125",
-            "grid.far_field_radius=20",
-        ],
-    )
-    .unwrap()
+    Scenario::from_toml_str_with_overrides(STEADY_REFERENCE, "naca0012_steady.toml", &COARSE_GRID)
+        .unwrap()
 }
 
 fn discretisation() -> Discretisation {

@@ -12,6 +12,9 @@ use aerosens::scenario::Scenario;
 const STEADY_REFERENCE: &str = include_str!("../scenarios/naca0012_steady.toml");
 use aerosens::time::{Bdf2, DualTimeSettings, SspRk3, SteadySolver};
 
+mod common;
+use common::COARSE_GRID;
+
 fn motion() -> ForcedPitch {
     ForcedPitch::new(0.5, 2.0, 0.5, 0.3).expect("valid pitching motion")
 }
@@ -29,14 +32,7 @@ fn initial_flow() -> SteadySolver {
     let scenario = Scenario::from_toml_str_with_overrides(
         STEADY_REFERENCE,
         "naca0012_steady.toml",
-        &[
-            "grid.ni=48",
-            "grid.nj=16",
-            "grid.wall_spacing=0.0125",
-            "grid.leading_edge_spacing=0.0125",
-            "grid.trailing_edge_spacing=0.0125",
-            "grid.far_field_radius=20",
-        ],
+        &COARSE_GRID,
     )
     .unwrap();
     let grid = build_grid(&scenario).unwrap();

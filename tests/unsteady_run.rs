@@ -4,14 +4,12 @@
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-/// The coarse grid and step of these tests; the plunge cross-check only where it is tested.
-const COARSE: [&str; 8] = [
-    "grid.ni=48",
-    "grid.nj=16",
-    "grid.wall_spacing=0.0125",
-    "grid.leading_edge_spacing=0.0125",
-    "grid.trailing_edge_spacing=0.0125",
-    "grid.far_field_radius=20",
+mod common;
+use common::COARSE_GRID;
+
+/// What these tests set besides the coarse grid: the step; the plunge cross-check only where
+/// it is tested.
+const COARSE_EXTRA: [&str; 2] = [
     "time.steps_per_period=16",
     "sensitivities.plunge_cross_check=false",
 ];
@@ -20,7 +18,7 @@ fn command(out: &Path, extra: &[&str]) -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_aerosens"));
     cmd.args(["run", "scenarios/paper_k0814.toml", "--quiet", "--out"])
         .arg(out);
-    for set in COARSE.iter().chain(extra) {
+    for set in COARSE_GRID.iter().chain(&COARSE_EXTRA).chain(extra) {
         cmd.args(["--set", set]);
     }
     cmd
@@ -201,7 +199,7 @@ fn unsorted_history_is_bad_input() {
         .args(["run", "--quiet", "--out"])
         .arg(dir.path().join("out"))
         .arg(&scenario)
-        .args(COARSE[..6].iter().flat_map(|s| ["--set", s]))
+        .args(COARSE_GRID.iter().flat_map(|s| ["--set", s]))
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
