@@ -10,7 +10,7 @@
 //! line (line Gauss-Seidel) it also inverts the stiff coupling across the thin cells at the
 //! wall exactly.
 
-use nalgebra::{Const, Matrix4, U1};
+use nalgebra::{Const, Matrix4, U1, Vector4};
 use num_dual::DualSVec64;
 use rayon::prelude::*;
 
@@ -30,6 +30,11 @@ fn rows<const N: usize>(f: &[DualSVec64<N>; 4]) -> [[f64; N]; 4] {
         let g = f[r].eps.unwrap_generic(Const::<N>, U1);
         std::array::from_fn(|c| g[c])
     })
+}
+
+/// A cell's four components as a vector, for the block products.
+fn v(a: &[f64; 4]) -> Vector4<f64> {
+    Vector4::from_column_slice(a)
 }
 
 fn block<const N: usize>(rows: &[[f64; N]; 4], offset: usize) -> Matrix4<f64> {
@@ -309,13 +314,12 @@ impl BlockJacobian {
     /// side on entry and the solution on exit.
     fn solve_line(&self, i: usize, line: &mut [[f64; 4]]) {
         let (ni, nj) = (self.ni, self.nj);
-        let v = |a: &[f64; 4]| nalgebra::Vector4::from_column_slice(a);
         let factors = i * nj..(i + 1) * nj;
         let (pivot_inverse, pivot_upper) = (
             &self.pivot_inverse[factors.clone()],
             &self.pivot_upper[factors],
         );
-        let mut below = nalgebra::Vector4::zeros();
+        let mut below = Vector4::zeros();
         for (j, y) in line.iter_mut().enumerate() {
             let mut r = v(y);
             if j > 0 {
@@ -346,8 +350,7 @@ impl BlockJacobian {
         let (ni, nj) = (self.ni, self.nj);
         let count = lines.len() / nj;
         let line_of = |p: usize| (p0 + p + shift) % ni;
-        let v = |a: &[f64; 4]| nalgebra::Vector4::from_column_slice(a);
-        let add = |x: &mut [f64; 4], y: nalgebra::Vector4<f64>| {
+        let add = |x: &mut [f64; 4], y: Vector4<f64>| {
             for c in 0..4 {
                 x[c] += y[c];
             }
@@ -402,8 +405,7 @@ impl BlockJacobian {
         let ni = self.ni;
         let rows = x.len() / ni;
         let base = j0 * ni;
-        let v = |a: &[f64; 4]| nalgebra::Vector4::from_column_slice(a);
-        let store = |x: &mut [f64; 4], y: nalgebra::Vector4<f64>| {
+        let store = |x: &mut [f64; 4], y: Vector4<f64>| {
             x.copy_from_slice(y.as_slice());
         };
         // Lower neighbours: west (i > 0), the periodic east neighbour of i = ni - 1, south.
@@ -429,7 +431,7 @@ impl BlockJacobian {
             let j = j0 + jl;
             for i in (0..ni).rev() {
                 let k = j * ni + i;
-                let mut s = nalgebra::Vector4::zeros();
+                let mut s = Vector4::zeros();
                 if i + 1 < ni {
                     s += self.i_faces[k + 1][1] * v(&x[k + 1 - base]);
                 }
@@ -463,7 +465,6 @@ mod tests {
     /// `out = A x` with the stored blocks (the inverse diagonal inverted back).
     fn multiply(jac: &BlockJacobian, x: &[[f64; 4]]) -> Vec<[f64; 4]> {
         let (ni, nj) = (jac.ni, jac.nj);
-        let v = |a: &[f64; 4]| nalgebra::Vector4::from_column_slice(a);
         (0..ni * nj)
             .map(|k| {
                 let (i, j) = (k % ni, k / ni);
