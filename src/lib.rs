@@ -15,11 +15,14 @@
 //! - [`scalar`]: the `Real` trait the residual is generic over;
 //! - [`gas`]: ideal-gas parameters and variable conversions;
 //! - [`geometry`]: sections, O-grid generation, Plot3D files, grid quality, metrics;
-//! - [`flow`]: numerical fluxes, reconstruction, boundary states, the residual;
+//! - [`flow`]: numerical fluxes, reconstruction, boundary states, the residual, its block
+//!   Jacobian, the force integral;
+//! - [`linalg`]: restarted GMRES, the Krylov solver of the flow, the tangents and the
+//!   frequency-domain tangents;
 //! - [`time`]: pseudo-time and physical-time integrators;
 //! - [`kinematics`]: the motion of the body frame at one instant;
 //! - [`maneuver`]: prescribed motions (pitch, plunge, ramps, CSV histories) -> `Kinematics`;
-//! - [`loads`]: force and moment coefficients, surface pressure;
+//! - [`loads`]: the result types: force and moment coefficients, surface pressure points;
 //! - [`sensitivity`]: tangents of the flow to the motion parameters, stability derivatives;
 //! - [`aero_model`]: the `AeroModel` interface drivers fly with (CFD or reduced-order model);
 //! - [`cfd_model`]: the CFD (BDF2 dual time stepping) behind that interface;
@@ -43,6 +46,7 @@ pub mod fmi;
 pub mod gas;
 pub mod geometry;
 pub mod kinematics;
+pub mod linalg;
 pub mod loads;
 pub mod maneuver;
 pub mod output;

@@ -17,6 +17,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
 use crate::cfd_model::CfdModel;
+use crate::flow::forces::surface_pressure;
 use crate::flow::{Discretisation, FluxScheme, Reconstruction};
 use crate::gas::Gas;
 use crate::geometry::naca::{NacaSection, TrailingEdge};
@@ -24,7 +25,7 @@ use crate::geometry::ogrid::{self, OGridParams};
 use crate::geometry::plot3d::read_plot3d;
 use crate::geometry::{Grid, GridError, Metrics};
 use crate::kinematics::Kinematics;
-use crate::loads::{ForceCoefficients, surface_pressure};
+use crate::loads::ForceCoefficients;
 use crate::maneuver::ManeuverError;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
@@ -654,7 +655,12 @@ fn write_results(
 ) -> Result<(), OutputError> {
     let disc = solver.discretisation();
     let mach = scenario.flow.mach;
-    let surface = surface_pressure(disc, solver.wall_pressure(), mach);
+    let surface = surface_pressure(
+        &disc.metrics,
+        disc.gas.p_inf(),
+        solver.wall_pressure(),
+        mach,
+    );
     let surface_path = out_dir.join("surface.csv");
     let mut writer =
         csv::Writer::from_path(&surface_path).map_err(|e| csv_error(&surface_path, e))?;

@@ -3,6 +3,7 @@
 
 pub mod boundary;
 pub mod flux;
+pub mod forces;
 pub mod jacobian;
 pub mod reconstruction;
 pub mod residual;

@@ -21,11 +21,12 @@ use crate::flow::boundary::{
     vortex_corrected_free_stream,
 };
 use crate::flow::flux::{FluxScheme, NumericalFlux};
+use crate::flow::forces::force_coefficients;
 use crate::flow::reconstruction::Reconstruction;
 use crate::gas::Gas;
 use crate::geometry::Metrics;
 use crate::kinematics::Kinematics;
-use crate::loads::{ForceCoefficients, force_coefficients};
+use crate::loads::ForceCoefficients;
 use crate::scalar::Real;
 
 /// The point the far-field vortex sits at: the quarter chord, where thin-airfoil theory puts
@@ -293,7 +294,7 @@ impl Discretisation {
 
         // Wall: pressure, forces, mirror ghosts.
         self.wall_pressures(&ws.prim[ni..3 * ni], &mut ws.wall_pressure);
-        ws.coefficients = force_coefficients(self, &ws.wall_pressure, kin);
+        ws.coefficients = self.force_coefficients(&ws.wall_pressure, kin);
         let cl = ws.coefficients.cl;
         for i in 0..ni {
             let interior = ws.prim[ni + i];
@@ -447,7 +448,22 @@ impl Discretisation {
             .collect();
         let mut p = vec![T::cst(0.0); ni];
         self.wall_pressures(&rows, &mut p);
-        force_coefficients(self, &p, kin)
+        self.force_coefficients(&p, kin)
+    }
+
+    /// Force coefficients of the wall pressures of the wall faces.
+    pub fn force_coefficients<T: Real>(
+        &self,
+        wall_pressure: &[T],
+        kin: &Kinematics<T>,
+    ) -> ForceCoefficients<T> {
+        force_coefficients(
+            &self.metrics,
+            self.gas.p_inf(),
+            self.pivot,
+            wall_pressure,
+            kin,
+        )
     }
 
     /// The exterior state of a far-field face centred at `x`: the undisturbed relative flow

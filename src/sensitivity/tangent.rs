@@ -28,9 +28,9 @@ use rayon::prelude::*;
 use crate::flow::jacobian::{BlockJacobian, Relaxation};
 use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
+use crate::linalg::Gmres;
 use crate::loads::ForceCoefficients;
 use crate::sensitivity::derivatives::{Parameter, StabilityDerivatives};
-use crate::time::krylov::Gmres;
 
 /// The dual number of the sensitivities: one direction per [`Parameter`].
 pub type Dual5 = DualSVec64<5>;

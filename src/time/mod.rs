@@ -2,7 +2,6 @@
 //! (BDF2) and the explicit SSP-RK3 reference.
 
 pub mod dual_time;
-pub mod krylov;
 pub mod ssprk3;
 pub mod steady;
 

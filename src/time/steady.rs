@@ -32,8 +32,8 @@ use crate::flow::jacobian::{BlockJacobian, Relaxation};
 use crate::flow::reconstruction::Reconstruction;
 use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
+use crate::linalg::Gmres;
 use crate::loads::ForceCoefficients;
-use crate::time::krylov::Gmres;
 
 /// Settings of the steady iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
