@@ -4,6 +4,7 @@
 
 pub mod derivatives;
 pub mod free;
+pub mod frequency;
 pub mod stability;
 pub mod unsteady;
 pub mod verification;
@@ -37,6 +38,7 @@ use crate::time::{
     DualTimeSettings, IterationReport, Sensitivities, SolverError, SteadySettings, SteadySolver,
 };
 pub use free::FreeSummary;
+pub use frequency::FrequencySummary;
 pub use unsteady::UnsteadySummary;
 
 /// How to run.
@@ -57,6 +59,8 @@ pub enum RunSummary {
     Unsteady(Box<UnsteadySummary>),
     /// A free response.
     Free(Box<FreeSummary>),
+    /// A frequency response.
+    Frequency(Box<FrequencySummary>),
 }
 
 impl RunSummary {
@@ -111,6 +115,7 @@ impl RunSummary {
                 line + &format!(" ({:.1} s)", u.wall_seconds)
             }
             RunSummary::Free(f) => f.headline(),
+            RunSummary::Frequency(f) => f.headline(),
         }
     }
 }
@@ -475,7 +480,11 @@ pub fn run(
             free::run_free(scenario, free, &grid, disc, out_dir, options)
                 .map(|s| RunSummary::Free(Box::new(s)))
         }
-        (None, None) => run_steady(scenario, &grid, out_dir, options).map(RunSummary::Steady),
+        (None, None) => match &scenario.frequency_response {
+            Some(config) => frequency::run_frequency(scenario, config, &grid, out_dir, options)
+                .map(|s| RunSummary::Frequency(Box::new(s))),
+            None => run_steady(scenario, &grid, out_dir, options).map(RunSummary::Steady),
+        },
         (Some(unsteady), _) => {
             let disc = build_discretisation(scenario, &grid);
             unsteady::run_unsteady(scenario, unsteady, &grid, disc, out_dir, options)
@@ -541,26 +550,26 @@ pub(crate) fn write_field(
     )
 }
 
-fn run_steady(
+/// Iterates `solver` to convergence or its iteration limit, writing `history.csv` into
+/// `out_dir` as it goes and showing the residual on a progress bar; returns the iterations'
+/// reports and the wall-clock seconds. A divergence leaves the history (and `steady.png`)
+/// and is an error.
+pub(crate) fn converge_steady(
     scenario: &Scenario,
-    grid: &Grid,
+    solver: &mut SteadySolver,
     out_dir: &Path,
     options: &RunOptions,
-) -> Result<SteadySummary, DriverError> {
-    let disc = build_discretisation(scenario, grid);
-    let settings = steady_settings(scenario);
-    let kinematics = Kinematics::steady(scenario.flow.mach, scenario.flow.alpha_deg.to_radians());
-    let mut solver = SteadySolver::new(disc, kinematics, settings);
-
+) -> Result<(Vec<IterationReport>, f64), DriverError> {
+    let max_iterations = solver.settings().max_iterations;
     let history_path = out_dir.join("history.csv");
     let mut history =
         csv::Writer::from_path(&history_path).map_err(|e| csv_error(&history_path, e))?;
-    let bar = progress_bar(options, settings.max_iterations, "iterations");
+    let bar = progress_bar(options, max_iterations, "iterations");
 
     let start = Instant::now();
-    let mut reports: Vec<IterationReport> = Vec::with_capacity(settings.max_iterations);
+    let mut reports: Vec<IterationReport> = Vec::with_capacity(max_iterations);
     let mut failure = None;
-    for _ in 0..settings.max_iterations {
+    for _ in 0..max_iterations {
         match solver.iterate() {
             Ok(report) => {
                 history
@@ -599,6 +608,20 @@ fn run_steady(
             out_dir: out_dir.to_path_buf(),
         });
     }
+    Ok((reports, wall_seconds))
+}
+
+fn run_steady(
+    scenario: &Scenario,
+    grid: &Grid,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<SteadySummary, DriverError> {
+    let disc = build_discretisation(scenario, grid);
+    let settings = steady_settings(scenario);
+    let kinematics = Kinematics::steady(scenario.flow.mach, scenario.flow.alpha_deg.to_radians());
+    let mut solver = SteadySolver::new(disc, kinematics, settings);
+    let (reports, wall_seconds) = converge_steady(scenario, &mut solver, out_dir, options)?;
 
     let last = reports.last().copied();
     let coefficients = last.map_or(ForceCoefficients::default(), |r| r.coefficients);

@@ -9,6 +9,10 @@
 //! the scalar LU-SGS diagonal; with `D` the block-tridiagonal matrix of each wall-normal grid
 //! line (line Gauss-Seidel) it also inverts the stiff coupling across the thin cells at the
 //! wall exactly.
+//!
+//! The blocks are real; the time term on the diagonal and the vectors swept may be complex
+//! ([`SystemScalar`]), which makes the same sweep the preconditioner of the frequency-domain
+//! tangents, `(i w area + dR/dU) U_hat = -R_g`.
 
 use nalgebra::{Const, Matrix4, U1, Vector4};
 use num_dual::DualSVec64;
@@ -18,6 +22,7 @@ use crate::flow::boundary::{far_field_state, slip_wall_flux};
 use crate::flow::flux::NumericalFlux;
 use crate::flow::residual::{Discretisation, FrameTerms, InnerBoundary};
 use crate::kinematics::Kinematics;
+use crate::linalg::SystemScalar;
 
 /// Conservative state seeded as directions `offset .. offset + 4` of an `N`-direction dual.
 fn seeded<const N: usize>(u: &[f64; 4], offset: usize) -> [DualSVec64<N>; 4] {
@@ -33,12 +38,12 @@ fn rows<const N: usize>(f: &[DualSVec64<N>; 4]) -> [[f64; N]; 4] {
 }
 
 /// A cell's four components as a vector, for the block products.
-fn v(a: &[f64; 4]) -> Vector4<f64> {
+fn v<S: SystemScalar>(a: &[S; 4]) -> Vector4<S> {
     Vector4::from_column_slice(a)
 }
 
-fn block<const N: usize>(rows: &[[f64; N]; 4], offset: usize) -> Matrix4<f64> {
-    Matrix4::from_fn(|r, c| rows[r][offset + c])
+fn block<S: SystemScalar, const N: usize>(rows: &[[f64; N]; 4], offset: usize) -> Matrix4<S> {
+    Matrix4::from_fn(|r, c| S::from_real(rows[r][offset + c]))
 }
 
 /// How the Gauss-Seidel sweep groups the unknowns.
@@ -57,30 +62,30 @@ pub enum Relaxation {
 /// The first-order block Jacobian `area/dt + dR/dU` of a state, factored for its
 /// Gauss-Seidel sweep.
 #[derive(Debug, Clone)]
-pub struct BlockJacobian {
+pub struct BlockJacobian<S = f64> {
     ni: usize,
     nj: usize,
     relaxation: Relaxation,
     /// The diagonal block of each cell.
-    diagonal: Vec<Matrix4<f64>>,
+    diagonal: Vec<Matrix4<S>>,
     /// Point: the inverse diagonal. Line: the inverse pivots `P_j^-1` of the line's block LU
     /// factors, stored line by line (`i nj + j`).
-    pivot_inverse: Vec<Matrix4<f64>>,
+    pivot_inverse: Vec<Matrix4<S>>,
     /// Line: `P_j^-1 U_j`, with `U_j` the block of the outer neighbour (`i nj + j`).
-    pivot_upper: Vec<Matrix4<f64>>,
+    pivot_upper: Vec<Matrix4<S>>,
     /// `[dF/dU_left, dF/dU_right]` of each i-face.
-    i_faces: Vec<[Matrix4<f64>; 2]>,
+    i_faces: Vec<[Matrix4<S>; 2]>,
     /// The same for each j-face (`ni (nj + 1)`; the boundary rows are not used).
-    j_faces: Vec<[Matrix4<f64>; 2]>,
+    j_faces: Vec<[Matrix4<S>; 2]>,
     /// `dR/dU` of the second cell row in the first, through the extrapolated wall pressure.
-    wall_north: Vec<Matrix4<f64>>,
+    wall_north: Vec<Matrix4<S>>,
     /// Line-ordered work space of the line sweep: the solution, and the coupling to the
     /// next line in the backward sweep.
-    line_scratch: Vec<[f64; 4]>,
-    line_coupling: Vec<[f64; 4]>,
+    line_scratch: Vec<[S; 4]>,
+    line_coupling: Vec<[S; 4]>,
 }
 
-impl BlockJacobian {
+impl<S: SystemScalar> BlockJacobian<S> {
     /// Storage for a grid of `ni x nj` cells.
     pub fn new(ni: usize, nj: usize, relaxation: Relaxation) -> Self {
         let zero = Matrix4::zeros();
@@ -98,19 +103,20 @@ impl BlockJacobian {
             i_faces: vec![[zero; 2]; ni * nj],
             j_faces: vec![[zero; 2]; ni * (nj + 1)],
             wall_north: vec![zero; ni],
-            line_scratch: vec![[0.0; 4]; lines],
-            line_coupling: vec![[0.0; 4]; lines],
+            line_scratch: vec![[S::zero(); 4]; lines],
+            line_coupling: vec![[S::zero(); 4]; lines],
         }
     }
 
     /// Assembles the Jacobian of `disc` at `state` and `kin`, with `time_term[k] I` (the
-    /// pseudo- and physical-time terms) added to each diagonal block.
+    /// pseudo- and physical-time terms, complex for a harmonic time dependence) added to each
+    /// diagonal block.
     pub fn assemble(
         &mut self,
         disc: &Discretisation,
         state: &[[f64; 4]],
         kin: &Kinematics,
-        time_term: &[f64],
+        time_term: &[S],
     ) {
         let (ni, nj) = (self.ni, self.nj);
         let gas = disc.gas;
@@ -145,7 +151,7 @@ impl BlockJacobian {
         let frame = FrameTerms::new(kin);
         let (i_faces, j_faces) = (&self.i_faces, &self.j_faces);
         let cl = disc.coefficients(state, kin).cl;
-        let wall_north: Vec<Matrix4<f64>> = (0..ni)
+        let wall_north: Vec<Matrix4<S>> = (0..ni)
             .map(|i| match disc.inner_boundary {
                 InnerBoundary::SlipWall => {
                     // R_k holds -F_wall(p_w), p_w = p0 + w (p0 - p1).
@@ -182,7 +188,7 @@ impl BlockJacobian {
                         omega: frame.omega.into(),
                         omega_dot: frame.omega_dot.into(),
                     };
-                    a -= block(&rows(&frame.source(&w, r)), 0) * m.area[k];
+                    a -= block::<S, 4>(&rows(&frame.source(&w, r)), 0).scale(m.area[k]);
                     if j == 0 {
                         let n = m.j_normal[i];
                         let f = match disc.inner_boundary {
@@ -220,11 +226,17 @@ impl BlockJacobian {
     /// The inverse diagonal (point) or the block LU factors of every wall-normal line (line).
     /// A singular block, possible only far from any physical state, is replaced by the
     /// inverse of its time term.
-    fn factor(&mut self, time_term: &[f64]) {
+    fn factor(&mut self, time_term: &[S]) {
         let (ni, nj) = (self.ni, self.nj);
-        let invert = |a: &Matrix4<f64>, k: usize| {
+        let invert = |a: &Matrix4<S>, k: usize| {
             a.try_inverse().unwrap_or_else(|| {
-                Matrix4::identity() * (1.0 / time_term[k].max(f64::MIN_POSITIVE))
+                let t = time_term[k];
+                Matrix4::identity()
+                    * if t.modulus() > 0.0 {
+                        t.recip()
+                    } else {
+                        S::from_real(1.0 / f64::MIN_POSITIVE)
+                    }
             })
         };
         match self.relaxation {
@@ -266,7 +278,7 @@ impl BlockJacobian {
     /// `x = (D + U)^-1 D (D + L)^-1 b`: one symmetric block Gauss-Seidel sweep, point or
     /// line by line, split into one part of the grid per thread (the faces between parts are
     /// left out).
-    pub fn apply(&mut self, b: &[[f64; 4]], x: &mut [[f64; 4]]) {
+    pub fn apply(&mut self, b: &[[S; 4]], x: &mut [[S; 4]]) {
         match self.relaxation {
             Relaxation::Point => self.apply_points(b, x),
             Relaxation::Line => self.apply_lines(b, x),
@@ -274,7 +286,7 @@ impl BlockJacobian {
     }
 
     /// The point sweep, one block of grid rows per thread.
-    fn apply_points(&self, b: &[[f64; 4]], x: &mut [[f64; 4]]) {
+    fn apply_points(&self, b: &[[S; 4]], x: &mut [[S; 4]]) {
         let (ni, nj) = (self.ni, self.nj);
         let blocks = rayon::current_num_threads().clamp(1, (nj / 4).max(1));
         let rows_per_block = nj.div_ceil(blocks);
@@ -286,7 +298,7 @@ impl BlockJacobian {
     /// The line sweep, one arc of wall-normal lines per thread. The arcs are turned by half
     /// an arc so that none ends at the wake cut (`i = 0`), where the grid lines meet behind
     /// the trailing edge.
-    fn apply_lines(&mut self, b: &[[f64; 4]], x: &mut [[f64; 4]]) {
+    fn apply_lines(&mut self, b: &[[S; 4]], x: &mut [[S; 4]]) {
         let (ni, nj) = (self.ni, self.nj);
         let arcs = rayon::current_num_threads().clamp(1, (ni / 8).max(1));
         let per_arc = ni.div_ceil(arcs);
@@ -312,7 +324,7 @@ impl BlockJacobian {
 
     /// Solves one line's block-tridiagonal system in place: `line` holds the right-hand
     /// side on entry and the solution on exit.
-    fn solve_line(&self, i: usize, line: &mut [[f64; 4]]) {
+    fn solve_line(&self, i: usize, line: &mut [[S; 4]]) {
         let (ni, nj) = (self.ni, self.nj);
         let factors = i * nj..(i + 1) * nj;
         let (pivot_inverse, pivot_upper) = (
@@ -340,17 +352,17 @@ impl BlockJacobian {
     /// of work space.
     fn sweep_lines(
         &self,
-        b: &[[f64; 4]],
+        b: &[[S; 4]],
         p0: usize,
         shift: usize,
         closed: bool,
-        lines: &mut [[f64; 4]],
-        upper: &mut [[f64; 4]],
+        lines: &mut [[S; 4]],
+        upper: &mut [[S; 4]],
     ) {
         let (ni, nj) = (self.ni, self.nj);
         let count = lines.len() / nj;
         let line_of = |p: usize| (p0 + p + shift) % ni;
-        let add = |x: &mut [f64; 4], y: Vector4<f64>| {
+        let add = |x: &mut [S; 4], y: Vector4<S>| {
             for c in 0..4 {
                 x[c] += y[c];
             }
@@ -381,7 +393,7 @@ impl BlockJacobian {
             let east = (i + 1) % ni;
             for (j, s) in upper.iter_mut().enumerate() {
                 let k = j * ni + i;
-                *s = [0.0; 4];
+                *s = [S::zero(); 4];
                 if p + 1 < count {
                     add(
                         s,
@@ -401,11 +413,11 @@ impl BlockJacobian {
         }
     }
 
-    fn sweep(&self, b: &[[f64; 4]], j0: usize, x: &mut [[f64; 4]]) {
+    fn sweep(&self, b: &[[S; 4]], j0: usize, x: &mut [[S; 4]]) {
         let ni = self.ni;
         let rows = x.len() / ni;
         let base = j0 * ni;
-        let store = |x: &mut [f64; 4], y: Vector4<f64>| {
+        let store = |x: &mut [S; 4], y: Vector4<S>| {
             x.copy_from_slice(y.as_slice());
         };
         // Lower neighbours: west (i > 0), the periodic east neighbour of i = ni - 1, south.

@@ -1,10 +1,14 @@
-//! Restarted GMRES with right preconditioning (Saad and Schultz 1986), on flat `f64` vectors.
+//! Restarted GMRES with right preconditioning (Saad and Schultz 1986), on flat vectors of a
+//! real or complex [`SystemScalar`].
 //!
 //! Solves `A x = b` for an operator given as a closure; the preconditioner `M^-1` is applied
 //! on the right, `A M^-1 y = b`, `x = M^-1 y`, so the residual norm GMRES minimises is that of
-//! the original system.
+//! the original system. In the complex case the inner product is `<a, b> = sum conj(a) b` and
+//! the Hessenberg matrix is reduced by complex Givens rotations with a real cosine.
 
 use rayon::prelude::*;
+
+use crate::linalg::SystemScalar;
 
 /// Result of a GMRES solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,52 +21,57 @@ pub struct KrylovReport {
 
 /// Scratch space of a GMRES solve of dimension `n` with at most `m` Krylov vectors.
 #[derive(Debug, Clone)]
-pub struct Gmres {
+pub struct Gmres<S = f64> {
     m: usize,
-    basis: Vec<Vec<f64>>,
-    preconditioned: Vec<f64>,
-    w: Vec<f64>,
-    h: Vec<Vec<f64>>,
+    basis: Vec<Vec<S>>,
+    preconditioned: Vec<S>,
+    w: Vec<S>,
+    h: Vec<Vec<S>>,
 }
 
 /// Vector entries per parallel chunk.
 const CHUNK: usize = 4096;
 
-/// The dot product, chunks in parallel and their sums added in order: the result does not
-/// depend on the number of threads or their scheduling, so runs repeat exactly.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let parts: Vec<f64> = a
+/// The inner product `sum conj(a) b`, chunks in parallel and their sums added in order: the
+/// result does not depend on the number of threads or their scheduling, so runs repeat
+/// exactly.
+fn dot<S: SystemScalar>(a: &[S], b: &[S]) -> S {
+    let parts: Vec<S> = a
         .par_chunks(CHUNK)
         .zip(b.par_chunks(CHUNK))
-        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>())
+        .map(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .fold(S::zero(), |s, (x, y)| s + x.conjugate() * *y)
+        })
         .collect();
-    parts.iter().sum()
+    parts.iter().fold(S::zero(), |s, p| s + *p)
 }
 
 /// `y += a x`, in parallel.
-fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+fn axpy<S: SystemScalar>(a: S, x: &[S], y: &mut [S]) {
     y.par_chunks_mut(CHUNK)
         .zip(x.par_chunks(CHUNK))
         .for_each(|(y, x)| {
             for (y, x) in y.iter_mut().zip(x) {
-                *y += a * x;
+                *y += a * *x;
             }
         });
 }
 
-fn norm(a: &[f64]) -> f64 {
-    dot(a, a).sqrt()
+fn norm<S: SystemScalar>(a: &[S]) -> f64 {
+    dot(a, a).real().sqrt()
 }
 
-impl Gmres {
+impl<S: SystemScalar> Gmres<S> {
     /// Workspace for vectors of length `n` and a Krylov space of dimension `m`.
     pub fn new(n: usize, m: usize) -> Self {
         Self {
             m,
-            basis: vec![vec![0.0; n]; m + 1],
-            preconditioned: vec![0.0; n],
-            w: vec![0.0; n],
-            h: vec![vec![0.0; m]; m + 1],
+            basis: vec![vec![S::zero(); n]; m + 1],
+            preconditioned: vec![S::zero(); n],
+            w: vec![S::zero(); n],
+            h: vec![vec![S::zero(); m]; m + 1],
         }
     }
 
@@ -71,13 +80,13 @@ impl Gmres {
     /// computes `out = M^-1 v`.
     pub fn solve(
         &mut self,
-        b: &[f64],
-        x: &mut [f64],
+        b: &[S],
+        x: &mut [S],
         tolerance: f64,
-        mut apply: impl FnMut(&[f64], &mut [f64]),
-        mut precondition: impl FnMut(&[f64], &mut [f64]),
+        mut apply: impl FnMut(&[S], &mut [S]),
+        mut precondition: impl FnMut(&[S], &mut [S]),
     ) -> KrylovReport {
-        x.fill(0.0);
+        x.fill(S::zero());
         let beta = norm(b);
         if beta == 0.0 {
             return KrylovReport {
@@ -86,12 +95,12 @@ impl Gmres {
             };
         }
         for (v, bi) in self.basis[0].iter_mut().zip(b) {
-            *v = bi / beta;
+            *v = bi.unscale(beta);
         }
-        let mut g = vec![0.0; self.m + 1];
-        g[0] = beta;
+        let mut g = vec![S::zero(); self.m + 1];
+        g[0] = S::from_real(beta);
         let mut cs = vec![0.0; self.m];
-        let mut sn = vec![0.0; self.m];
+        let mut sn = vec![S::zero(); self.m];
         let mut k = 0;
         let mut relative = 1.0;
         while k < self.m && relative > tolerance {
@@ -99,40 +108,48 @@ impl Gmres {
             apply(&self.preconditioned, &mut self.w);
             // Modified Gram-Schmidt.
             for i in 0..=k {
-                let hik = dot(&self.w, &self.basis[i]);
+                let hik = dot(&self.basis[i], &self.w);
                 self.h[i][k] = hik;
                 axpy(-hik, &self.basis[i], &mut self.w);
             }
             let hn = norm(&self.w);
-            self.h[k + 1][k] = hn;
+            self.h[k + 1][k] = S::from_real(hn);
             if hn > 0.0 {
                 for (v, w) in self.basis[k + 1].iter_mut().zip(&self.w) {
-                    *v = w / hn;
+                    *v = w.unscale(hn);
                 }
             }
-            // Givens rotations keep the Hessenberg matrix triangular.
+            // Givens rotations keep the Hessenberg matrix triangular: `[c, s; -conj(s), c]`
+            // with a real cosine `c`, which zeroes the real subdiagonal entry.
             for i in 0..k {
-                let t = cs[i] * self.h[i][k] + sn[i] * self.h[i + 1][k];
-                self.h[i + 1][k] = -sn[i] * self.h[i][k] + cs[i] * self.h[i + 1][k];
-                self.h[i][k] = t;
+                let (a, b) = (self.h[i][k], self.h[i + 1][k]);
+                self.h[i][k] = a.scale(cs[i]) + sn[i] * b;
+                self.h[i + 1][k] = -sn[i].conjugate() * a + b.scale(cs[i]);
             }
-            let r = self.h[k][k].hypot(self.h[k + 1][k]);
-            cs[k] = self.h[k][k] / r;
-            sn[k] = self.h[k + 1][k] / r;
-            self.h[k][k] = r;
-            self.h[k + 1][k] = 0.0;
-            g[k + 1] = -sn[k] * g[k];
-            g[k] *= cs[k];
-            relative = g[k + 1].abs() / beta;
+            let (a, b) = (self.h[k][k], self.h[k + 1][k]);
+            let r = a.modulus().hypot(b.modulus());
+            // The phase of the diagonal entry, 1 where it vanishes.
+            let phase = if a.modulus() > 0.0 {
+                a.unscale(a.modulus())
+            } else {
+                S::one()
+            };
+            cs[k] = a.modulus() / r;
+            sn[k] = (phase * b.conjugate()).unscale(r);
+            self.h[k][k] = phase.scale(r);
+            self.h[k + 1][k] = S::zero();
+            g[k + 1] = -sn[k].conjugate() * g[k];
+            g[k] = g[k].scale(cs[k]);
+            relative = g[k + 1].modulus() / beta;
             k += 1;
         }
         // Back substitution for y, then x = M^-1 (V y).
-        let mut y = vec![0.0; k];
+        let mut y = vec![S::zero(); k];
         for i in (0..k).rev() {
-            let s: f64 = (i + 1..k).map(|j| self.h[i][j] * y[j]).sum();
+            let s = (i + 1..k).fold(S::zero(), |s, j| s + self.h[i][j] * y[j]);
             y[i] = (g[i] - s) / self.h[i][i];
         }
-        self.w.fill(0.0);
+        self.w.fill(S::zero());
         for (i, yi) in y.iter().enumerate() {
             axpy(*yi, &self.basis[i], &mut self.w);
         }
@@ -178,6 +195,74 @@ mod tests {
         });
         for i in 0..n {
             assert!((xj[i] - x[i]).abs() < 1e-11);
+        }
+    }
+
+    /// A complex shifted system `(T + i w I) x = b` with a non-symmetric real tridiagonal `T`,
+    /// the shape of the frequency-domain tangent equations: GMRES with `n` iterations solves
+    /// it to round-off, checked against the operator itself and, split into real and
+    /// imaginary parts, against the equivalent real system of twice the size.
+    #[test]
+    fn solves_a_complex_shifted_system() {
+        use nalgebra::Complex;
+        let n = 24;
+        let w = 0.7;
+        let tridiagonal = |v: &[f64], out: &mut [f64]| {
+            for i in 0..v.len() {
+                let left = if i > 0 { v[i - 1] } else { 0.0 };
+                let right = if i + 1 < v.len() { v[i + 1] } else { 0.0 };
+                out[i] = 3.0 * v[i] - 1.2 * left + 0.4 * right;
+            }
+        };
+        let apply = |v: &[Complex<f64>], out: &mut [Complex<f64>]| {
+            let (re, im): (Vec<f64>, Vec<f64>) = v.iter().map(|z| (z.re, z.im)).unzip();
+            let (mut tre, mut tim) = (vec![0.0; n], vec![0.0; n]);
+            tridiagonal(&re, &mut tre);
+            tridiagonal(&im, &mut tim);
+            for i in 0..n {
+                out[i] = Complex::new(tre[i], tim[i]) + Complex::i() * w * v[i];
+            }
+        };
+        let b: Vec<Complex<f64>> = (0..n)
+            .map(|i| Complex::new((i as f64).sin() + 1.0, (0.3 * i as f64).cos()))
+            .collect();
+        let mut x = vec![Complex::new(0.0, 0.0); n];
+        let report =
+            Gmres::new(n, n).solve(&b, &mut x, 1e-13, apply, |v, out| out.copy_from_slice(v));
+        assert!(report.relative_residual < 1e-13, "{report:?}");
+        let mut ax = vec![Complex::new(0.0, 0.0); n];
+        apply(&x, &mut ax);
+        for i in 0..n {
+            assert!(
+                (ax[i] - b[i]).norm() < 1e-12,
+                "row {i}: {} against {}",
+                ax[i],
+                b[i]
+            );
+        }
+        // The real form [T, -w I; w I, T] [x_re; x_im] = [b_re; b_im].
+        let real_form = |v: &[f64], out: &mut [f64]| {
+            let (re, im) = v.split_at(n);
+            let (o_re, o_im) = out.split_at_mut(n);
+            tridiagonal(re, o_re);
+            tridiagonal(im, o_im);
+            for i in 0..n {
+                o_re[i] -= w * im[i];
+                o_im[i] += w * re[i];
+            }
+        };
+        let rhs: Vec<f64> = b
+            .iter()
+            .map(|z| z.re)
+            .chain(b.iter().map(|z| z.im))
+            .collect();
+        let mut y = vec![0.0; 2 * n];
+        Gmres::new(2 * n, 2 * n).solve(&rhs, &mut y, 1e-13, real_form, |v, out| {
+            out.copy_from_slice(v)
+        });
+        for i in 0..n {
+            let z = Complex::new(y[i], y[n + i]);
+            assert!((z - x[i]).norm() < 1e-11, "row {i}: {z} against {}", x[i]);
         }
     }
 }

@@ -1,5 +1,16 @@
-//! Linear algebra the solvers share: restarted GMRES on flat vectors, real and complex.
+//! Linear algebra the solvers share: the scalar of a linear system (real or complex) and
+//! restarted GMRES on flat vectors of it.
 
 pub mod gmres;
 
 pub use gmres::{Gmres, KrylovReport};
+
+use nalgebra::{Complex, ComplexField};
+
+/// The scalar of a linear system: `f64` for the flow and the time-domain tangents,
+/// `Complex<f64>` for the frequency-domain tangents `(i w A + J) U_hat = -R_g`.
+pub trait SystemScalar: ComplexField<RealField = f64> + Copy + Send + Sync {}
+
+impl SystemScalar for f64 {}
+
+impl SystemScalar for Complex<f64> {}

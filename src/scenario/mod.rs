@@ -34,10 +34,10 @@ use serde::Deserialize;
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use free_response::{AeroChoice, DynamicsConfig, FreeResponse, PlantBackend};
 pub use schema::{
-    CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, HarmonicMotion, HistoryMotion,
-    MotionConfig, NacaSection, OGridSettings, OutputConfig, Preconditioner, RampMotion,
-    Reconstruction, SensitivityConfig, SolverConfig, TimeConfig, TimeScheme, TimeSpan,
-    TrailingEdge, Unsteady,
+    CaseConfig, FlowConfig, Flux, FrequencyResponseConfig, GeometryConfig, GridConfig,
+    HarmonicMotion, HistoryMotion, MotionConfig, NacaSection, OGridSettings, OutputConfig,
+    Preconditioner, RampMotion, Reconstruction, SensitivityConfig, SolverConfig, TimeConfig,
+    TimeScheme, TimeSpan, TrailingEdge, Unsteady,
 };
 pub use validate::toml_float;
 
@@ -71,6 +71,9 @@ pub struct Scenario {
     pub unsteady: Option<Unsteady>,
     /// `[dynamics]` with `[time]`: a free response; `None` without `[dynamics]`.
     pub free_response: Option<FreeResponse>,
+    /// `[frequency_response]`: the linear frequency response about the steady flow; `None`
+    /// without it.
+    pub frequency_response: Option<FrequencyResponseConfig>,
     /// [`scenario_digest`](crate::checkpoint::scenario_digest) of the scenario table with the
     /// overrides applied: what a checkpoint records to refuse a resume of another scenario.
     pub digest: String,
@@ -98,11 +101,31 @@ struct ScenarioFile {
     time: Option<schema::TimeTable>,
     #[serde(default)]
     dynamics: Option<DynamicsConfig>,
+    #[serde(default)]
+    frequency_response: Option<FrequencyResponseConfig>,
 }
 
 impl ScenarioFile {
     /// The scenario, with `[time]` checked against and completed for `[motion]`.
     fn resolve(self, digest: String) -> Result<Scenario, ScenarioErrorKind> {
+        if self.frequency_response.is_some() {
+            for (table, present) in [
+                ("motion", self.motion.is_some()),
+                ("dynamics", self.dynamics.is_some()),
+                ("time", self.time.is_some()),
+            ] {
+                if present {
+                    return Err(ScenarioErrorKind::Inapplicable {
+                        path: table.to_owned(),
+                        reason: "a [frequency_response] run linearises about the steady flow of \
+                                 [flow] and takes no [motion], [dynamics] or [time]; a forced \
+                                 pitching run reports the frequency-domain derivatives at its \
+                                 own k by itself"
+                            .to_owned(),
+                    });
+                }
+            }
+        }
         let (unsteady, free_response) = match self.dynamics {
             None => (validate::resolve_unsteady(self.motion, self.time)?, None),
             Some(dynamics) => (
@@ -131,6 +154,7 @@ impl ScenarioFile {
             sensitivities: self.sensitivities,
             unsteady,
             free_response,
+            frequency_response: self.frequency_response,
             digest,
         })
     }

@@ -666,3 +666,73 @@ impl Default for TimeTable {
         }
     }
 }
+
+/// `[frequency_response]`: the linear response of the loads to harmonic pitching and plunging
+/// about the steady state of `[flow]`, solved in the frequency domain (DESIGN.md section 5.1).
+/// It excludes `[motion]` and `[dynamics]`: it linearises about the steady flow.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrequencyResponseConfig {
+    /// Reduced frequencies `k = omega c / (2 V)` (required, at least one), each finite and in
+    /// `(0, 10]`. They are solved in increasing order, each from the solution of the one
+    /// before.
+    pub k: Vec<f64>,
+    /// The BDF2 symbol of `steps_per_period` steps per period instead of the exact time
+    /// derivative, `time_discrete = { steps_per_period = N }`, `N >= 4`: the response is then
+    /// the small-amplitude limit of the time-domain solver's periodic state at that step.
+    /// Default: none (exact).
+    #[serde(default)]
+    pub time_discrete: Option<TimeDiscrete>,
+    /// Defect of each linear solve relative to its forcing at which it stops; default 1e-8,
+    /// in `(0, 1)`.
+    #[serde(default = "default_frequency_tolerance")]
+    pub tolerance: f64,
+    /// Krylov vectors per GMRES cycle; default 60, `> 0`.
+    #[serde(default = "default_frequency_krylov")]
+    pub krylov_dimension: usize,
+    /// Also solve the five steady Taylor tangents of the time-domain method and report the
+    /// Taylor model's prediction beside the frequency response; default `true`.
+    #[serde(default = "default_true")]
+    pub taylor: bool,
+}
+
+/// `[frequency_response] time_discrete`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeDiscrete {
+    /// Time steps per period of the motion, `>= 4`.
+    pub steps_per_period: usize,
+}
+
+fn default_frequency_tolerance() -> f64 {
+    crate::sensitivity::FrequencySettings::default().tolerance
+}
+
+fn default_frequency_krylov() -> usize {
+    crate::sensitivity::FrequencySettings::default().krylov_dimension
+}
+
+fn default_true() -> bool {
+    true
+}
+
+impl FrequencyResponseConfig {
+    /// The solver settings of the table.
+    pub fn settings(&self) -> crate::sensitivity::FrequencySettings {
+        crate::sensitivity::FrequencySettings {
+            tolerance: self.tolerance,
+            krylov_dimension: self.krylov_dimension,
+            ..Default::default()
+        }
+    }
+
+    /// The time symbol of the table.
+    pub fn symbol(&self) -> crate::sensitivity::TimeSymbol {
+        match self.time_discrete {
+            None => crate::sensitivity::TimeSymbol::Continuous,
+            Some(t) => crate::sensitivity::TimeSymbol::Bdf2 {
+                steps_per_period: t.steps_per_period,
+            },
+        }
+    }
+}

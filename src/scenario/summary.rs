@@ -37,7 +37,28 @@ impl fmt::Display for Scenario {
         match (&self.unsteady, &self.free_response) {
             (Some(unsteady), _) => write_unsteady(f, unsteady, flow.mach)?,
             (None, Some(free)) => write!(f, "{free}")?,
-            (None, None) => writeln!(f, "motion    none: steady run")?,
+            (None, None) => match &self.frequency_response {
+                None => writeln!(f, "motion    none: steady run")?,
+                Some(fr) => {
+                    let ks: Vec<String> = fr.k.iter().map(|k| k.to_string()).collect();
+                    let symbol = match fr.time_discrete {
+                        None => "exact time derivative".to_owned(),
+                        Some(t) => format!("BDF2 symbol, {} steps per period", t.steps_per_period),
+                    };
+                    writeln!(
+                        f,
+                        "motion    frequency response about the steady flow: k = [{}], {symbol}, \
+                         tolerance {:e}{}",
+                        ks.join(", "),
+                        fr.tolerance,
+                        if fr.taylor {
+                            ", with the Taylor model"
+                        } else {
+                            ""
+                        }
+                    )?
+                }
+            },
         }
         let yes_no = |on: bool| if on { "yes" } else { "no" };
         write!(

@@ -6,8 +6,8 @@ use super::schema::{
     DEFAULT_RAMP_SETTLING, DEFAULT_STEPS_PER_PERIOD, TimeTable,
 };
 use super::{
-    GridConfig, InvalidValue, MotionConfig, Scenario, ScenarioErrorKind, TimeConfig, TimeScheme,
-    TimeSpan, Unsteady,
+    FrequencyResponseConfig, GridConfig, InvalidValue, MotionConfig, Scenario, ScenarioErrorKind,
+    TimeConfig, TimeScheme, TimeSpan, Unsteady,
 };
 
 /// Builds the unsteady part of a scenario from its `[motion]` and `[time]` tables: `[time]`
@@ -296,11 +296,53 @@ impl Scenario {
         if let Some(free) = &self.free_response {
             super::free_response::validate(free)?;
         }
+        if let Some(frequency) = &self.frequency_response {
+            validate_frequency_response(frequency)?;
+        }
         match &self.unsteady {
             Some(unsteady) => validate_unsteady(unsteady),
             None => Ok(()),
         }
     }
+}
+
+/// The ranges of `[frequency_response]`.
+fn validate_frequency_response(f: &FrequencyResponseConfig) -> Result<(), InvalidValue> {
+    if f.k.is_empty() {
+        return Err(InvalidValue {
+            path: "frequency_response.k",
+            value: "[]".to_owned(),
+            allowed: "give at least one reduced frequency, such as k = [0.0407, 0.0814]".to_owned(),
+        });
+    }
+    for &k in &f.k {
+        real(
+            "frequency_response.k",
+            k,
+            k > 0.0 && k <= 10.0,
+            "each reduced frequency k = omega c / (2 V) must lie in (0, 10]",
+        )?;
+    }
+    if let Some(t) = f.time_discrete {
+        count(
+            "frequency_response.time_discrete.steps_per_period",
+            t.steps_per_period,
+            t.steps_per_period >= 4,
+            "the BDF2 symbol needs at least 4 steps per period",
+        )?;
+    }
+    real(
+        "frequency_response.tolerance",
+        f.tolerance,
+        f.tolerance > 0.0 && f.tolerance < 1.0,
+        "the relative tolerance of the linear solves must lie in (0, 1)",
+    )?;
+    count(
+        "frequency_response.krylov_dimension",
+        f.krylov_dimension,
+        f.krylov_dimension > 0,
+        "the number of Krylov vectors per GMRES cycle must be > 0",
+    )
 }
 
 /// The ranges of `[motion]` and `[time]`.

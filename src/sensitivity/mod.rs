@@ -1,11 +1,16 @@
 //! Sensitivities of the flow to the five motion parameters and the stability derivatives they
-//! give (DESIGN.md sections 5 and 6).
+//! give (DESIGN.md sections 5 and 6): in the time domain ([`tangent`]) and in the frequency
+//! domain ([`frequency`], with the transfer functions of the loads in [`transfer`]).
 
 pub mod derivatives;
+pub mod frequency;
 pub mod reconstruction;
 pub mod tangent;
+pub mod transfer;
 
 pub use derivatives::{
     Coefficient, Parameter, StabilityDerivatives, non_dimensional_parameters, thin_airfoil_guide,
 };
+pub use frequency::{FrequencySettings, FrequencySolver, HarmonicResponse, TimeSymbol};
 pub use tangent::{TangentReport, TangentSettings, TangentSolver, TangentTime};
+pub use transfer::{MotionDerivatives, SeparatedDerivatives, TransferFunctions};

@@ -30,6 +30,7 @@ use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
 use crate::linalg::Gmres;
 use crate::loads::ForceCoefficients;
+use crate::scalar::Real;
 use crate::sensitivity::derivatives::{Parameter, StabilityDerivatives};
 
 /// The dual number of the sensitivities: one direction per [`Parameter`].
@@ -114,31 +115,31 @@ fn parts(x: &Dual5) -> [f64; 5] {
     std::array::from_fn(|g| e[g])
 }
 
-/// Kinematics with each parameter seeded as its own dual direction.
-pub fn seeded_kinematics(kin: &Kinematics) -> Kinematics<Dual5> {
-    let seed = |x: f64, g: Parameter| Dual5::from_re(x).derivative(g.index());
+/// Kinematics whose five parameters are the scalars `seed(g, value)`: duals seeded as the
+/// caller chooses, the speed left as it is.
+pub fn kinematics_with<T: Real>(
+    kin: &Kinematics,
+    seed: impl Fn(Parameter, f64) -> T,
+) -> Kinematics<T> {
     Kinematics {
         v: kin.v,
         v_dot: kin.v_dot,
-        alpha: seed(kin.alpha, Parameter::Alpha),
-        alpha_dot: seed(kin.alpha_dot, Parameter::AlphaDot),
-        alpha_ddot: seed(kin.alpha_ddot, Parameter::AlphaDdot),
-        q: seed(kin.q, Parameter::Q),
-        q_dot: seed(kin.q_dot, Parameter::QDot),
+        alpha: seed(Parameter::Alpha, kin.alpha),
+        alpha_dot: seed(Parameter::AlphaDot, kin.alpha_dot),
+        alpha_ddot: seed(Parameter::AlphaDdot, kin.alpha_ddot),
+        q: seed(Parameter::Q, kin.q),
+        q_dot: seed(Parameter::QDot, kin.q_dot),
     }
 }
 
+/// Kinematics with each parameter seeded as its own dual direction.
+pub fn seeded_kinematics(kin: &Kinematics) -> Kinematics<Dual5> {
+    kinematics_with(kin, |g, x| Dual5::from_re(x).derivative(g.index()))
+}
+
 /// Kinematics as duals with no tangent.
-fn constant_kinematics(kin: &Kinematics) -> Kinematics<Dual64> {
-    Kinematics {
-        v: kin.v,
-        v_dot: kin.v_dot,
-        alpha: kin.alpha.into(),
-        alpha_dot: kin.alpha_dot.into(),
-        alpha_ddot: kin.alpha_ddot.into(),
-        q: kin.q.into(),
-        q_dot: kin.q_dot.into(),
-    }
+pub(crate) fn constant_kinematics(kin: &Kinematics) -> Kinematics<Dual64> {
+    kinematics_with(kin, |_, x| Dual64::from(x))
 }
 
 /// Fills `out` with `U + sum_g eps_g V_g` (cell-major `V[g][k]`).
@@ -400,27 +401,18 @@ impl TangentSolver {
 }
 
 /// Kinematics with only parameter `g` seeded.
-fn one_parameter_kinematics(kin: &Kinematics, g: Parameter) -> Kinematics<Dual64> {
-    let seed = |x: f64, p: Parameter| {
+pub(crate) fn one_parameter_kinematics(kin: &Kinematics, g: Parameter) -> Kinematics<Dual64> {
+    kinematics_with(kin, |p, x| {
         if p == g {
             Dual64::from(x).derivative()
         } else {
             Dual64::from(x)
         }
-    };
-    Kinematics {
-        v: kin.v,
-        v_dot: kin.v_dot,
-        alpha: seed(kin.alpha, Parameter::Alpha),
-        alpha_dot: seed(kin.alpha_dot, Parameter::AlphaDot),
-        alpha_ddot: seed(kin.alpha_ddot, Parameter::AlphaDdot),
-        q: seed(kin.q, Parameter::Q),
-        q_dot: seed(kin.q_dot, Parameter::QDot),
-    }
+    })
 }
 
 /// Fills `out` with `U + eps v`.
-fn seed_one(state: &[[f64; 4]], v: &[[f64; 4]], out: &mut [[Dual64; 4]]) {
+pub(crate) fn seed_one(state: &[[f64; 4]], v: &[[f64; 4]], out: &mut [[Dual64; 4]]) {
     out.par_iter_mut()
         .zip(state.par_iter().zip(v.par_iter()))
         .for_each(|(d, (u, v))| *d = std::array::from_fn(|c| Dual64::new(u[c], v[c])));

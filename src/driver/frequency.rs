@@ -1,0 +1,507 @@
+//! A frequency-response run (`[frequency_response]`): the steady flow of `[flow]`, then the
+//! frequency-domain tangents at every requested reduced frequency (DESIGN.md section 5.1),
+//! the transfer functions of Cl, Cd and Cm for pitching and plunging, their in-phase and
+//! damping derivatives and the derivatives separated at each k, beside the Taylor model of the
+//! steady tangents. Writes `frequency_response.csv`, `frequency_response.png`,
+//! `summary.json` and the steady run's `history.csv`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::{
+    DriverError, RunOptions, build_discretisation, converge_steady, csv_error, io_error,
+    progress_bar, steady_settings, write_json,
+};
+use crate::flow::Discretisation;
+use crate::geometry::Grid;
+use crate::kinematics::Kinematics;
+use crate::loads::ForceCoefficients;
+use crate::output::OutputError;
+use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::scenario::{FrequencyResponseConfig, Scenario};
+use crate::sensitivity::frequency::C64;
+use crate::sensitivity::tangent::zero_tangents;
+use crate::sensitivity::{
+    Coefficient, FrequencySettings, FrequencySolver, MotionDerivatives, Parameter,
+    SeparatedDerivatives, StabilityDerivatives, TangentSolver, TimeSymbol, TransferFunctions,
+};
+use crate::time::SteadySolver;
+
+/// The results at one reduced frequency (an entry of `summary.json`'s `frequency_response`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrequencyPoint {
+    /// Reduced frequency `k = omega c / (2V)`.
+    pub k: f64,
+    /// First harmonic of pitching about the pivot (`q = alpha_dot`), per radian.
+    pub pitch: MotionDerivatives,
+    /// First harmonic of plunging (`q = 0`), per radian.
+    pub plunge: MotionDerivatives,
+    /// The derivatives separated at this k.
+    pub separated: SeparatedDerivatives,
+    /// GMRES iterations of the four linear solves.
+    pub krylov_iterations: usize,
+    /// Largest final defect of the four solves relative to their forcing.
+    pub relative_defect: f64,
+    /// Wall-clock seconds of this frequency.
+    pub seconds: f64,
+}
+
+/// What a frequency-response run produced (`summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrequencySummary {
+    /// Scenario name.
+    pub case: String,
+    /// Free-stream Mach number.
+    pub mach: f64,
+    /// Angle of attack of the steady state, degrees.
+    pub alpha_deg: f64,
+    /// Cells around the body.
+    pub ni: usize,
+    /// Cells outward.
+    pub nj: usize,
+    /// Steady lift coefficient.
+    pub cl: f64,
+    /// Steady drag coefficient.
+    pub cd: f64,
+    /// Steady pitching-moment coefficient about the pivot.
+    pub cm: f64,
+    /// Orders of magnitude the steady residual dropped.
+    pub residual_drop_orders: f64,
+    /// Steady iterations.
+    pub iterations: usize,
+    /// Whether the steady flow reached its residual drop.
+    pub converged: bool,
+    /// The steady derivatives `H(0)`: `cl_alpha`, `cl_q` (per radian, per `q c/(2V)`), the
+    /// same for Cd and Cm.
+    pub cl_alpha: f64,
+    /// See [`FrequencySummary::cl_alpha`].
+    pub cd_alpha: f64,
+    /// See [`FrequencySummary::cl_alpha`].
+    pub cm_alpha: f64,
+    /// See [`FrequencySummary::cl_alpha`].
+    pub cl_q: f64,
+    /// See [`FrequencySummary::cl_alpha`].
+    pub cd_q: f64,
+    /// See [`FrequencySummary::cl_alpha`].
+    pub cm_q: f64,
+    /// The time symbol: `"exact"` or `"bdf2 N"` (N steps per period).
+    pub time_symbol: String,
+    /// One entry per reduced frequency, in increasing k.
+    pub frequency_response: Vec<FrequencyPoint>,
+    /// With `taylor = true`: the five steady Taylor tangents of the time-domain method, as
+    /// `cl_alpha`, ..., `cm_qdot`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub taylor: Option<std::collections::BTreeMap<String, f64>>,
+    /// Wall-clock seconds of the steady flow.
+    pub steady_seconds: f64,
+    /// Wall-clock seconds of the frequency-domain solves, the k = 0 solve included.
+    pub frequency_seconds: f64,
+    /// Wall-clock seconds of the whole run.
+    pub wall_seconds: f64,
+}
+
+impl FrequencySummary {
+    /// One line per frequency for the terminal.
+    pub fn headline(&self) -> String {
+        let mut text = format!(
+            "{}: steady Cl = {:.6} Cm = {:.6}, Cl_alpha = {:.4}, Cm_alpha = {:.4}, Cl_q = {:.4}, \
+             Cm_q = {:.4} ({} frequencies, {:.1} s)",
+            self.case,
+            self.cl,
+            self.cm,
+            self.cl_alpha,
+            self.cm_alpha,
+            self.cl_q,
+            self.cm_q,
+            self.frequency_response.len(),
+            self.wall_seconds
+        );
+        for p in &self.frequency_response {
+            text += &format!(
+                "\n  k = {:<8} pitch: Cl {:+.4} + i k {:+.4}, Cm {:+.5} + i k {:+.5}; plunge: Cl \
+                 damping {:+.4}, Cm damping {:+.5} ({} GMRES iterations, {:.1} s)",
+                p.k,
+                p.pitch.cl_in_phase,
+                p.pitch.cl_damping,
+                p.pitch.cm_in_phase,
+                p.pitch.cm_damping,
+                p.plunge.cl_damping,
+                p.plunge.cm_damping,
+                p.krylov_iterations,
+                p.seconds
+            );
+        }
+        text
+    }
+}
+
+/// The steady flow about which a frequency response is taken, converged.
+pub struct SteadyBase {
+    /// The converged solver (state, kinematics, pseudo-time term).
+    pub solver: SteadySolver,
+    /// Steady iterations.
+    pub iterations: usize,
+    /// Orders the residual dropped.
+    pub drop_orders: f64,
+    /// Whether it reached the scenario's drop.
+    pub converged: bool,
+}
+
+/// The frequency-domain solver about a steady base, with the steady derivatives `H(0)`.
+pub struct FrequencyAnalysis {
+    solver: FrequencySolver,
+    /// `C_hat_alpha` at k = 0: the steady alpha derivatives.
+    pub steady_alpha: ForceCoefficients<f64>,
+    /// The steady q derivatives per `q c/(2V)`.
+    pub steady_q: ForceCoefficients<f64>,
+    mach: f64,
+}
+
+impl FrequencyAnalysis {
+    /// Builds the solver about `base` and solves k = 0 (the steady alpha and q tangents).
+    pub fn new(base: &SteadyBase, settings: FrequencySettings) -> Self {
+        let flow = &base.solver;
+        let (disc, state, kin) = (flow.discretisation(), flow.state(), flow.kinematics());
+        let mut solver = FrequencySolver::new(disc, state, kin, flow.time_term(), settings);
+        let zero = solver.solve(disc, state, kin, 0.0, TimeSymbol::Continuous);
+        let re = |c: &[C64; 4], i: usize| c[i].re;
+        let mach = kin.v;
+        let q_scale = Parameter::Q.scale(mach);
+        let c = &zero.coefficients;
+        Self {
+            solver,
+            steady_alpha: ForceCoefficients {
+                cl: re(&c.cl, 0),
+                cd: re(&c.cd, 0),
+                cm: re(&c.cm, 0),
+            },
+            steady_q: ForceCoefficients {
+                cl: re(&c.cl, 2) * q_scale,
+                cd: re(&c.cd, 2) * q_scale,
+                cm: re(&c.cm, 2) * q_scale,
+            },
+            mach,
+        }
+    }
+
+    /// The transfer functions at reduced frequency `k`, with the GMRES iterations and the
+    /// largest relative defect of the solves.
+    pub fn at(
+        &mut self,
+        base: &SteadyBase,
+        k: f64,
+        symbol: TimeSymbol,
+    ) -> (TransferFunctions, usize, f64) {
+        let flow = &base.solver;
+        let omega = 2.0 * self.mach * k;
+        let response = self.solver.solve(
+            flow.discretisation(),
+            flow.state(),
+            flow.kinematics(),
+            omega,
+            symbol,
+        );
+        (
+            TransferFunctions::new(&response, self.mach),
+            response.total_krylov_iterations(),
+            response.relative_defect,
+        )
+    }
+}
+
+/// Converges the steady flow at the angle `alpha_deg` (q = 0) of `scenario` on `disc`,
+/// writing `history.csv` into `out_dir`.
+pub fn steady_base(
+    scenario: &Scenario,
+    disc: Discretisation,
+    alpha_deg: f64,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<SteadyBase, DriverError> {
+    let kin = Kinematics::steady(scenario.flow.mach, alpha_deg.to_radians());
+    let mut solver = SteadySolver::new(disc, kin, steady_settings(scenario));
+    let (reports, _) = converge_steady(scenario, &mut solver, out_dir, options)?;
+    let last = reports.last();
+    Ok(SteadyBase {
+        iterations: reports.len(),
+        drop_orders: last.map_or(0.0, |r| r.drop_orders),
+        converged: last.is_some_and(|r| solver.converged(r)),
+        solver,
+    })
+}
+
+/// Runs a `[frequency_response]` scenario and writes its results into `out_dir`.
+pub(super) fn run_frequency(
+    scenario: &Scenario,
+    config: &FrequencyResponseConfig,
+    grid: &Grid,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<FrequencySummary, DriverError> {
+    let start = Instant::now();
+    let disc = build_discretisation(scenario, grid);
+    let base = steady_base(scenario, disc, scenario.flow.alpha_deg, out_dir, options)?;
+    let steady_seconds = start.elapsed().as_secs_f64();
+    let coefficients = base.solver.current_coefficients();
+
+    let frequency_start = Instant::now();
+    let mut analysis = FrequencyAnalysis::new(&base, config.settings());
+    let mut ks = config.k.clone();
+    ks.sort_by(f64::total_cmp);
+    let symbol = config.symbol();
+    let bar = progress_bar(options, ks.len(), "frequencies");
+    let mut points = Vec::with_capacity(ks.len());
+    let mut transfer = Vec::with_capacity(ks.len());
+    for &k in &ks {
+        let t0 = Instant::now();
+        bar.set_message(format!("k = {k}"));
+        let (h, krylov_iterations, relative_defect) = analysis.at(&base, k, symbol);
+        points.push(FrequencyPoint {
+            k,
+            pitch: h.pitch(),
+            plunge: h.plunge(),
+            separated: h.separated(analysis.steady_alpha),
+            krylov_iterations,
+            relative_defect,
+            seconds: t0.elapsed().as_secs_f64(),
+        });
+        transfer.push(h);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let frequency_seconds = frequency_start.elapsed().as_secs_f64();
+
+    let taylor = config.taylor.then(|| {
+        let flow = &base.solver;
+        let disc = flow.discretisation();
+        let settings = scenario.sensitivities.solver_settings();
+        let mut fields = zero_tangents(flow.state().len());
+        TangentSolver::new(disc, settings)
+            .solve(
+                disc,
+                flow.state(),
+                flow.kinematics(),
+                None,
+                flow.time_term(),
+                &mut fields,
+            )
+            .derivatives(scenario.flow.mach)
+    });
+
+    write_csv(&out_dir.join("frequency_response.csv"), &transfer, &points)?;
+    if scenario.output.plots {
+        plot(
+            &out_dir.join("frequency_response.png"),
+            &points,
+            taylor.as_ref(),
+        )?;
+    }
+    let (a, q) = (analysis.steady_alpha, analysis.steady_q);
+    let summary = FrequencySummary {
+        case: scenario.case.name.clone(),
+        mach: scenario.flow.mach,
+        alpha_deg: scenario.flow.alpha_deg,
+        ni: grid.ni,
+        nj: grid.nj,
+        cl: coefficients.cl,
+        cd: coefficients.cd,
+        cm: coefficients.cm,
+        residual_drop_orders: base.drop_orders,
+        iterations: base.iterations,
+        converged: base.converged,
+        cl_alpha: a.cl,
+        cd_alpha: a.cd,
+        cm_alpha: a.cm,
+        cl_q: q.cl,
+        cd_q: q.cd,
+        cm_q: q.cm,
+        time_symbol: match symbol {
+            TimeSymbol::Continuous => "exact".to_owned(),
+            TimeSymbol::Bdf2 { steps_per_period } => format!("bdf2 {steps_per_period}"),
+        },
+        frequency_response: points,
+        taylor: taylor.map(|d| d.named().into_iter().collect()),
+        steady_seconds,
+        frequency_seconds,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    };
+    write_json(&out_dir.join("summary.json"), &summary)?;
+    Ok(summary)
+}
+
+/// The coefficients in the order of the CSV columns.
+const COEFFICIENTS: [(Coefficient, &str); 3] = [
+    (Coefficient::Cl, "cl"),
+    (Coefficient::Cd, "cd"),
+    (Coefficient::Cm, "cm"),
+];
+
+fn pick<T: Copy>(c: &ForceCoefficients<T>, which: Coefficient) -> T {
+    match which {
+        Coefficient::Cl => c.cl,
+        Coefficient::Cd => c.cd,
+        Coefficient::Cm => c.cm,
+    }
+}
+
+/// `frequency_response.csv`: one row per k with the transfer functions `h_alpha` (plunge),
+/// `h_q` (per `q c/(2V)`) and `h_pitch` of each coefficient (real and imaginary parts), the
+/// load tangents `C_hat_g` per non-dimensional parameter, and the derived derivatives.
+fn write_csv(
+    path: &Path,
+    transfer: &[TransferFunctions],
+    points: &[FrequencyPoint],
+) -> Result<(), OutputError> {
+    let mut header: Vec<String> = ["k", "krylov_iterations", "relative_defect"]
+        .map(String::from)
+        .to_vec();
+    for (_, c) in COEFFICIENTS {
+        for h in ["h_alpha", "h_q", "h_pitch"] {
+            header.push(format!("{h}_{c}_re"));
+            header.push(format!("{h}_{c}_im"));
+        }
+    }
+    for motion in ["pitch", "plunge"] {
+        for (_, c) in COEFFICIENTS {
+            for what in ["in_phase", "damping", "amplitude", "phase_deg"] {
+                header.push(format!("{motion}_{c}_{what}"));
+            }
+        }
+    }
+    for (_, c) in COEFFICIENTS {
+        for g in ["q", "alphadot", "qdot", "alphaddot"] {
+            header.push(format!("{c}_{g}"));
+        }
+    }
+    let mut writer = csv::Writer::from_path(path).map_err(|e| csv_error(path, e))?;
+    writer
+        .write_record(&header)
+        .map_err(|e| csv_error(path, e))?;
+    for (h, p) in transfer.iter().zip(points) {
+        let mut row = vec![
+            p.k.to_string(),
+            p.krylov_iterations.to_string(),
+            p.relative_defect.to_string(),
+        ];
+        for (c, _) in COEFFICIENTS {
+            for z in [pick(&h.h_alpha, c), pick(&h.h_q, c), pick(&h.h_pitch, c)] {
+                row.push(z.re.to_string());
+                row.push(z.im.to_string());
+            }
+        }
+        for m in [&p.pitch, &p.plunge] {
+            let values = [
+                [m.cl_in_phase, m.cl_damping, m.cl_amplitude, m.cl_phase_deg],
+                [m.cd_in_phase, m.cd_damping, m.cd_amplitude, m.cd_phase_deg],
+                [m.cm_in_phase, m.cm_damping, m.cm_amplitude, m.cm_phase_deg],
+            ];
+            row.extend(values.iter().flatten().map(f64::to_string));
+        }
+        let s = &p.separated;
+        let values = [
+            [s.cl_q, s.cl_alphadot, s.cl_qdot, s.cl_alphaddot],
+            [s.cd_q, s.cd_alphadot, s.cd_qdot, s.cd_alphaddot],
+            [s.cm_q, s.cm_alphadot, s.cm_qdot, s.cm_alphaddot],
+        ];
+        row.extend(values.iter().flatten().map(f64::to_string));
+        writer.write_record(&row).map_err(|e| csv_error(path, e))?;
+    }
+    writer.flush().map_err(|e| io_error(path, e))
+}
+
+/// Highest k at which the Taylor model is drawn: above it its `k^2` term swamps the chart.
+const TAYLOR_PLOT_K_MAX: f64 = 0.1;
+
+/// `frequency_response.png`: in-phase and damping derivatives of Cl and Cm against log10 k,
+/// pitch and plunge, with the Taylor model of the steady tangents.
+fn plot(
+    path: &Path,
+    points: &[FrequencyPoint],
+    taylor: Option<&StabilityDerivatives>,
+) -> Result<(), OutputError> {
+    type Read = fn(&MotionDerivatives) -> f64;
+    let panels: [(&str, Coefficient, bool, Read, Read); 4] = [
+        (
+            "Cl in-phase",
+            Coefficient::Cl,
+            false,
+            |m| m.cl_in_phase,
+            |m| m.cl_in_phase,
+        ),
+        (
+            "Cl damping",
+            Coefficient::Cl,
+            true,
+            |m| m.cl_damping,
+            |m| m.cl_damping,
+        ),
+        (
+            "Cm in-phase",
+            Coefficient::Cm,
+            false,
+            |m| m.cm_in_phase,
+            |m| m.cm_in_phase,
+        ),
+        (
+            "Cm damping",
+            Coefficient::Cm,
+            true,
+            |m| m.cm_damping,
+            |m| m.cm_damping,
+        ),
+    ];
+    let x = |k: f64| k.log10();
+    let charts: Vec<Chart> = panels
+        .iter()
+        .map(|(title, c, damping, pitch, plunge)| {
+            let mut series = vec![
+                Series::new(
+                    "pitch, frequency domain",
+                    points.iter().map(|p| (x(p.k), pitch(&p.pitch))).collect(),
+                    SeriesStyle::LineMarkers,
+                ),
+                Series::new(
+                    "plunge, frequency domain",
+                    points.iter().map(|p| (x(p.k), plunge(&p.plunge))).collect(),
+                    SeriesStyle::LineMarkers,
+                ),
+            ];
+            if let Some(d) = taylor {
+                let g = |p| d.get(*c, p);
+                let model = |k: f64, pitching: bool| match (damping, pitching) {
+                    (true, true) => g(Parameter::AlphaDot) + g(Parameter::Q),
+                    (true, false) => g(Parameter::AlphaDot),
+                    (false, true) => {
+                        g(Parameter::Alpha) - k * k * (g(Parameter::AlphaDdot) + g(Parameter::QDot))
+                    }
+                    (false, false) => g(Parameter::Alpha) - k * k * g(Parameter::AlphaDdot),
+                };
+                for (label, pitching) in [("pitch, Taylor", true), ("plunge, Taylor", false)] {
+                    series.push(Series::new(
+                        format!("{label} (k <= {TAYLOR_PLOT_K_MAX})"),
+                        points
+                            .iter()
+                            .filter(|p| p.k <= TAYLOR_PLOT_K_MAX)
+                            .map(|p| (x(p.k), model(p.k, pitching)))
+                            .collect(),
+                        SeriesStyle::Line,
+                    ));
+                }
+            }
+            Chart {
+                title: (*title).to_owned(),
+                x_label: "log10 k".to_owned(),
+                y_label: if *damping {
+                    "Im H / k".to_owned()
+                } else {
+                    "Re H, per rad".to_owned()
+                },
+                series,
+                ..Chart::default()
+            }
+        })
+        .collect();
+    save_png(path, &charts, 2)
+}

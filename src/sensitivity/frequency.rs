@@ -1,0 +1,407 @@
+//! Frequency-domain (linear frequency domain, LFD) tangents of the discrete flow, DESIGN.md
+//! section 5.1 (docs/design.md in the repository).
+//!
+//! Linearised about a converged steady state `U0` at steady kinematics `p0` (residual
+//! convention `area dU/dt = -R(U; p)`, `A = diag(area)`, `J = dR/dU`, `R_g = dR/dp_g`), a
+//! harmonic motion `p(t) = p0 + Re(p_hat e^{i w t})` gives `U = U0 + Re(U_hat e^{i w t})` with
+//!
+//! ```text
+//! (s A + J) U_hat_g = -R_g          s = i w  (or the BDF2 symbol of a time step)
+//! ```
+//!
+//! for the four parameters that enter the residual, alpha, alpha_dot, q and q_dot
+//! (`alpha_ddot` enters it nowhere). `J v` and `R_g` are dual parts of the one generic
+//! residual (a two-direction dual carries the real and imaginary parts of `v` through one
+//! evaluation), so the linearisation is exact, limiter, wall and far-field states, frame terms
+//! and the far-field vortex included. The load tangents are `C_hat_g = dC/dU U_hat_g + dC/dp_g`,
+//! one dual evaluation of the force integral.
+//!
+//! The complex system is solved as the steady tangents are (`TangentSolver`), by
+//! pseudo-transient continuation: each correction solves `(A/dtau + s A + J) c = -defect` with
+//! the flow's last pseudo-time term, by complex restarted GMRES right-preconditioned by the
+//! line Gauss-Seidel sweep of the first-order block Jacobian shifted by `(1/dtau + s) area`
+//! (complex diagonal blocks, real off-diagonal ones). The preconditioner is built once per
+//! frequency and serves all four right-hand sides; each solve starts from the solution of the
+//! frequency before, so a sweep in k continues from one frequency to the next.
+
+use nalgebra::{Complex, Const, SVector, U1};
+use num_dual::{Derivative, Dual64, DualSVec64};
+use rayon::prelude::*;
+
+use crate::flow::jacobian::{BlockJacobian, Relaxation};
+use crate::flow::residual::{Discretisation, Workspace};
+use crate::kinematics::Kinematics;
+use crate::linalg::Gmres;
+use crate::loads::ForceCoefficients;
+use crate::sensitivity::derivatives::Parameter;
+use crate::sensitivity::tangent::{kinematics_with, one_parameter_kinematics, seed_one};
+
+/// A complex number.
+pub type C64 = Complex<f64>;
+
+/// The dual of the Jacobian-vector products: the real and imaginary parts of a complex vector.
+type Dual2 = DualSVec64<2>;
+
+/// The parameters that force the linearised flow, in the order of [`HarmonicResponse`]'s
+/// arrays.
+pub const FORCED: [Parameter; 4] = [
+    Parameter::Alpha,
+    Parameter::AlphaDot,
+    Parameter::Q,
+    Parameter::QDot,
+];
+
+/// How the time derivative of a harmonic `e^{i w t}` is discretised.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeSymbol {
+    /// The exact derivative, `s = i w`.
+    Continuous,
+    /// BDF2 with `steps_per_period` steps per period, `s = (3 - 4 z^-1 + z^-2) / (2 dt)`,
+    /// `z = e^{i w dt}`: the response is then the small-amplitude limit of the periodic state
+    /// of the time-domain solver at that step.
+    Bdf2 {
+        /// Steps per period of the motion.
+        steps_per_period: usize,
+    },
+}
+
+impl TimeSymbol {
+    /// The symbol `s` at angular frequency `omega` (solver units, `a_inf / c`).
+    pub fn at(self, omega: f64) -> C64 {
+        match self {
+            TimeSymbol::Continuous => C64::new(0.0, omega),
+            TimeSymbol::Bdf2 { steps_per_period } => {
+                if omega == 0.0 {
+                    return C64::new(0.0, 0.0);
+                }
+                let dt = std::f64::consts::TAU / (omega * steps_per_period as f64);
+                let z_inv = C64::from_polar(1.0, -omega * dt);
+                (3.0 - 4.0 * z_inv + z_inv * z_inv) / (2.0 * dt)
+            }
+        }
+    }
+}
+
+/// Settings of the frequency-domain solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrequencySettings {
+    /// The defect of each equation must fall below this fraction of the norm of its forcing
+    /// `R_g`; default 1e-8, as the steady tangents.
+    pub tolerance: f64,
+    /// Krylov vectors per GMRES cycle; default 60.
+    pub krylov_dimension: usize,
+    /// Largest number of continuation corrections per equation; default 200.
+    pub max_cycles: usize,
+    /// The sweep that preconditions GMRES; default line by line.
+    pub relaxation: Relaxation,
+}
+
+impl Default for FrequencySettings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-8,
+            krylov_dimension: 60,
+            max_cycles: 200,
+            relaxation: Relaxation::Line,
+        }
+    }
+}
+
+/// The linear response of the loads at one frequency, per unit amplitude of each forced
+/// parameter, in solver units (per radian, per `a_inf / c` for the rates).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HarmonicResponse {
+    /// Angular frequency `w`, solver units.
+    pub omega: f64,
+    /// The time symbol `s` the system was solved with.
+    pub symbol: C64,
+    /// `C_hat_g` of Cl, Cd and Cm for the parameters of [`FORCED`].
+    pub coefficients: ForceCoefficients<[C64; 4]>,
+    /// GMRES iterations of each parameter's solve.
+    pub krylov_iterations: [usize; 4],
+    /// Continuation corrections of each parameter's solve.
+    pub cycles: [usize; 4],
+    /// Largest final defect relative to its forcing.
+    pub relative_defect: f64,
+}
+
+impl HarmonicResponse {
+    /// All GMRES iterations of the four solves.
+    pub fn total_krylov_iterations(&self) -> usize {
+        self.krylov_iterations.iter().sum()
+    }
+}
+
+/// The dual parts of a two-direction dual.
+#[inline]
+fn parts(x: &Dual2) -> [f64; 2] {
+    let e: SVector<f64, 2> = x.eps.unwrap_generic(Const::<2>, U1);
+    [e[0], e[1]]
+}
+
+/// Fills `out` with `U + eps_0 Re(v) + eps_1 Im(v)`.
+fn seed_complex(state: &[[f64; 4]], v: &[[C64; 4]], out: &mut [[Dual2; 4]]) {
+    out.par_iter_mut()
+        .zip(state.par_iter().zip(v.par_iter()))
+        .for_each(|(d, (u, v))| {
+            *d = std::array::from_fn(|c| {
+                Dual2::new(u[c], Derivative::some(SVector::from([v[c].re, v[c].im])))
+            })
+        });
+}
+
+/// The 2-norm of a complex field, in chunks summed in order (independent of scheduling).
+fn norm(v: &[[C64; 4]]) -> f64 {
+    let chunks: Vec<f64> = v
+        .par_chunks(1024)
+        .map(|c| c.iter().flatten().map(|z| z.norm_sqr()).sum::<f64>())
+        .collect();
+    chunks.iter().sum::<f64>().sqrt()
+}
+
+/// Solves the frequency-domain tangent equations about one steady flow; owns its scratch
+/// space and the last solution of each equation (the start of the next frequency's solve).
+pub struct FrequencySolver {
+    settings: FrequencySettings,
+    /// `R_g = dR/dp_g` at the steady state, for the parameters of [`FORCED`].
+    forcing: [Vec<[f64; 4]>; 4],
+    /// The flow's pseudo-time term `area / dtau` of each cell.
+    pseudo_time: Vec<f64>,
+    /// The last solution `U_hat_g` of each equation.
+    solutions: [Vec<[C64; 4]>; 4],
+    jacobian: BlockJacobian<C64>,
+    gmres: Gmres<C64>,
+    workspace: Workspace<Dual2>,
+    dual_state: Vec<[Dual2; 4]>,
+    dual_res: Vec<[Dual2; 4]>,
+    defect: Vec<[C64; 4]>,
+    rhs: Vec<[C64; 4]>,
+    correction: Vec<[C64; 4]>,
+    shift: Vec<C64>,
+}
+
+impl FrequencySolver {
+    /// A solver about the converged steady `state` at the steady kinematics `kin`;
+    /// `pseudo_time` is the flow solver's last pseudo-time term `area / dtau`
+    /// ([`SteadySolver::time_term`](crate::time::SteadySolver::time_term)).
+    pub fn new(
+        disc: &Discretisation,
+        state: &[[f64; 4]],
+        kin: &Kinematics,
+        pseudo_time: &[f64],
+        settings: FrequencySettings,
+    ) -> Self {
+        let n = state.len();
+        let zero = vec![[C64::new(0.0, 0.0); 4]; n];
+        let forcing = FORCED.map(|g| {
+            let mut ws = disc.workspace::<Dual64>();
+            let mut seeded = vec![[Dual64::from(0.0); 4]; n];
+            let mut res = seeded.clone();
+            seed_one(state, &vec![[0.0; 4]; n], &mut seeded);
+            disc.residual(
+                &seeded,
+                &one_parameter_kinematics(kin, g),
+                &mut ws,
+                &mut res,
+            );
+            res.iter().map(|r| r.map(|x| x.eps)).collect()
+        });
+        Self {
+            settings,
+            forcing,
+            pseudo_time: pseudo_time.to_vec(),
+            solutions: std::array::from_fn(|_| zero.clone()),
+            jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation),
+            gmres: Gmres::new(4 * n, settings.krylov_dimension),
+            workspace: disc.workspace(),
+            dual_state: vec![[Dual2::from(0.0); 4]; n],
+            dual_res: vec![[Dual2::from(0.0); 4]; n],
+            defect: zero.clone(),
+            rhs: zero.clone(),
+            correction: zero,
+            shift: vec![C64::new(0.0, 0.0); n],
+        }
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &FrequencySettings {
+        &self.settings
+    }
+
+    /// The last solution `U_hat_g` of parameter `FORCED[index]`.
+    pub fn solution(&self, index: usize) -> &[[C64; 4]] {
+        &self.solutions[index]
+    }
+
+    /// Solves `(s A + J) U_hat_g = -R_g` for the four forced parameters at angular frequency
+    /// `omega` (solver units) with the time symbol `symbol`, about the steady flow `state`,
+    /// `kin` the solver was built for, and integrates the load tangents.
+    pub fn solve(
+        &mut self,
+        disc: &Discretisation,
+        state: &[[f64; 4]],
+        kin: &Kinematics,
+        omega: f64,
+        symbol: TimeSymbol,
+    ) -> HarmonicResponse {
+        let s = symbol.at(omega);
+        let area = &disc.metrics.area;
+        for ((shift, t), a) in self.shift.iter_mut().zip(&self.pseudo_time).zip(area) {
+            *shift = C64::new(*t, 0.0) + s * *a;
+        }
+        self.jacobian.assemble(disc, state, kin, &self.shift);
+        let constant = kinematics_with(kin, |_, x| Dual2::from(x));
+        let tolerance = self.settings.tolerance;
+        let mut response = HarmonicResponse {
+            omega,
+            symbol: s,
+            coefficients: ForceCoefficients::default(),
+            krylov_iterations: [0; 4],
+            cycles: [0; 4],
+            relative_defect: 0.0,
+        };
+        for index in 0..FORCED.len() {
+            let forcing = &self.forcing[index];
+            let reference = forcing
+                .iter()
+                .flatten()
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt()
+                .max(f64::MIN_POSITIVE);
+            let mut v = std::mem::take(&mut self.solutions[index]);
+            loop {
+                // defect = (s A + J) v + R_g
+                seed_complex(state, &v, &mut self.dual_state);
+                disc.residual(
+                    &self.dual_state,
+                    &constant,
+                    &mut self.workspace,
+                    &mut self.dual_res,
+                );
+                self.defect.par_iter_mut().enumerate().for_each(|(k, d)| {
+                    *d = std::array::from_fn(|c| {
+                        let [re, im] = parts(&self.dual_res[k][c]);
+                        s * area[k] * v[k][c] + C64::new(re + forcing[k][c], im)
+                    })
+                });
+                let relative = norm(&self.defect) / reference;
+                if relative <= tolerance || response.cycles[index] >= self.settings.max_cycles {
+                    response.relative_defect = response.relative_defect.max(relative);
+                    break;
+                }
+                for (r, d) in self.rhs.iter_mut().zip(&self.defect) {
+                    *r = d.map(|x| -x);
+                }
+                let target = (tolerance / relative).clamp(0.1, 0.5);
+                let Self {
+                    pseudo_time,
+                    jacobian,
+                    gmres,
+                    workspace,
+                    dual_state,
+                    dual_res,
+                    correction,
+                    ..
+                } = self;
+                let apply = |z: &[C64], out: &mut [C64]| {
+                    let z = z.as_chunks::<4>().0;
+                    seed_complex(state, z, dual_state);
+                    disc.residual(dual_state, &constant, workspace, dual_res);
+                    let out = out.as_chunks_mut::<4>().0;
+                    out.par_iter_mut().enumerate().for_each(|(k, o)| {
+                        let diagonal = C64::new(pseudo_time[k], 0.0) + s * area[k];
+                        *o = std::array::from_fn(|c| {
+                            let [re, im] = parts(&dual_res[k][c]);
+                            diagonal * z[k][c] + C64::new(re, im)
+                        });
+                    });
+                };
+                let precondition = |z: &[C64], out: &mut [C64]| {
+                    jacobian.apply(z.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
+                };
+                let report = gmres.solve(
+                    self.rhs.as_flattened(),
+                    correction.as_flattened_mut(),
+                    target,
+                    apply,
+                    precondition,
+                );
+                response.cycles[index] += 1;
+                response.krylov_iterations[index] += report.iterations;
+                for (x, d) in v.iter_mut().zip(correction.iter()) {
+                    for c in 0..4 {
+                        x[c] += d[c];
+                    }
+                }
+            }
+            self.solutions[index] = v;
+        }
+        response.coefficients = self.load_tangents(disc, state, kin);
+        response
+    }
+
+    /// `C_hat_g = dC/dU U_hat_g + dC/dp_g` of each forced parameter: the force integral of
+    /// `U0 + eps_0 Re(U_hat_g) + eps_1 Im(U_hat_g)` with `p_g + eps_0`.
+    fn load_tangents(
+        &self,
+        disc: &Discretisation,
+        state: &[[f64; 4]],
+        kin: &Kinematics,
+    ) -> ForceCoefficients<[C64; 4]> {
+        let rows = 2 * disc.ni();
+        let mut dual = vec![[Dual2::from(0.0); 4]; rows];
+        let mut out = ForceCoefficients {
+            cl: [C64::new(0.0, 0.0); 4],
+            cd: [C64::new(0.0, 0.0); 4],
+            cm: [C64::new(0.0, 0.0); 4],
+        };
+        for (index, g) in FORCED.into_iter().enumerate() {
+            seed_complex(&state[..rows], &self.solutions[index][..rows], &mut dual);
+            let seeded = kinematics_with(kin, |p, x| {
+                if p == g {
+                    Dual2::from_re(x).derivative(0)
+                } else {
+                    Dual2::from(x)
+                }
+            });
+            let c = disc.coefficients(&dual, &seeded);
+            let complex = |x: &Dual2| {
+                let [re, im] = parts(x);
+                C64::new(re, im)
+            };
+            out.cl[index] = complex(&c.cl);
+            out.cd[index] = complex(&c.cd);
+            out.cm[index] = complex(&c.cm);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The BDF2 symbol tends to `i w` at second order in the step: its error falls four times
+    /// per halving of the step, and its leading term is `-(i w)^3 dt^2 / 3`.
+    #[test]
+    fn bdf2_symbol_is_second_order_in_the_step() {
+        let omega = 0.0814;
+        let error = |n: usize| {
+            (TimeSymbol::Bdf2 {
+                steps_per_period: n,
+            }
+            .at(omega)
+                - TimeSymbol::Continuous.at(omega))
+            .norm()
+        };
+        for n in [16, 32, 64, 128] {
+            let ratio = error(n) / error(2 * n);
+            assert!((ratio - 4.0).abs() < 0.05, "N = {n}: ratio {ratio}");
+        }
+        let n = 256;
+        let dt = std::f64::consts::TAU / (omega * n as f64);
+        let leading = omega.powi(3) * dt * dt / 3.0;
+        assert!((error(n) / leading - 1.0).abs() < 1e-2);
+    }
+}
