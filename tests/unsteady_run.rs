@@ -281,6 +281,8 @@ fn embedded_default_writes_the_whole_verification() {
         "rebuilt from the derivatives",
         "linear model",
         "plunge predicted",
+        "frequency-domain model at the motion's k",
+        "plunge predicted in the frequency domain",
     ] {
         assert!(stdout.contains(printed), "`{printed}` not in\n{stdout}");
     }
@@ -299,11 +301,24 @@ fn embedded_default_writes_the_whole_verification() {
     }
     let s = summary(&out);
     assert_eq!(s["case"], "paper_k0814_coarse");
-    for prefix in ["recon", "linear", "plunge"] {
+    for prefix in ["recon", "linear", "plunge", "harmonic", "harmonic_plunge"] {
         for stat in ["cl_rms_pct", "cl_max_pct", "cm_rms_pct", "cm_max_pct"] {
             let key = format!("{prefix}_{stat}");
             let value = s[&key].as_f64().unwrap_or_else(|| panic!("{key}"));
             assert!(value.is_finite() && value >= 0.0, "{key} = {value}");
         }
     }
+    // The frequency-domain model at the motion's k holds what the Taylor series in the rates
+    // loses at k = 0.0814: on this 32 x 12 grid at 16 steps per period it rebuilds the
+    // pitching Cl several times better than the Taylor reconstruction (the remainder is the
+    // time step's error, as the BDF2-symbol test of tests/frequency_domain.rs shows).
+    let (harmonic, taylor) = (
+        s["harmonic_cl_rms_pct"].as_f64().unwrap(),
+        s["recon_cl_rms_pct"].as_f64().unwrap(),
+    );
+    println!("Cl rms: frequency domain {harmonic:.2} %, Taylor {taylor:.2} %");
+    assert!(harmonic < taylor / 3.0, "{harmonic} against {taylor}");
+    let point = &s["frequency_domain"];
+    assert_eq!(point["k"].as_f64(), Some(0.0814));
+    assert!(point["pitch"]["cm_damping"].as_f64().unwrap() < 0.0);
 }

@@ -505,3 +505,68 @@ fn plot(
         .collect();
     save_png(path, &charts, 2)
 }
+
+/// The linear model of a harmonic motion from the frequency-domain response at its own k:
+/// `C(t) = C0 + alpha1 Im(H e^{i w t})` for `alpha = alpha0 + alpha1 sin(w t)`, with `C0` the
+/// steady loads at `alpha0` and `H` the pitching or plunging transfer function.
+pub struct HarmonicModel {
+    /// Steady loads at the mean angle.
+    pub steady: ForceCoefficients<f64>,
+    /// The transfer functions at the motion's k.
+    pub transfer: TransferFunctions,
+    /// The derivatives at the motion's k, as a frequency-response run reports them.
+    pub point: FrequencyPoint,
+    /// Amplitude, radians.
+    pub alpha1: f64,
+    /// Angular frequency, solver units.
+    pub omega: f64,
+}
+
+impl HarmonicModel {
+    /// Cl and Cm of the model at times `t`, pitching (`q = alpha_dot`) or plunging (`q = 0`).
+    pub fn history(&self, pitching: bool, t: &[f64]) -> [Vec<f64>; 2] {
+        let h = if pitching {
+            self.transfer.h_pitch
+        } else {
+            self.transfer.h_alpha
+        };
+        [(self.steady.cl, h.cl), (self.steady.cm, h.cm)].map(|(c0, h)| {
+            t.iter()
+                .map(|&t| c0 + TransferFunctions::harmonic(h, self.alpha1, self.omega, t))
+                .collect()
+        })
+    }
+}
+
+/// The harmonic model of `law` on `disc`: the steady flow at its mean angle (its history in
+/// `out_dir`) and the frequency-domain response at its k.
+pub fn harmonic_model(
+    scenario: &Scenario,
+    disc: &Discretisation,
+    law: &crate::scenario::HarmonicMotion,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<HarmonicModel, DriverError> {
+    let t0 = Instant::now();
+    std::fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;
+    let base = steady_base(scenario, disc.clone(), law.alpha0_deg, out_dir, options)?;
+    let mut analysis = FrequencyAnalysis::new(&base, FrequencySettings::default());
+    let (transfer, krylov_iterations, relative_defect) =
+        analysis.at(&base, law.k, TimeSymbol::Continuous);
+    let point = FrequencyPoint {
+        k: law.k,
+        pitch: transfer.pitch(),
+        plunge: transfer.plunge(),
+        separated: transfer.separated(analysis.steady_alpha),
+        krylov_iterations,
+        relative_defect,
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    Ok(HarmonicModel {
+        steady: base.solver.current_coefficients(),
+        transfer,
+        point,
+        alpha1: law.alpha1_deg.to_radians(),
+        omega: law.omega(scenario.flow.mach),
+    })
+}

@@ -96,6 +96,11 @@ impl RunSummary {
                         ("recon", "rebuilt from the derivatives"),
                         ("linear", "linear model of the cycle-mean derivatives"),
                         ("plunge", "plunge predicted from the pitching derivatives"),
+                        ("harmonic", "frequency-domain model at the motion's k"),
+                        (
+                            "harmonic_plunge",
+                            "plunge predicted in the frequency domain",
+                        ),
                     ] {
                         let get =
                             |k: &str| d.get(&format!("{prefix}_{k}")).and_then(|v| v.as_f64());

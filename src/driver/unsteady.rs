@@ -17,8 +17,8 @@ use indicatif::ProgressBar;
 use serde::Serialize;
 
 use super::derivatives::{self, DerivativeRow, DerivativeWriter};
-use super::verification;
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
+use super::{frequency, verification};
 use crate::checkpoint::Checkpoint;
 use crate::flow::Discretisation;
 use crate::geometry::Grid;
@@ -556,6 +556,29 @@ pub(super) fn run_unsteady(
             cl: &cl,
             cm: &cm,
         };
+        // The frequency-domain model at the motion's own k, beside the Taylor reconstruction.
+        let harmonic = match (unsteady.motion.harmonic(), steps_per_period) {
+            (Some(law), Some(_)) => Some(frequency::harmonic_model(
+                scenario,
+                &disc_for_output,
+                law,
+                &out_dir.join("harmonic"),
+                options,
+            )?),
+            _ => None,
+        };
+        let pitching = matches!(unsteady.motion, MotionConfig::Pitch(_));
+        let harmonic_history = harmonic.as_ref().map(|h| h.history(pitching, &t));
+        if let (Some(h), Some(history), Some(n)) = (&harmonic, &harmonic_history, steps_per_period)
+        {
+            keys.extend(verification::harmonic_agreement(
+                "harmonic", &loads, history, n,
+            ));
+            keys.insert(
+                "frequency_domain".to_owned(),
+                serde_json::to_value(&h.point).expect("a frequency point serialises"),
+            );
+        }
         keys.extend(verification::reconstruct(
             out_dir,
             maneuver.as_ref(),
@@ -563,6 +586,7 @@ pub(super) fn run_unsteady(
             &loads,
             &derivative_rows,
             steps_per_period,
+            harmonic_history.as_ref(),
             scenario.output.plots,
         )?);
         if let (true, MotionConfig::Pitch(law), Some(n)) = (
@@ -580,6 +604,7 @@ pub(super) fn run_unsteady(
                 options,
                 &derivative_rows,
                 n,
+                harmonic.as_ref(),
             )?);
         }
         summary.derivatives = Some(keys);
@@ -608,6 +633,7 @@ fn plunge_cross_check(
     options: &RunOptions,
     pitching: &[DerivativeRow],
     steps_per_period: usize,
+    harmonic: Option<&frequency::HarmonicModel>,
 ) -> Result<serde_json::Map<String, serde_json::Value>, DriverError> {
     let mut plunge = scenario.clone();
     plunge.case.name = format!("{}_plunge", scenario.case.name);
@@ -646,20 +672,32 @@ fn plunge_cross_check(
         q: k0.q,
         ..Kinematics::steady(k0.v, k0.alpha)
     };
-    Ok(verification::plunge_cross_check(
+    let loads = verification::Loads {
+        t: &t,
+        alpha_deg: &alpha_deg,
+        cl: &cl,
+        cm: &cm,
+    };
+    let harmonic_history = harmonic.map(|h| h.history(false, &t));
+    let mut keys = verification::plunge_cross_check(
         out_dir,
         maneuver.as_ref(),
         &start,
-        &verification::Loads {
-            t: &t,
-            alpha_deg: &alpha_deg,
-            cl: &cl,
-            cm: &cm,
-        },
+        &loads,
         pitching,
         steps_per_period,
+        harmonic_history.as_ref(),
         scenario.output.plots,
-    )?)
+    )?;
+    if let Some(history) = &harmonic_history {
+        keys.extend(verification::harmonic_agreement(
+            "harmonic_plunge",
+            &loads,
+            history,
+            steps_per_period,
+        ));
+    }
+    Ok(keys)
 }
 
 fn row(step: usize, t: f64, kin: &Kinematics, c: [f64; 3], inner: usize, drop: f64) -> StepRow {

@@ -67,6 +67,7 @@ fn start_jump(maneuver: &dyn Maneuver, start: &Kinematics) -> [f64; 5] {
 /// `reconstruction.csv` (and `reconstruction.png`), and returns the agreement keys
 /// `recon_cl_rms_pct`, ... and, for a periodic motion of `steps_per_period` steps, over its
 /// last complete cycle the linear model's `linear_cl_rms_pct`, ...
+#[allow(clippy::too_many_arguments)]
 pub fn reconstruct(
     out_dir: &Path,
     maneuver: &dyn Maneuver,
@@ -74,6 +75,7 @@ pub fn reconstruct(
     loads: &Loads,
     derivatives: &[DerivativeRow],
     steps_per_period: Option<usize>,
+    harmonic: Option<&[Vec<f64>; 2]>,
     plots: bool,
 ) -> Result<Map<String, Value>, OutputError> {
     let d: Vec<StabilityDerivatives> = derivatives.iter().map(|r| r.derivatives).collect();
@@ -114,7 +116,7 @@ pub fn reconstruct(
         }
     }
     if plots {
-        plot(out_dir, loads, &cl, &cm)?;
+        plot(out_dir, loads, &cl, &cm, harmonic)?;
     }
     Ok(map)
 }
@@ -122,7 +124,9 @@ pub fn reconstruct(
 /// The plunge cross-check: the plunge run's Cl(t) and Cm(t) (`plunge`, same time steps as
 /// the pitching run) predicted by the path integral with the pitching run's derivatives at the
 /// same phase of its last complete cycle; writes `plunge_prediction.csv` and returns
-/// `plunge_cl_rms_pct`, ...
+/// `plunge_cl_rms_pct`, ... `harmonic` is the frequency-domain model of the plunge, drawn
+/// beside it.
+#[allow(clippy::too_many_arguments)]
 pub fn plunge_cross_check(
     out_dir: &Path,
     plunge_maneuver: &dyn Maneuver,
@@ -130,6 +134,7 @@ pub fn plunge_cross_check(
     plunge: &Loads,
     pitching_derivatives: &[DerivativeRow],
     steps_per_period: usize,
+    harmonic: Option<&[Vec<f64>; 2]>,
     plots: bool,
 ) -> Result<Map<String, Value>, OutputError> {
     let cycles = (pitching_derivatives.len() - 1) / steps_per_period;
@@ -151,8 +156,20 @@ pub fn plunge_cross_check(
     put(&mut map, "plunge", "cm", &agreement(plunge.cm, &cm.value));
     if plots {
         let charts = [
-            history_chart("Plunge: Cl", plunge, plunge.cl, &cl.value, "Cl"),
-            history_chart("Plunge: Cm", plunge, plunge.cm, &cm.value, "Cm"),
+            history_chart(
+                "Plunge: Cl",
+                plunge,
+                plunge.cl,
+                &models(&cl, harmonic, 0),
+                "Cl",
+            ),
+            history_chart(
+                "Plunge: Cm",
+                plunge,
+                plunge.cm,
+                &models(&cm, harmonic, 1),
+                "Cm",
+            ),
         ];
         save_png(&out_dir.join("plunge_prediction.png"), &charts, 2)?;
     }
@@ -187,23 +204,77 @@ fn write_csv(path: &Path, loads: &Loads, cl: &Rebuilt, cm: &Rebuilt) -> Result<(
     w.flush().map_err(|e| io_error(path, e))
 }
 
-fn history_chart(title: &str, loads: &Loads, cfd: &[f64], model: &[f64], name: &str) -> Chart {
+/// The CFD history of a coefficient beside the models of it, each `(label, values)`.
+fn history_chart(
+    title: &str,
+    loads: &Loads,
+    cfd: &[f64],
+    models: &[(&str, &[f64])],
+    name: &str,
+) -> Chart {
     let s = |y: &[f64]| loads.t.iter().copied().zip(y.iter().copied()).collect();
+    let mut series = vec![Series::new("CFD", s(cfd), SeriesStyle::Line)];
+    series.extend(
+        models
+            .iter()
+            .map(|(label, y)| Series::new(*label, s(y), SeriesStyle::Line)),
+    );
     Chart {
         title: title.into(),
         x_label: "t [c / a_inf]".into(),
         y_label: name.into(),
-        series: vec![
-            Series::new("CFD", s(cfd), SeriesStyle::Line),
-            Series::new("rebuilt from the derivatives", s(model), SeriesStyle::Line),
-        ],
+        series,
         ..Chart::default()
     }
 }
 
+/// The label of the Taylor reconstruction in the history charts.
+const REBUILT: &str = "rebuilt from the derivatives (Taylor)";
+
+/// The label of the frequency-domain model in the history charts.
+const HARMONIC: &str = "frequency-domain model at the motion's k";
+
+/// The models drawn beside the CFD history of coefficient `i` (0 Cl, 1 Cm): the Taylor
+/// reconstruction and, where given, the frequency-domain model.
+fn models<'a>(
+    taylor: &'a Rebuilt,
+    harmonic: Option<&'a [Vec<f64>; 2]>,
+    i: usize,
+) -> Vec<(&'static str, &'a [f64])> {
+    let mut m: Vec<(&'static str, &'a [f64])> = vec![(REBUILT, &taylor.value)];
+    m.extend(harmonic.map(|h| (HARMONIC, &h[i][..])));
+    m
+}
+
+/// The agreement of the frequency-domain model `model` (Cl, Cm at every step) with the CFD
+/// over the last complete cycle of `steps_per_period` steps: `{prefix}_cl_rms_pct`,
+/// `{prefix}_cl_max_pct`, the same for Cm.
+pub fn harmonic_agreement(
+    prefix: &str,
+    loads: &Loads,
+    model: &[Vec<f64>; 2],
+    steps_per_period: usize,
+) -> Map<String, Value> {
+    let cycles = (loads.t.len() - 1) / steps_per_period;
+    let last = (cycles.max(1) - 1) * steps_per_period + 1..=cycles.max(1) * steps_per_period;
+    let last = *last.start()..=(*last.end()).min(loads.t.len() - 1);
+    let mut map = Map::new();
+    for (c, cfd, m) in [("cl", loads.cl, &model[0]), ("cm", loads.cm, &model[1])] {
+        let a = agreement(&cfd[last.clone()], &m[last.clone()]);
+        put(&mut map, prefix, c, &a);
+    }
+    map
+}
+
 /// `reconstruction.png`: CFD against rebuilt Cl(t) and Cm(t), and the contribution of each
 /// derivative to the change of Cl and of Cm.
-fn plot(out_dir: &Path, loads: &Loads, cl: &Rebuilt, cm: &Rebuilt) -> Result<(), OutputError> {
+fn plot(
+    out_dir: &Path,
+    loads: &Loads,
+    cl: &Rebuilt,
+    cm: &Rebuilt,
+    harmonic: Option<&[Vec<f64>; 2]>,
+) -> Result<(), OutputError> {
     let contributions = |name: &str, r: &Rebuilt| Chart {
         title: format!("Contributions to the change of {name}"),
         x_label: "t [c / a_inf]".into(),
@@ -227,12 +298,18 @@ fn plot(out_dir: &Path, loads: &Loads, cl: &Rebuilt, cm: &Rebuilt) -> Result<(),
         ..Chart::default()
     };
     let charts = [
-        history_chart("Cl: CFD and rebuilt", loads, loads.cl, &cl.value, "Cl"),
         history_chart(
-            "Cm (about the pivot): CFD and rebuilt",
+            "Cl: CFD and models",
+            loads,
+            loads.cl,
+            &models(cl, harmonic, 0),
+            "Cl",
+        ),
+        history_chart(
+            "Cm (about the pivot): CFD and models",
             loads,
             loads.cm,
-            &cm.value,
+            &models(cm, harmonic, 1),
             "Cm",
         ),
         contributions("Cl", cl),

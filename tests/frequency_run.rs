@@ -1,0 +1,140 @@
+//! `aerosens run` of a `[frequency_response]` scenario on a coarse grid: the files it writes,
+//! the summary's shape, agreement of the CSV with the summary, and bad input (exit status 2,
+//! one line naming the file and the key).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+mod common;
+use common::COARSE_GRID;
+
+const SCENARIO: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/scenarios/paper_frequency.toml"
+);
+
+fn aerosens(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn run_coarse(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", SCENARIO, "--quiet", "--out", out.to_str().unwrap()];
+    for set in COARSE_GRID.iter().chain(extra) {
+        args.extend(["--set", set]);
+    }
+    aerosens(&args)
+}
+
+/// A coarse frequency response writes its CSV, plot and summary; the summary holds the steady
+/// derivatives and one entry per k in increasing order, each consistent with the CSV row
+/// (pitch damping = plunge damping + C_q, the separation of DESIGN.md section 5.1).
+#[test]
+fn frequency_response_run_writes_its_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = run_coarse(
+        dir.path(),
+        &[
+            "frequency_response.k=[0.0814, 0.0407]",
+            "frequency_response.taylor=false",
+        ],
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for file in [
+        "frequency_response.csv",
+        "frequency_response.png",
+        "summary.json",
+        "history.csv",
+    ] {
+        assert!(dir.path().join(file).is_file(), "{file} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    let points = summary["frequency_response"].as_array().unwrap();
+    let ks: Vec<f64> = points.iter().map(|p| p["k"].as_f64().unwrap()).collect();
+    assert_eq!(ks, [0.0407, 0.0814]);
+    assert!(summary["cl_alpha"].as_f64().unwrap() > 5.0);
+    for p in points {
+        let (pitch, plunge, separated) = (&p["pitch"], &p["plunge"], &p["separated"]);
+        for c in ["cl", "cm"] {
+            let f = |v: &serde_json::Value, key: &str| v[key].as_f64().unwrap();
+            let split = f(plunge, &format!("{c}_damping")) + f(separated, &format!("{c}_q"));
+            let pitch_damping = f(pitch, &format!("{c}_damping"));
+            assert!(
+                (split - pitch_damping).abs() < 1e-9 * pitch_damping.abs(),
+                "{c}: {split} against {pitch_damping}"
+            );
+        }
+    }
+    let mut reader = csv::Reader::from_path(dir.path().join("frequency_response.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 2);
+    let value = |row: &csv::StringRecord, name: &str| row[column(name)].parse::<f64>().unwrap();
+    for (row, p) in rows.iter().zip(points) {
+        let h_pitch_im = value(row, "h_pitch_cl_im");
+        let k = value(row, "k");
+        let damping = p["pitch"]["cl_damping"].as_f64().unwrap();
+        assert!((h_pitch_im / k - damping).abs() < 1e-12 * damping.abs());
+    }
+}
+
+fn assert_bad_input(output: &Output, names: &[&str]) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+    assert!(
+        stderr.contains("paper_frequency.toml"),
+        "file not named: {stderr}"
+    );
+    for name in names {
+        assert!(stderr.contains(name), "`{name}` not named: {stderr}");
+    }
+}
+
+/// Each bad `[frequency_response]` is refused by `check` with its key and what is allowed.
+#[test]
+fn bad_frequency_response_input_is_refused() {
+    let cases: [(&str, &[&str]); 7] = [
+        (
+            "frequency_response.k=[]",
+            &["frequency_response.k", "at least one"],
+        ),
+        (
+            "frequency_response.k=[0.1, -0.05]",
+            &["frequency_response.k", "(0, 10]"],
+        ),
+        (
+            "frequency_response.k=[nan]",
+            &["frequency_response.k", "finite"],
+        ),
+        (
+            "frequency_response.k=[1e300]",
+            &["frequency_response.k", "(0, 10]"],
+        ),
+        (
+            "frequency_response.time_discrete={steps_per_period = 2}",
+            &["steps_per_period", "at least 4"],
+        ),
+        (
+            "frequency_response.tolerance=0",
+            &["frequency_response.tolerance"],
+        ),
+        (
+            "motion={kind = \"pitch\", alpha0_deg = 5.0, alpha1_deg = 0.2, k = 0.08}",
+            &["motion", "[frequency_response]"],
+        ),
+    ];
+    for (set, names) in cases {
+        let output = aerosens(&["check", SCENARIO, "--set", set]);
+        assert_bad_input(&output, names);
+    }
+}
