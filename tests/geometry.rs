@@ -688,3 +688,38 @@ fn plot3d_missing_file_is_an_io_error_naming_it() {
         other => panic!("expected Io, got {other:?}"),
     }
 }
+
+/// The scenario's default grids form a refinement family: from 150 x 50 to 300 x 100 to
+/// 600 x 200 the first cell height at the wall and the wall intervals at the leading and
+/// trailing edges halve, and the 300 x 100 grid keeps its 0.002 chords.
+#[test]
+fn default_spacings_refine_with_the_cell_counts() {
+    use aerosens::driver::build_grid;
+    use aerosens::scenario::Scenario;
+    let text = "[case]\nname = \"g\"\n[flow]\nmach = 0.5\nalpha_deg = 0.0\n";
+    let measure = |ni: usize, nj: usize| {
+        let sets = [format!("grid.ni={ni}"), format!("grid.nj={nj}")];
+        let scenario = Scenario::from_toml_str_with_overrides(text, "g.toml", &sets).unwrap();
+        let grid = build_grid(&scenario).unwrap();
+        let length = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        // The trailing edge is node 0, the leading edge node ni / 2.
+        let le = grid.ni / 2;
+        [
+            aerosens::geometry::GridQuality::of(&grid).min_wall_spacing,
+            length(grid.node(le, 0), grid.node(le + 1, 0)),
+            length(grid.node(0, 0), grid.node(1, 0)),
+        ]
+    };
+    let (coarse, reference, fine) = (measure(150, 50), measure(300, 100), measure(600, 200));
+    println!("150 x 50 {coarse:?}\n300 x 100 {reference:?}\n600 x 200 {fine:?}");
+    for (what, c, r, f) in [
+        ("wall spacing", coarse[0], reference[0], fine[0]),
+        ("leading-edge interval", coarse[1], reference[1], fine[1]),
+        ("trailing-edge interval", coarse[2], reference[2], fine[2]),
+    ] {
+        for ratio in [c / r, r / f] {
+            assert!((ratio - 2.0).abs() < 0.1, "{what}: ratio {ratio}");
+        }
+    }
+    assert!((reference[1] / 0.002 - 1.0).abs() < 0.05, "{reference:?}");
+}

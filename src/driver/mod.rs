@@ -295,7 +295,8 @@ fn grid_of(scenario: &Scenario) -> Result<Grid, GridError> {
             };
             let section =
                 NacaSection::new(scenario.geometry.section.thickness_ratio(), trailing_edge)?;
-            let defaults = OGridParams::default();
+            let defaults =
+                OGridParams::refined(settings.ni, settings.nj, settings.far_field_radius);
             let params = OGridParams {
                 ni: settings.ni,
                 nj: settings.nj,

@@ -64,29 +64,24 @@ pub struct OGridParams {
     pub nj: usize,
     /// Far-field circle radius about mid-chord `(0.5, 0)` (>= 2). Default 50.
     pub far_field_radius: f64,
-    /// Height of the first cell layer at the wall. Default 0.002: about the leading-edge
+    /// Height of the first cell layer at the wall. Default 0.002 on 300 x 100 (scaling like
+    /// `1 / nj`, [`OGridParams::refined`]): about the leading-edge
     /// spacing, so the leading-edge cells are near-square, which is what an inviscid solver
     /// wants where the suction peak and the supersonic pocket sit (the cells then grow by about
     /// 7.8 % per layer to reach 50 chords in 100 layers).
     pub wall_spacing: f64,
-    /// Arc length of the wall intervals next to the leading edge. Default 0.002 (about an eighth
+    /// Arc length of the wall intervals next to the leading edge. Default 0.002 on 300 x 100
+    /// (scaling like `1 / ni`; about an eighth
     /// of the 0012 nose radius `1.1019 t^2 = 0.0159`, some 25 intervals around the nose).
     pub leading_edge_spacing: f64,
-    /// Arc length of the wall intervals next to the trailing edge. Default 0.002, to resolve
+    /// Arc length of the wall intervals next to the trailing edge. Default as the leading edge's, to resolve
     /// the pressure recovery and the Kutta condition at the sharp edge.
     pub trailing_edge_spacing: f64,
 }
 
 impl Default for OGridParams {
     fn default() -> Self {
-        Self {
-            ni: 300,
-            nj: 100,
-            far_field_radius: 50.0,
-            wall_spacing: 0.002,
-            leading_edge_spacing: 0.002,
-            trailing_edge_spacing: 0.002,
-        }
+        Self::refined(300, 100, 50.0)
     }
 }
 
@@ -100,6 +95,22 @@ const MIN_FAR_FIELD_RADIUS: f64 = 2.0;
 const FAR_FIELD_CENTRE: [f64; 2] = [0.5, 0.0];
 
 impl OGridParams {
+    /// The default grid of `ni x nj` cells: every spacing scales with the cell count, the wall
+    /// spacing like `0.002 * 100 / nj` and the edge spacings like `0.002 * 300 / ni`, so that a
+    /// grid sequence (150 x 50, 300 x 100, 600 x 200) refines every length by the same factor
+    /// and the 300 x 100 grid keeps its 0.002 chords.
+    pub fn refined(ni: usize, nj: usize, far_field_radius: f64) -> Self {
+        let edge = 0.002 * 300.0 / ni.max(1) as f64;
+        Self {
+            ni,
+            nj,
+            far_field_radius,
+            wall_spacing: 0.002 * 100.0 / nj.max(1) as f64,
+            leading_edge_spacing: edge,
+            trailing_edge_spacing: edge,
+        }
+    }
+
     /// Checks the parameters for `section`: `ni` even and >= 16, `nj` >= 2, lengths finite and
     /// positive, far field at least 2 chords from mid-chord, end spacings at most the uniform
     /// spacing of a half surface, `wall_spacing * nj` less than the marching distance.

@@ -156,13 +156,14 @@ pub struct OGridSettings {
     /// Far-field radius in chords (`grid.far_field_radius`); default 50, `>= 2` so that the far
     /// field lies outside the body.
     pub far_field_radius: f64,
-    /// First cell height at the wall in chords (`grid.wall_spacing`), `> 0`; optional.
+    /// First cell height at the wall in chords (`grid.wall_spacing`), `> 0`; optional, default
+    /// `0.002 * 100 / nj` (0.002 on 300 x 100: every default spacing scales with the counts).
     pub wall_spacing: Option<f64>,
     /// Cell length along the surface at the leading edge in chords
-    /// (`grid.leading_edge_spacing`), `> 0`; optional.
+    /// (`grid.leading_edge_spacing`), `> 0`; optional, default `0.002 * 300 / ni`.
     pub leading_edge_spacing: Option<f64>,
     /// Cell length along the surface at the trailing edge in chords
-    /// (`grid.trailing_edge_spacing`), `> 0`; optional.
+    /// (`grid.trailing_edge_spacing`), `> 0`; optional, default `0.002 * 300 / ni`.
     pub trailing_edge_spacing: Option<f64>,
 }
 
