@@ -7,7 +7,11 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
+
+mod common;
+use common::python::python;
+use common::{aerosens, assert_success, columns, summary};
 
 use aerosens::dynamics::RigidBodyModel;
 use aerosens::dynamics::identification::fit_damped_modes;
@@ -78,22 +82,6 @@ fn rig_file() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("models/free_pitch_rig.toml")
 }
 
-fn aerosens(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aerosens"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn assert_success(output: &Output) {
-    assert!(
-        output.status.success(),
-        "{}\n{}",
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
-}
-
 fn path(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -127,46 +115,17 @@ fn package(dir: &Path, scenario: &Path, model: Option<&Path>) -> PathBuf {
     fmu
 }
 
-fn fmpy_available() -> bool {
-    let found = Command::new("python3")
-        .args(["-c", "import fmpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !found {
-        println!("SKIPPED: python3 cannot import fmpy (pip install fmpy; .ci/run installs it)");
-    }
-    found
-}
-
 /// Runs the FMPy master in `mode` with `args`; returns its standard output.
 fn master(mode: &str, args: &[&str]) -> String {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/fmu_check.py");
-    let output = Command::new("python3")
+    let output = Command::new(python())
         .arg(script)
         .arg(mode)
         .args(args)
         .output()
-        .expect("python3 runs");
+        .expect("the client Python runs");
     assert_success(&output);
     String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-/// The columns of a CSV file by name.
-fn columns(file: &Path) -> HashMap<String, Vec<f64>> {
-    let mut reader = csv::Reader::from_path(file).unwrap();
-    let names: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
-    let mut columns: HashMap<String, Vec<f64>> =
-        names.iter().map(|n| (n.clone(), Vec::new())).collect();
-    for record in reader.records() {
-        for (name, value) in names.iter().zip(record.unwrap().iter()) {
-            columns.get_mut(name).unwrap().push(value.parse().unwrap());
-        }
-    }
-    columns
-}
-
-fn summary(native: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(native.join("summary.json")).unwrap()).unwrap()
 }
 
 /// Builds the fixture model file (made-up derivatives, not a CFD result) into `dir`.
@@ -225,9 +184,6 @@ fn pitch_inputs(file: &Path, dt: f64, steps: usize) -> Vec<Kinematics> {
 /// library's table at its value reference, and the archive holds what the issue asks.
 #[test]
 fn fmpy_validates_the_fmu() {
-    if !fmpy_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let scenario = dir.path().join("pitch.toml");
     std::fs::write(&scenario, pitch_scenario()).unwrap();
@@ -274,9 +230,6 @@ fn fmpy_validates_the_fmu() {
 /// linear model's at that step's kinematics.
 #[test]
 fn fmpy_rom_fidelity_is_the_model_file() {
-    if !fmpy_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let scenario = dir.path().join("pitch.toml");
     std::fs::write(&scenario, pitch_scenario()).unwrap();
@@ -313,9 +266,6 @@ fn fmpy_rom_fidelity_is_the_model_file() {
 /// outputs.
 #[test]
 fn fmpy_forced_pitch_equals_the_native_run() {
-    if !fmpy_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let (native, fmu) = native_and_fmu(dir.path(), "pitch", &pitch_scenario(), None);
     let dt = summary(&native)["dt"].as_f64().unwrap();
@@ -403,9 +353,6 @@ fn fmpy_forced_pitch_equals_the_native_run() {
 /// the last step) would differ by that scheme's own error, first order in the step.
 #[test]
 fn fmpy_free_pitch_master_reproduces_the_native_response() {
-    if !fmpy_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let (native, fmu) = native_and_fmu(dir.path(), "free", &free_pitch_scenario(), None);
     let s = summary(&native);
@@ -472,9 +419,6 @@ fn fmpy_free_pitch_master_reproduces_the_native_response() {
 /// this FMU are refused; a step after terminate is refused.
 #[test]
 fn fmpy_bad_calls_return_errors_with_messages() {
-    if !fmpy_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let scenario = dir.path().join("pitch.toml");
     std::fs::write(&scenario, pitch_scenario()).unwrap();

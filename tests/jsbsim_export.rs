@@ -5,20 +5,17 @@
 //! CFD result) through the CLI.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
+
+mod common;
+use common::aerosens;
+use common::python::python;
 
 use aerosens::kinematics::Kinematics;
 use aerosens::rom::{ModelFile, Rom};
 
 const CHORD_FT: &str = "5";
 const SPAN_FT: &str = "20";
-
-fn aerosens(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aerosens"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn fixture_run() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rom_steady_run")
@@ -83,27 +80,16 @@ fn exported_section_uses_jsbsim_properties_and_states_its_limits() {
     assert!(!text.contains("alphaddot-rad"), "no invented property");
 }
 
-fn jsbsim_available() -> bool {
-    Command::new("python3")
-        .args(["-c", "import jsbsim"])
-        .output()
-        .is_ok_and(|o| o.status.success())
-}
-
 #[test]
 fn jsbsim_coefficients_equal_the_reduced_order_model() {
-    if !jsbsim_available() {
-        println!("SKIPPED: python3 cannot import jsbsim (pip install jsbsim; .ci/run installs it)");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let (model_path, xml) = export(dir.path());
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/jsbsim_check.py");
-    let output = Command::new("python3")
+    let output = Command::new(python())
         .arg(script)
         .args([xml.to_str().unwrap(), CHORD_FT, SPAN_FT])
         .output()
-        .expect("python3 runs");
+        .expect("the client Python runs");
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(
         output.status.success(),
