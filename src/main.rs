@@ -5,9 +5,10 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use aerosens::driver::{self, RunOptions};
+use aerosens::driver::{self, DriverError, RunOptions, setup};
 use aerosens::export::jsbsim::{self, WingGeometry};
 use aerosens::fmi::package::{self, PackageError};
+use aerosens::geometry::plot3d::write_plot3d;
 use aerosens::geometry::quality::GridQuality;
 use aerosens::rom::{BuildOptions, FlutterSweep, ModelError, ModelFile};
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario, ScenarioError};
@@ -45,6 +46,17 @@ enum Command {
     Check {
         /// Scenario file (TOML).
         scenario: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Write the scenario's grid (generated, or read from its file) as a Plot3D file for other
+    /// tools (SU2, ParaView) and print its quality.
+    Grid {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Plot3D file to write (2-D, single block, formatted).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -163,6 +175,16 @@ impl From<ModelError> for Failure {
     }
 }
 
+impl From<DriverError> for Failure {
+    fn from(error: DriverError) -> Self {
+        if error.is_input_error() {
+            Self::Input(error.to_string())
+        } else {
+            Self::Runtime(error.into())
+        }
+    }
+}
+
 impl From<io::Error> for Failure {
     fn from(error: io::Error) -> Self {
         Self::Runtime(error.into())
@@ -217,17 +239,39 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             overrides,
         } => {
             let scenario = load(Some(&path), &overrides.set)?;
-            if let Some(free) = &scenario.free_response {
-                driver::free::load_section(&scenario, free)
-                    .map_err(|e| Failure::Input(e.to_string()))?;
-                driver::free::load_rom(&scenario, free)
-                    .map_err(|e| Failure::Input(e.to_string()))?;
-            }
-            let quality = check_grid(&scenario)?;
+            // What a run reads; a run with a model file alone needs no grid, but the setup
+            // shows the one the scenario describes.
+            let grid = match setup::read_inputs(&scenario)? {
+                Some(grid) => grid,
+                None => setup::build_grid(&scenario)?,
+            };
+            let quality = GridQuality::of(&grid);
             let mut stdout = io::stdout().lock();
             writeln!(stdout, "{scenario}")?;
             writeln!(stdout, "{quality}")?;
             writeln!(stdout, "{}: valid", path.display())?;
+            Ok(())
+        }
+        Command::Grid {
+            scenario: path,
+            out,
+            overrides,
+        } => {
+            let scenario = load(Some(&path), &overrides.set)?;
+            if out.is_dir() {
+                return Err(Failure::Input(format!(
+                    "--out {}: is a folder; name the Plot3D file to write",
+                    out.display()
+                )));
+            }
+            let grid = setup::build_grid(&scenario)?;
+            if let Some(folder) = out.parent().filter(|f| !f.as_os_str().is_empty()) {
+                std::fs::create_dir_all(folder)?;
+            }
+            write_plot3d(&out, &grid).map_err(|e| Failure::Runtime(e.into()))?;
+            let mut stdout = io::stdout().lock();
+            writeln!(stdout, "{}", GridQuality::of(&grid))?;
+            writeln!(stdout, "grid written to {} (Plot3D)", out.display())?;
             Ok(())
         }
         Command::Stability {
@@ -242,8 +286,7 @@ fn dispatch(command: Command) -> Result<(), Failure> {
                     path.display()
                 )));
             };
-            let report = driver::stability::rom_stability(&scenario, free)
-                .map_err(|e| Failure::Input(e.to_string()))?;
+            let report = driver::stability::rom_stability(&scenario, free)?;
             let mut stdout = io::stdout().lock();
             let l = &report.linear;
             writeln!(
@@ -305,6 +348,8 @@ fn dispatch(command: Command) -> Result<(), Failure> {
                 .map_err(|e| match e {
                     PackageError::Scenario(e) => Failure::from(e),
                     PackageError::Model(e) => Failure::from(e),
+                    PackageError::Inputs(e) => Failure::from(e),
+                    e @ PackageError::OutIsFolder { .. } => Failure::Input(e.to_string()),
                     e => Failure::Runtime(e.into()),
                 })?;
             let mut stdout = io::stdout().lock();
@@ -371,19 +416,9 @@ fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scenario, ScenarioE
 
 /// Runs the validated `scenario`, writing its results into `out_dir`, and prints the outcome.
 fn execute(scenario: &Scenario, out_dir: &Path, options: RunOptions) -> Result<(), Failure> {
-    let summary = match driver::run(scenario, out_dir, &options) {
-        Ok(summary) => summary,
-        Err(e) if e.is_input_error() => return Err(Failure::Input(e.to_string())),
-        Err(e) => return Err(Failure::Runtime(e.into())),
-    };
+    let summary = driver::run(scenario, out_dir, &options)?;
     let mut stdout = io::stdout().lock();
     writeln!(stdout, "{}", summary.headline())?;
     writeln!(stdout, "results in {}", out_dir.display())?;
     Ok(())
-}
-
-/// Builds the grid of a validated scenario, without running, and measures its quality.
-fn check_grid(scenario: &Scenario) -> Result<GridQuality, Failure> {
-    let grid = driver::build_grid(scenario).map_err(|e| Failure::Input(e.to_string()))?;
-    Ok(GridQuality::of(&grid))
 }

@@ -2,16 +2,12 @@
 //! naming the scenario file and the field; `check` prints the setup with overrides applied.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
+use common::aerosens;
 
 const VALID: &str = "[case]\nname = \"cli\"\n[flow]\nmach = 0.5\nalpha_deg = 1.25\n";
-
-fn aerosens(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aerosens"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 /// Writes `text` as `bad.toml` in `dir` and returns its path as a string.
 fn scenario_file(dir: &Path, text: &str) -> String {
@@ -33,15 +29,7 @@ fn assert_rejected(text: &str, overrides: &[&str], names: &[&str]) {
 }
 
 fn assert_bad_input(output: &Output, file: &str, names: &[&str]) {
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
-    assert!(output.stdout.is_empty(), "nothing on stdout");
-    assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
-    assert!(stderr.starts_with("error: "), "{stderr}");
-    assert!(stderr.contains(file), "`{file}` not named: {stderr}");
-    for name in names {
-        assert!(stderr.contains(name), "`{name}` not named: {stderr}");
-    }
+    common::assert_bad_input(output, &[&[file][..], names].concat());
 }
 
 #[test]
@@ -67,7 +55,11 @@ fn missing_required_field_is_bad_input() {
 
 #[test]
 fn mach_zero_is_bad_input() {
-    assert_rejected(&VALID.replace("0.5", "0.0"), &[], &["flow.mach", "(0, 1)"]);
+    assert_rejected(
+        &VALID.replace("0.5", "0.0"),
+        &[],
+        &["flow.mach", "[0.1, 1)"],
+    );
 }
 
 #[test]
@@ -75,7 +67,7 @@ fn supersonic_mach_is_bad_input() {
     assert_rejected(
         &VALID.replace("0.5", "1.2"),
         &[],
-        &["flow.mach = 1.2", "(0, 1)"],
+        &["flow.mach = 1.2", "[0.1, 1)"],
     );
 }
 

@@ -7,46 +7,18 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 mod common;
-use common::COARSE_GRID;
+use common::{COARSE_GRID, assert_success, columns, summary};
 
 /// What these tests set besides the coarse grid.
 const COARSE_EXTRA: [&str; 2] = ["output.vtk=false", "solver.threads=1"];
 
 /// Runs `scenario` on the coarse grid with `extra` overrides into `out`.
 fn run(scenario: &str, out: &Path, extra: &[&str]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_aerosens"));
-    cmd.args(["run", scenario, "--quiet", "--out"]).arg(out);
-    for set in COARSE_GRID.iter().chain(&COARSE_EXTRA).chain(extra) {
-        cmd.args(["--set", set]);
-    }
-    cmd.output().expect("the binary runs")
-}
-
-fn assert_success(output: &Output) {
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-}
-
-fn summary(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
-}
-
-/// The columns of `history.csv` by name.
-fn history(out: &Path) -> std::collections::HashMap<String, Vec<f64>> {
-    let mut reader = csv::Reader::from_path(out.join("history.csv")).unwrap();
-    let names: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
-    let mut columns: std::collections::HashMap<String, Vec<f64>> =
-        names.iter().map(|n| (n.clone(), Vec::new())).collect();
-    for record in reader.records() {
-        for (name, value) in names.iter().zip(record.unwrap().iter()) {
-            columns.get_mut(name).unwrap().push(value.parse().unwrap());
-        }
-    }
-    columns
+    common::run(
+        scenario,
+        out,
+        COARSE_GRID.iter().chain(&COARSE_EXTRA).chain(extra),
+    )
 }
 
 /// Identified mode `i`: frequency, its standard error, damping ratio, its standard error.
@@ -83,7 +55,7 @@ fn free_pitch_release_decays_at_the_damping_of_its_own_loads() {
     println!("fitted omega = {omega:.6} +- {omega_std:.1e}, zeta = {zeta:.5} +- {zeta_std:.1e}");
     assert!(out.join("response.png").is_file());
 
-    let h = history(&out);
+    let h = columns(&out.join("history.csv"));
     for column in [
         "t",
         "theta_deg",
@@ -192,7 +164,7 @@ fn sub_iterations_converge_with_the_cfd() {
             "output.plots=false",
         ],
     ));
-    let sub = &history(&out)["sub_iterations"];
+    let sub = &columns(&out.join("history.csv"))["sub_iterations"];
     println!("sub-iterations per step: {sub:?}");
     assert!(
         sub[1..].iter().all(|&k| (1.0..10.0).contains(&k)),
@@ -226,7 +198,7 @@ fn typical_section_shows_two_damped_modes_drawn_together() {
     for m in [low, high] {
         assert!(m[2] > 3.0 * m[3] && m[2] < 0.2, "damping {m:?}");
     }
-    let h = history(&out);
+    let h = columns(&out.join("history.csv"));
     let largest_plunge = h["h"].iter().fold(0.0f64, |a, x| a.max(x.abs()));
     assert!(
         largest_plunge > 1e-3,

@@ -3,14 +3,9 @@
 //! and unusable input exits with status 2 and one line naming the file and the key.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn aerosens(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aerosens"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+mod common;
+use common::{aerosens, assert_bad_input};
 
 fn build_fixture(dir: &Path) -> String {
     let run = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rom_steady_run");
@@ -28,15 +23,6 @@ fn build_fixture(dir: &Path) -> String {
     ]);
     assert!(built.status.success(), "{built:?}");
     out
-}
-
-fn assert_bad_input(output: &Output, names: &[&str]) {
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
-    assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
-    for name in names {
-        assert!(stderr.contains(name), "`{name}` not named: {stderr}");
-    }
 }
 
 #[test]

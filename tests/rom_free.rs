@@ -6,29 +6,10 @@
 //! do not fit the scenario are bad input (exit status 2) naming the file and the key.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn run(scenario: &str, out: &Path, extra: &[&str]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_aerosens"));
-    cmd.args(["run", scenario, "--quiet", "--out"]).arg(out);
-    for set in extra {
-        cmd.args(["--set", set]);
-    }
-    cmd.output().expect("the binary runs")
-}
-
-fn summary(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
-}
-
-fn assert_success(output: &Output) {
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-}
+mod common;
+use common::{aerosens, assert_bad_input, assert_success, run, summary};
+use std::process::Output;
 
 /// `[frequency, damping ratio]` of `modes[i]` of `table` (`modes` or `linear_stability.modes`).
 fn mode(table: &serde_json::Value, i: usize) -> [f64; 2] {
@@ -51,7 +32,7 @@ fn rom_free_pitch_decays_as_its_eigenvalues_predict() {
         assert_success(&run(
             "scenarios/free_pitch_rom.toml",
             &out,
-            &[&set, "output.plots=false"],
+            [&set, "output.plots=false"],
         ));
         let s = summary(&out);
         assert_eq!(s["aero"], "rom");
@@ -110,7 +91,7 @@ fn rom_typical_section_modes_are_the_linear_eigenvalues() {
     assert_success(&run(
         path.to_str().unwrap(),
         &out,
-        &[
+        [
             "time.periods=8",
             "time.steps_per_period=24",
             "output.plots=false",
@@ -130,15 +111,6 @@ fn rom_typical_section_modes_are_the_linear_eigenvalues() {
         .unwrap();
     println!("flutter at U* = {flutter}: {}", s["flutter"]);
     assert!((2.0..3.0).contains(&flutter), "{s}");
-}
-
-fn assert_bad_input(output: &Output, names: &[&str]) {
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
-    assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
-    for name in names {
-        assert!(stderr.contains(name), "`{name}` not named: {stderr}");
-    }
 }
 
 /// A reduced-order model that does not fit: another Mach number, a rest angle outside its
@@ -234,24 +206,16 @@ fn reduced_order_models_that_do_not_fit_are_bad_input() {
         let path = dir.path().join("bad.toml");
         std::fs::write(&path, &text).unwrap();
         let out = dir.path().join("out");
-        let output = run(path.to_str().unwrap(), &out, &[]);
+        let output = run(path.to_str().unwrap(), &out, [""; 0]);
         assert_bad_input(&output, &names);
         assert!(!out.exists(), "nothing written: {text}");
-        let check = Command::new(env!("CARGO_BIN_EXE_aerosens"))
-            .arg("check")
-            .arg(&path)
-            .output()
-            .unwrap();
+        let check = aerosens(&["check", path.to_str().unwrap()]);
         assert_bad_input(&check, &names);
     }
 }
 
 fn stability(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aerosens"))
-        .arg("stability")
-        .args(args)
-        .output()
-        .unwrap()
+    aerosens(&[&["stability"][..], args].concat())
 }
 
 /// `aerosens stability` prints the eigenvalues a run of the same scenario reports, without
@@ -269,7 +233,7 @@ fn stability_command_reports_the_linear_analysis() {
     assert_success(&run(
         "scenarios/free_pitch_rom.toml",
         &out,
-        &["output.plots=false"],
+        ["output.plots=false"],
     ));
     let [omega, zeta] = mode(&summary(&out)["linear_stability"], 0);
     println!("{text}");

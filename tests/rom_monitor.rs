@@ -6,10 +6,10 @@
 
 use std::collections::HashMap;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 mod common;
-use common::COARSE_GRID;
+use common::{COARSE_GRID, assert_success, columns, summary};
 
 /// What these tests set besides the coarse grid.
 const COARSE_EXTRA: [&str; 4] = [
@@ -20,38 +20,13 @@ const COARSE_EXTRA: [&str; 4] = [
 ];
 
 fn run(out: &Path, extra: &[&str]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_aerosens"));
-    cmd.args(["run", "scenarios/free_pitch.toml", "--quiet", "--out"])
-        .arg(out);
-    for set in COARSE_GRID.iter().chain(&COARSE_EXTRA).chain(extra) {
-        cmd.args(["--set", set]);
-    }
-    let output = cmd.output().expect("the binary runs");
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
+    let output = common::run(
+        "scenarios/free_pitch.toml",
+        out,
+        COARSE_GRID.iter().chain(&COARSE_EXTRA).chain(extra),
     );
+    assert_success(&output);
     output
-}
-
-fn summary(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
-}
-
-/// The columns of a CSV file by name.
-fn columns(path: &Path) -> HashMap<String, Vec<f64>> {
-    let mut reader = csv::Reader::from_path(path).unwrap();
-    let names: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
-    let mut columns: HashMap<String, Vec<f64>> =
-        names.iter().map(|n| (n.clone(), Vec::new())).collect();
-    for record in reader.records() {
-        for (name, value) in names.iter().zip(record.unwrap().iter()) {
-            columns.get_mut(name).unwrap().push(value.parse().unwrap());
-        }
-    }
-    columns
 }
 
 fn rms(x: &[f64]) -> f64 {

@@ -170,7 +170,9 @@ fn out_of_range_value_names_field_and_range() {
     assert_eq!(error.location, Location::Line { line: 4, column: 1 });
     assert_eq!(
         error.to_string(),
-        "scenarios/x.toml:4:1: flow.mach = 1.5: the Mach number must lie in (0, 1)"
+        "scenarios/x.toml:4:1: flow.mach = 1.5: the Mach number must lie in [0.1, 1): the scheme \
+         has no low-Mach preconditioning, and below M = 0.1 its numerical dissipation swamps \
+         the flow"
     );
 }
 

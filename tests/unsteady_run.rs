@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
 mod common;
-use common::COARSE_GRID;
+use common::{COARSE_GRID, assert_success, summary};
 
 /// What these tests set besides the coarse grid: the step; the plunge cross-check only where
 /// it is tested.
@@ -26,19 +26,6 @@ fn command(out: &Path, extra: &[&str]) -> Command {
 
 fn run(out: &Path, extra: &[&str]) -> Output {
     command(out, extra).output().expect("the binary runs")
-}
-
-fn assert_success(output: &Output) {
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-}
-
-fn summary(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
 /// Forced pitching from the steady pull-up at the initial pitch rate settles into periodic
@@ -165,7 +152,7 @@ fn resumed_runs_repeat_uninterrupted_ones() {
     );
 }
 
-/// A checkpoint of another scenario is refused.
+/// A checkpoint of another scenario is refused as bad input.
 #[test]
 fn resume_refuses_another_scenario() {
     let dir = tempfile::tempdir().unwrap();
@@ -174,7 +161,7 @@ fn resume_refuses_another_scenario() {
     let mut other = command(&out, &["time.periods=1", "motion.alpha1_deg=0.3"]);
     let output = other.arg("--resume").output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
     assert!(
         stderr.contains("checkpoint.bin") && stderr.contains("another scenario"),
         "{stderr}"

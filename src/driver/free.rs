@@ -17,15 +17,14 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::derivatives::{DerivativeRow, DerivativeWriter};
+use super::setup::{self, load_section, release_step_plan};
 use super::stability::{FLUTTER_SWEEP, flutter_of, mean_of_last_period};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use crate::aero_model::{AeroLoads, AeroModel};
 use crate::cfd_model::CfdModel;
 use crate::dynamics::identification::{FittedMode, fit_damped_modes};
 use crate::dynamics::motion::SectionMotion;
-use crate::dynamics::{
-    Backend, CoupledStep, Coupling, CouplingSettings, RigidBodyModel, Section, SectionState,
-};
+use crate::dynamics::{Backend, CoupledStep, Coupling, CouplingSettings, Section, SectionState};
 use crate::flow::Discretisation;
 use crate::geometry::Grid;
 use crate::kinematics::Kinematics;
@@ -33,10 +32,10 @@ use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::rom::{
-    FlutterSweep, LinearStability, ModelFile, MonitorSample, MonitorSummary, Monitored, Rom,
-    RomMonitor, linear_stability,
+    FlutterSweep, LinearStability, MonitorSample, MonitorSummary, Monitored, Rom, RomMonitor,
+    linear_stability,
 };
-use crate::scenario::{AeroChoice, FreeResponse, PlantBackend, Scenario, TimeSpan};
+use crate::scenario::{FreeResponse, PlantBackend, Scenario, TimeSpan};
 use crate::sensitivity::StabilityDerivatives;
 use crate::time::DualTimeSettings;
 
@@ -210,70 +209,6 @@ impl FreeSummary {
     }
 }
 
-/// The section of the scenario's model, checked against the scenario: the pivot must be the
-/// scenario's moment reference, a release plunge needs a plunge degree of freedom, the release
-/// must lie within the stops. Errors are input errors naming the model file.
-pub fn load_section(scenario: &Scenario, free: &FreeResponse) -> Result<Section, DriverError> {
-    let path = &free.dynamics.model;
-    let model = RigidBodyModel::from_file(path).map_err(DriverError::Model)?;
-    let section = model.section(scenario.flow.mach);
-    let input = |message: String| DriverError::DynamicsInput {
-        origin: format!("scenario `{}` [dynamics]", scenario.case.name),
-        message,
-    };
-    let pivot = scenario.geometry.pivot;
-    if (0..2).any(|i| (pivot[i] - section.pivot[i]).abs() > 1e-12) {
-        return Err(input(format!(
-            "the model {} has its pivot at [{}, {}] chords but geometry.pivot = [{}, {}]: the \
-             moment reference of the flow must be the model's pivot",
-            path.display(),
-            section.pivot[0],
-            section.pivot[1],
-            pivot[0],
-            pivot[1]
-        )));
-    }
-    if section.plunge.is_none() && free.dynamics.release_plunge != 0.0 {
-        return Err(input(format!(
-            "dynamics.release_plunge = {}: the {} model {} has no plunge degree of freedom",
-            free.dynamics.release_plunge,
-            model.kind(),
-            path.display()
-        )));
-    }
-    let theta = section.rest_angle + free.dynamics.release_pitch_deg.to_radians();
-    if !section.within_stops(theta) {
-        return Err(input(format!(
-            "dynamics.release_pitch_deg = {}: the release at {:.3} deg lies beyond the stops of {}",
-            free.dynamics.release_pitch_deg,
-            theta.to_degrees(),
-            path.display()
-        )));
-    }
-    Ok(section)
-}
-
-/// The reduced-order model of `dynamics.rom_model` for `aero = "rom"` (`None` otherwise),
-/// checked against the scenario: the model's Mach number and pivot must be the scenario's,
-/// and the section's rest angle (the attitude the oscillation is about) must lie within the
-/// model's angle-of-attack range. Errors are input errors naming the model file and key.
-pub fn load_rom(scenario: &Scenario, free: &FreeResponse) -> Result<Option<Rom>, DriverError> {
-    let (AeroChoice::Rom, Some(path)) = (free.dynamics.aero, &free.dynamics.rom_model) else {
-        return Ok(None);
-    };
-    let model = ModelFile::load(path).map_err(DriverError::RomModel)?;
-    let section = load_section(scenario, free)?;
-    model
-        .check_conditions(
-            &path.display().to_string(),
-            scenario.flow.mach,
-            scenario.geometry.pivot,
-            section.rest_angle.to_degrees(),
-        )
-        .map_err(DriverError::RomModel)?;
-    Ok(Some(Rom::from_model_file(&model)))
-}
-
 /// The aerodynamics a free response flies with.
 enum FreeAero {
     /// The CFD alone (sensitivities off).
@@ -326,25 +261,6 @@ impl AeroModel for FreeAero {
     }
 }
 
-/// The time step and the number of steps of a free response: `time.steps_per_period` steps
-/// per period of the fastest wind-off mode of `section`, for `time.periods` periods.
-pub fn step_plan(section: &Section, free: &FreeResponse) -> (f64, usize) {
-    let fastest = section
-        .wind_off_frequencies()
-        .iter()
-        .copied()
-        .fold(0.0, f64::max);
-    let TimeSpan::Periodic {
-        periods,
-        steps_per_period,
-    } = free.time.span
-    else {
-        unreachable!("a free response's time span is periodic (scenario::free_response)");
-    };
-    let dt = 2.0 * PI / fastest / steps_per_period as f64;
-    (dt, (periods * steps_per_period as f64).round() as usize)
-}
-
 /// What every free response starts from: the section, its release, the step.
 struct Release {
     section: Section,
@@ -364,7 +280,7 @@ impl Release {
             ..SectionState::default()
         };
         let wind_off = section.wind_off_frequencies();
-        let (dt, steps) = step_plan(&section, free);
+        let (dt, steps) = release_step_plan(&section, free);
         // At rest at the release attitude.
         let kinematics = SectionMotion {
             state,
@@ -393,18 +309,6 @@ impl Release {
     }
 }
 
-/// Free responses write no checkpoints, so `--resume` is an error.
-fn refuse_resume(options: &RunOptions) -> Result<(), DriverError> {
-    if options.resume {
-        return Err(DriverError::Resume {
-            message: "free-response runs write no checkpoints and cannot be resumed; run \
-                      without --resume"
-                .to_owned(),
-        });
-    }
-    Ok(())
-}
-
 /// Runs a free response with the CFD into `out_dir`.
 pub(super) fn run_free(
     scenario: &Scenario,
@@ -415,14 +319,13 @@ pub(super) fn run_free(
     options: &RunOptions,
 ) -> Result<FreeSummary, DriverError> {
     let start_clock = Instant::now();
-    refuse_resume(options)?;
     let release = Release::new(scenario, free)?;
     let v = scenario.flow.mach;
     let start_kinematics = release.kinematics;
 
     // Steady flow at the release attitude, at rest.
     let bar = progress_bar(options, scenario.solver.max_iterations, "steady start");
-    let start = super::start_cfd(
+    let start = setup::start_cfd(
         scenario,
         disc,
         start_kinematics,
@@ -435,7 +338,7 @@ pub(super) fn run_free(
     )
     .map_err(|error| DriverError::Diverged {
         error,
-        out_dir: out_dir.to_path_buf(),
+        history: None,
     })?;
     bar.finish_and_clear();
     let (cfd, steady_iterations, c0) = (start.model, start.steady_iterations, start.coefficients);
@@ -487,7 +390,6 @@ pub(super) fn run_free_rom(
     options: &RunOptions,
 ) -> Result<FreeSummary, DriverError> {
     let start_clock = Instant::now();
-    refuse_resume(options)?;
     let release = Release::new(scenario, free)?;
     let c0 = rom
         .coefficients(&release.kinematics)

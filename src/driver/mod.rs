@@ -4,6 +4,7 @@
 
 pub mod derivatives;
 pub mod free;
+pub mod setup;
 pub mod stability;
 pub mod unsteady;
 pub mod verification;
@@ -16,27 +17,21 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use crate::cfd_model::CfdModel;
+use crate::flow::Discretisation;
 use crate::flow::forces::surface_pressure;
-use crate::flow::{Discretisation, FluxScheme, Reconstruction};
-use crate::gas::Gas;
-use crate::geometry::naca::{NacaSection, TrailingEdge};
-use crate::geometry::ogrid::{self, OGridParams};
-use crate::geometry::plot3d::read_plot3d;
-use crate::geometry::{Grid, GridError, Metrics};
+use crate::geometry::{Grid, GridError};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::maneuver::ManeuverError;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::vtk::write_structured_grid;
-use crate::scenario::{self, GridConfig, Scenario};
+use crate::scenario::Scenario;
+use crate::sensitivity::TangentSolver;
 use crate::sensitivity::tangent::zero_tangents;
-use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver};
-use crate::time::{
-    DualTimeSettings, IterationReport, Sensitivities, SolverError, SteadySettings, SteadySolver,
-};
+use crate::time::{ConvergeError, IterationReport, SolverError, SteadySolver};
 pub use free::FreeSummary;
+pub use setup::{CfdStart, build_discretisation, build_grid, start_cfd, steady_settings};
 pub use unsteady::UnsteadySummary;
 
 /// How to run.
@@ -178,7 +173,10 @@ pub struct SteadySummary {
 /// What can stop a run.
 #[derive(Debug, thiserror::Error)]
 pub enum DriverError {
-    /// The grid could not be built or read (bad input).
+    /// The grid file could not be read (bad input); the error names the file.
+    #[error(transparent)]
+    GridFile(GridError),
+    /// The grid could not be generated, or its file holds an unusable grid (bad input).
     #[error("{origin}: {error}")]
     Grid {
         /// The scenario or grid file the problem comes from.
@@ -186,13 +184,13 @@ pub enum DriverError {
         /// The geometry error.
         error: GridError,
     },
-    /// The iteration diverged; results up to then are in the output folder.
-    #[error("{error}; the history so far is in {}", out_dir.display())]
+    /// The steady iteration diverged.
+    #[error("{error}{}", history_so_far(history.as_deref()))]
     Diverged {
         /// The solver error, with iteration and cell.
         error: SolverError,
-        /// The output folder.
-        out_dir: PathBuf,
+        /// The iteration history written up to then, if the run had started one.
+        history: Option<PathBuf>,
     },
     /// The motion could not be built (bad input).
     #[error("{origin}: {error}")]
@@ -202,8 +200,15 @@ pub enum DriverError {
         /// The maneuver error.
         error: ManeuverError,
     },
-    /// A time step diverged; the last checkpoint remains.
-    #[error("time step {step} (t = {time:.4}) diverged: {error}; the last good checkpoint is {}", checkpoint.display())]
+    /// A time step diverged; the history so far and the last checkpoint, if any, remain.
+    #[error(
+        "time step {step} (t = {time:.4}) diverged: {error}; the history so far is in {}{}",
+        history.display(),
+        match checkpoint {
+            Some(c) => format!(", the last good checkpoint is {}", c.display()),
+            None => String::new(),
+        }
+    )]
     DivergedStep {
         /// The step that failed, from 1.
         step: usize,
@@ -211,13 +216,36 @@ pub enum DriverError {
         time: f64,
         /// The solver error.
         error: SolverError,
-        /// The checkpoint file.
-        checkpoint: PathBuf,
+        /// The history file.
+        history: PathBuf,
+        /// The last checkpoint written, if any.
+        checkpoint: Option<PathBuf>,
     },
-    /// A checkpoint could not be written, read or used.
-    #[error("{message}")]
+    /// `--resume` cannot be honoured: no usable checkpoint, or a run that writes none (bad
+    /// input).
+    #[error("cannot resume: {message}")]
     Resume {
         /// What is wrong, naming the file.
+        message: String,
+    },
+    /// A checkpoint could not be written.
+    #[error(transparent)]
+    Checkpoint(crate::checkpoint::CheckpointError),
+    /// The output folder cannot be made or written to (bad input).
+    #[error("--out {}: {reason}", path.display())]
+    OutputFolder {
+        /// The folder asked for.
+        path: PathBuf,
+        /// Why it is unusable.
+        reason: String,
+    },
+    /// A generated grid's spacing the scenario left at its default does not fit its cell
+    /// counts (bad input).
+    #[error("{origin}: {message}")]
+    GridDefault {
+        /// The scenario table.
+        origin: String,
+        /// What to change.
         message: String,
     },
     /// The rigid-body model file is unusable (bad input).
@@ -251,154 +279,29 @@ pub enum DriverError {
     Output(#[from] OutputError),
 }
 
+/// `; the history so far is in FILE` when there is one.
+fn history_so_far(history: Option<&Path>) -> String {
+    history.map_or_else(String::new, |h| {
+        format!("; the history so far is in {}", h.display())
+    })
+}
+
 impl DriverError {
     /// Whether the error comes from the user's input (exit status 2) rather than the run.
     pub fn is_input_error(&self) -> bool {
         matches!(
             self,
             DriverError::Grid { .. }
+                | DriverError::GridFile(_)
+                | DriverError::GridDefault { .. }
                 | DriverError::Motion { .. }
+                | DriverError::Resume { .. }
+                | DriverError::OutputFolder { .. }
                 | DriverError::Model(_)
                 | DriverError::RomModel(_)
                 | DriverError::DynamicsInput { .. }
         )
     }
-}
-
-/// Builds the grid a scenario asks for: generated around its section, or read from a file.
-/// Errors name the grid file, or the scenario's `[grid]` table.
-pub fn build_grid(scenario: &Scenario) -> Result<Grid, DriverError> {
-    let origin = match &scenario.grid {
-        GridConfig::File(path) => path.display().to_string(),
-        GridConfig::Generate(_) => format!("scenario `{}` [grid]", scenario.case.name),
-    };
-    grid_of(scenario).map_err(|error| DriverError::Grid { origin, error })
-}
-
-fn grid_of(scenario: &Scenario) -> Result<Grid, GridError> {
-    match &scenario.grid {
-        GridConfig::File(path) => read_plot3d(path),
-        GridConfig::Generate(settings) => {
-            let trailing_edge = match scenario.geometry.trailing_edge {
-                scenario::TrailingEdge::Sharp => TrailingEdge::Sharp,
-                scenario::TrailingEdge::Closed => TrailingEdge::Closed,
-            };
-            let section =
-                NacaSection::new(scenario.geometry.section.thickness_ratio(), trailing_edge)?;
-            let defaults = OGridParams::default();
-            let params = OGridParams {
-                ni: settings.ni,
-                nj: settings.nj,
-                far_field_radius: settings.far_field_radius,
-                wall_spacing: settings.wall_spacing.unwrap_or(defaults.wall_spacing),
-                leading_edge_spacing: settings
-                    .leading_edge_spacing
-                    .unwrap_or(defaults.leading_edge_spacing),
-                trailing_edge_spacing: settings
-                    .trailing_edge_spacing
-                    .unwrap_or(defaults.trailing_edge_spacing),
-            };
-            ogrid::generate(&section, &params)
-        }
-    }
-}
-
-/// The spatial discretisation a scenario asks for, on a grid.
-pub fn build_discretisation(scenario: &Scenario, grid: &Grid) -> Discretisation {
-    let solver = &scenario.solver;
-    Discretisation::new(
-        Gas {
-            gamma: scenario.flow.gamma,
-        },
-        Metrics::new(grid),
-        match solver.flux {
-            scenario::Flux::Hll => FluxScheme::Hll,
-            scenario::Flux::Hllc => FluxScheme::Hllc,
-        },
-        match solver.reconstruction {
-            scenario::Reconstruction::Muscl => Reconstruction::VanAlbada {
-                threshold: solver.limiter_threshold,
-            },
-            scenario::Reconstruction::FirstOrder => Reconstruction::FirstOrder,
-        },
-        solver.vortex_correction,
-        scenario.geometry.pivot,
-    )
-}
-
-/// The steady-iteration settings of a scenario.
-pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
-    let s = &scenario.solver;
-    SteadySettings {
-        cfl: s.cfl,
-        cfl_max: s.cfl_max,
-        cfl_growth: s.cfl_growth,
-        max_iterations: s.max_iterations,
-        residual_drop_orders: s.residual_drop_orders,
-        first_order_iterations: s.first_order_iterations,
-        krylov_dimension: s.krylov_dimension,
-        preconditioner: match s.preconditioner {
-            scenario::Preconditioner::LineGaussSeidel => {
-                crate::time::Preconditioner::LineGaussSeidel
-            }
-            scenario::Preconditioner::BlockGaussSeidel => {
-                crate::time::Preconditioner::BlockGaussSeidel
-            }
-            scenario::Preconditioner::LuSgs => crate::time::Preconditioner::LuSgs,
-        },
-        ..SteadySettings::default()
-    }
-}
-
-/// The CFD of a time-accurate run at its start: the steady flow at the start kinematics,
-/// converged, ready to step, carrying its steady tangents when sensitivities are on.
-pub struct CfdStart {
-    /// The flow behind the [`AeroModel`](crate::aero_model::AeroModel) interface.
-    pub model: CfdModel,
-    /// Steady iterations run.
-    pub steady_iterations: usize,
-    /// Cl, Cd, Cm of the converged steady flow.
-    pub coefficients: ForceCoefficients<f64>,
-    /// The steady tangent solve, when sensitivities are on: the derivatives at the start.
-    pub tangents: Option<TangentReport>,
-}
-
-/// Converges the steady flow of `disc` at `start` with the scenario's steady settings (until
-/// converged or at the iteration limit, `on_iteration` told of each iteration), solves its
-/// steady tangents when `tangents` is given, and starts the CFD model from there.
-pub fn start_cfd(
-    scenario: &Scenario,
-    disc: Discretisation,
-    start: Kinematics,
-    dual_time: DualTimeSettings,
-    tangents: Option<TangentSettings>,
-    mut on_iteration: impl FnMut(&IterationReport),
-) -> Result<CfdStart, SolverError> {
-    let mut steady = SteadySolver::new(disc, start, steady_settings(scenario));
-    let steady_iterations = loop {
-        let report = steady.iterate()?;
-        on_iteration(&report);
-        if steady.converged(&report) || report.iteration >= scenario.solver.max_iterations {
-            break report.iteration;
-        }
-    };
-    let coefficients = steady.current_coefficients();
-    let start_tangents = tangents.map(|t| (t, derivatives::steady_tangents(&steady, t)));
-    let solver = start_tangents
-        .as_ref()
-        .map(|(t, _)| TangentSolver::new(steady.discretisation(), *t));
-    let mut model = CfdModel::new(steady, dual_time);
-    let mut report = None;
-    if let (Some(solver), Some((_, (r, initial)))) = (solver, start_tangents) {
-        model = model.with_sensitivities(Sensitivities::new(solver, initial));
-        report = Some(r);
-    }
-    Ok(CfdStart {
-        model,
-        steady_iterations,
-        coefficients,
-        tangents: report,
-    })
 }
 
 /// One row of `history.csv`.
@@ -446,24 +349,39 @@ pub(crate) fn csv_error(path: &Path, e: csv::Error) -> OutputError {
     io_error(path, std::io::Error::other(e))
 }
 
-/// Runs a steady scenario and writes its results into `out_dir`.
+/// Runs a scenario and writes its results into `out_dir`. Every input file is read and
+/// checked ([`setup::read_inputs`]) before anything is written.
 pub fn run(
     scenario: &Scenario,
     out_dir: &Path,
     options: &RunOptions,
 ) -> Result<RunSummary, DriverError> {
-    if let Some(free) = &scenario.free_response {
-        // Bad model input fails before the grid is built and anything is written.
-        free::load_section(scenario, free)?;
-        if let Some(rom) = free::load_rom(scenario, free)? {
-            // The reduced-order model alone: no grid, no flow.
-            fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;
-            return free::run_free_rom(scenario, free, rom, out_dir, options)
-                .map(|s| RunSummary::Free(Box::new(s)));
-        }
+    if options.resume && scenario.unsteady.is_none() {
+        return Err(DriverError::Resume {
+            message: format!(
+                "only runs of a prescribed [motion] write checkpoints; scenario `{}` is {}: \
+                 run without --resume",
+                scenario.case.name,
+                if scenario.free_response.is_some() {
+                    "a free response"
+                } else {
+                    "steady"
+                }
+            ),
+        });
     }
-    let grid = build_grid(scenario)?;
-    fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;
+    let grid = setup::read_inputs(scenario)?;
+    prepare_output_folder(out_dir)?;
+    let Some(grid) = grid else {
+        // A free response with the reduced-order model alone: no grid, no flow.
+        let free = scenario
+            .free_response
+            .as_ref()
+            .expect("only a free response flies without a grid");
+        let rom = setup::load_rom(scenario, free)?.expect("a grid-free run flies a model file");
+        return free::run_free_rom(scenario, free, rom, out_dir, options)
+            .map(|s| RunSummary::Free(Box::new(s)));
+    };
 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(scenario.solver.threads)
@@ -482,6 +400,26 @@ pub fn run(
                 .map(|s| RunSummary::Unsteady(Box::new(s)))
         }
     })
+}
+
+/// Makes the output folder and checks that files can be written into it, so that a bad
+/// `--out` fails before the flow is computed.
+fn prepare_output_folder(out_dir: &Path) -> Result<(), DriverError> {
+    let refuse = |reason: String| DriverError::OutputFolder {
+        path: out_dir.to_path_buf(),
+        reason,
+    };
+    if out_dir.exists() && !out_dir.is_dir() {
+        return Err(refuse(
+            "is a file, not a folder; name a folder for the results".to_owned(),
+        ));
+    }
+    fs::create_dir_all(out_dir)
+        .map_err(|e| refuse(format!("cannot create the results folder ({e})")))?;
+    let probe = out_dir.join(".aerosens-write-check");
+    fs::write(&probe, b"")
+        .and_then(|()| fs::remove_file(&probe))
+        .map_err(|e| refuse(format!("cannot write into the results folder ({e})")))
 }
 
 /// A progress bar of `len` steps labelled `what`, or a hidden one.
@@ -559,45 +497,37 @@ fn run_steady(
 
     let start = Instant::now();
     let mut reports: Vec<IterationReport> = Vec::with_capacity(settings.max_iterations);
-    let mut failure = None;
-    for _ in 0..settings.max_iterations {
-        match solver.iterate() {
-            Ok(report) => {
-                history
-                    .serialize(HistoryRow::from(&report))
-                    .map_err(|e| csv_error(&history_path, e))?;
-                bar.set_position(report.iteration as u64);
-                bar.set_message(format!(
-                    "residual {:.2e} (-{:.2} orders)  Cl {:.6}",
-                    report.residual[0], report.drop_orders, report.coefficients.cl
-                ));
-                let done = solver.converged(&report);
-                reports.push(report);
-                if done {
-                    break;
-                }
-            }
-            Err(e) => {
-                failure = Some(e);
-                break;
-            }
-        }
+    let converged = solver.try_converge(|report| {
+        history
+            .serialize(HistoryRow::from(report))
+            .map_err(|e| csv_error(&history_path, e))?;
+        bar.set_position(report.iteration as u64);
+        bar.set_message(format!(
+            "residual {:.2e} (-{:.2} orders)  Cl {:.6}",
+            report.residual[0], report.drop_orders, report.coefficients.cl
+        ));
+        reports.push(*report);
         if reports.len().is_multiple_of(20) {
             history.flush().map_err(|e| io_error(&history_path, e))?;
         }
-    }
+        Ok::<(), OutputError>(())
+    });
     history.flush().map_err(|e| io_error(&history_path, e))?;
     bar.finish_and_clear();
     let wall_seconds = start.elapsed().as_secs_f64();
 
-    if let Some(error) = failure {
-        if scenario.output.plots {
-            plot_convergence(out_dir, &reports, None)?;
+    match converged {
+        Err(ConvergeError::Observer(error)) => return Err(error.into()),
+        Err(ConvergeError::Solver(error)) => {
+            if scenario.output.plots {
+                plot_convergence(out_dir, &reports, None)?;
+            }
+            return Err(DriverError::Diverged {
+                error,
+                history: Some(history_path),
+            });
         }
-        return Err(DriverError::Diverged {
-            error,
-            out_dir: out_dir.to_path_buf(),
-        });
+        Ok(_) => {}
     }
 
     let last = reports.last().copied();

@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 use super::DriverError;
-use super::free::{load_rom, load_section};
+use super::setup::{load_rom, load_section};
 use crate::dynamics::{RigidBodyModel, TypicalSection};
 use crate::rom::{FlutterSweep, LinearStability, Rom, flutter_sweep, linear_stability};
 use crate::scenario::{FreeResponse, Scenario};

@@ -17,13 +17,14 @@ use indicatif::ProgressBar;
 use serde::Serialize;
 
 use super::derivatives::{self, DerivativeRow, DerivativeWriter};
+use super::setup::{self, build_maneuver, steady_start, step_plan};
 use super::verification;
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use crate::checkpoint::Checkpoint;
 use crate::flow::Discretisation;
 use crate::geometry::Grid;
 use crate::kinematics::Kinematics;
-use crate::maneuver::{ForcedPitch, ForcedPlunge, Maneuver, PrescribedHistory, Ramp};
+use crate::maneuver::Maneuver;
 use crate::output::OutputError;
 use crate::output::cycles::{CycleChange, CycleStats, cycle_changes, cycle_statistics};
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
@@ -155,78 +156,6 @@ pub struct CycleSummary {
     pub phase_cycle_change_deg: Option<f64>,
 }
 
-/// The maneuver of a scenario's `[motion]` table, and for a prescribed history the last time
-/// of its table (where a run without `time.duration` ends).
-pub fn build_maneuver(
-    scenario: &Scenario,
-    unsteady: &Unsteady,
-) -> Result<(Box<dyn Maneuver + Sync>, Option<f64>), DriverError> {
-    let v = scenario.flow.mach;
-    let origin = format!("scenario `{}` [motion]", scenario.case.name);
-    let motion: Result<Box<dyn Maneuver + Sync>, _> = match &unsteady.motion {
-        MotionConfig::Pitch(h) => ForcedPitch::new(v, h.alpha0_deg, h.alpha1_deg, h.k)
-            .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
-        MotionConfig::Plunge(h) => ForcedPlunge::new(v, h.alpha0_deg, h.alpha1_deg, h.k)
-            .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
-        MotionConfig::Ramp(r) => Ramp::new(
-            v,
-            r.alpha_start_deg,
-            r.alpha_end_deg,
-            r.duration,
-            r.pitching,
-        )
-        .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
-        MotionConfig::History(h) => {
-            let history =
-                PrescribedHistory::from_csv(&h.file, v).map_err(|error| DriverError::Motion {
-                    origin: origin.clone(),
-                    error,
-                })?;
-            // Runs start at t = 0 on the table's own time axis.
-            let (_, last) = history.span();
-            let end = match unsteady.time.span {
-                TimeSpan::Stepped {
-                    duration: Some(d), ..
-                } => d,
-                _ => last,
-            };
-            history
-                .check_covers(0.0, end)
-                .map_err(|error| DriverError::Motion {
-                    origin: origin.clone(),
-                    error,
-                })?;
-            return Ok((Box::new(history), Some(last)));
-        }
-    };
-    motion
-        .map(|m| (m, None))
-        .map_err(|error| DriverError::Motion { origin, error })
-}
-
-/// The time step and the number of steps of a run (a prescribed history without
-/// `time.duration` ends at `history_end`).
-pub fn step_plan(
-    scenario: &Scenario,
-    unsteady: &Unsteady,
-    history_end: Option<f64>,
-) -> (f64, usize) {
-    let v = scenario.flow.mach;
-    match unsteady.time.span {
-        TimeSpan::Periodic {
-            periods,
-            steps_per_period,
-        } => {
-            let dt = unsteady.time_step(v).unwrap_or(1.0);
-            (dt, (periods * steps_per_period as f64).round() as usize)
-        }
-        TimeSpan::Stepped { dt, duration } => {
-            let end = duration.or(history_end).unwrap_or(dt);
-            (dt, (end / dt).ceil().max(1.0) as usize)
-        }
-    }
-}
-
 /// The time integrator of a run, behind one stepping call.
 enum Integrator {
     Bdf2(Box<Bdf2>),
@@ -338,41 +267,20 @@ pub(super) fn run_unsteady(
 
     // Steady start at the initial kinematics (also on resume: it builds the solver).
     let kin0 = maneuver.kinematics(0.0);
-    let start_kinematics = Kinematics {
-        q: kin0.q,
-        ..Kinematics::steady(kin0.v, kin0.alpha)
-    };
-    let mut steady = SteadySolver::new(disc, start_kinematics, super::steady_settings(scenario));
+    let start_kinematics = steady_start(&kin0);
+    let mut steady = SteadySolver::new(disc, start_kinematics, setup::steady_settings(scenario));
     let mut steady_iterations = 0;
     let resume = if options.resume {
-        let checkpoint = Checkpoint::load(&checkpoint_path).map_err(|e| DriverError::Resume {
-            message: e.to_string(),
-        })?;
-        if checkpoint.scenario_digest != scenario.digest
-            || checkpoint.ni != grid.ni
-            || checkpoint.nj != grid.nj
-        {
-            return Err(DriverError::Resume {
-                message: format!(
-                    "{}: written by another scenario or grid; run without --resume to start over",
-                    checkpoint_path.display()
-                ),
-            });
-        }
-        Some(checkpoint)
+        Some(setup::load_checkpoint(&checkpoint_path, scenario, grid)?)
     } else {
         let bar = progress_bar(options, scenario.solver.max_iterations, "steady start");
-        loop {
-            let report = steady.iterate().map_err(|error| DriverError::Diverged {
+        steady_iterations = steady
+            .converge(|report| bar.set_position(report.iteration as u64))
+            .map_err(|error| DriverError::Diverged {
                 error,
-                out_dir: out_dir.to_path_buf(),
-            })?;
-            steady_iterations = report.iteration;
-            bar.set_position(report.iteration as u64);
-            if steady.converged(&report) || report.iteration >= scenario.solver.max_iterations {
-                break;
-            }
-        }
+                history: None,
+            })?
+            .iteration;
         bar.finish_and_clear();
         None
     };
@@ -422,7 +330,7 @@ pub(super) fn run_unsteady(
     };
     let disc_for_output = match &integrator {
         Integrator::Bdf2(b) => b.solver().discretisation().clone(),
-        Integrator::SspRk3(_) => super::build_discretisation(scenario, grid),
+        Integrator::SspRk3(_) => setup::build_discretisation(scenario, grid),
     };
 
     let mut rows: Vec<StepRow> = if resume.is_some() {
@@ -469,7 +377,8 @@ pub(super) fn run_unsteady(
                 step: n + 1,
                 time: t + dt,
                 error,
-                checkpoint: checkpoint_path.clone(),
+                history: history_path.clone(),
+                checkpoint: checkpoint_path.is_file().then(|| checkpoint_path.clone()),
             }
         })?;
         let (c, inner, drop) = (
@@ -510,9 +419,7 @@ pub(super) fn run_unsteady(
                 nj: grid.nj,
             }
             .save(&checkpoint_path)
-            .map_err(|e| DriverError::Resume {
-                message: e.to_string(),
-            })?;
+            .map_err(DriverError::Checkpoint)?;
         }
         let vtk = unsteady.time.vtk_every;
         if scenario.output.vtk && vtk > 0 && (n + 1).is_multiple_of(vtk) {
@@ -642,10 +549,7 @@ fn plunge_cross_check(
     );
     let (maneuver, _) = build_maneuver(&plunge, &plunge_unsteady)?;
     let k0 = maneuver.kinematics(0.0);
-    let start = Kinematics {
-        q: k0.q,
-        ..Kinematics::steady(k0.v, k0.alpha)
-    };
+    let start = steady_start(&k0);
     Ok(verification::plunge_cross_check(
         out_dir,
         maneuver.as_ref(),

@@ -11,6 +11,7 @@
 
 use crate::aero_model::{AeroLoads, AeroModel};
 use crate::cfd_model::{CfdModel, TimeLevels};
+use crate::driver::setup;
 use crate::dynamics::SectionState;
 use crate::dynamics::motion::SectionMotion;
 use crate::kinematics::Kinematics;
@@ -244,10 +245,7 @@ impl Instance {
             .num_threads(self.settings.threads)
             .build()
             .map_err(|e| FmuError(format!("cannot start the CFD's threads: {e}")))?;
-        let start = Kinematics {
-            q: kinematics.q,
-            ..Kinematics::steady(kinematics.v, kinematics.alpha)
-        };
+        let start = setup::steady_start(&kinematics);
         // The FMU always carries the tangents: the derivatives are outputs and the monitor
         // needs them.
         let tangents = scenario.sensitivities.solver_settings();
@@ -256,9 +254,9 @@ impl Instance {
             inner_drop_orders: self.settings.inner_drop_orders,
         };
         let started = pool.install(|| {
-            let grid = crate::driver::build_grid(scenario).map_err(|e| FmuError(e.to_string()))?;
-            let disc = crate::driver::build_discretisation(scenario, &grid);
-            crate::driver::start_cfd(scenario, disc, start, dual_time, Some(tangents), |_| {})
+            let grid = setup::build_grid(scenario).map_err(|e| FmuError(e.to_string()))?;
+            let disc = setup::build_discretisation(scenario, &grid);
+            setup::start_cfd(scenario, disc, start, dual_time, Some(tangents), |_| {})
                 .map_err(|e| FmuError(format!("the steady start failed: {e}")))
         })?;
         let loads = AeroLoads {

@@ -10,6 +10,7 @@ use zip::write::SimpleFileOptions;
 use super::MODEL_IDENTIFIER;
 use super::description::{DefaultExperiment, model_description};
 use super::resources::{ROM_MODEL_FILE, Resources, SCENARIO_FILE, guid};
+use crate::driver::{DriverError, setup};
 use crate::rom::{ModelError, ModelFile};
 use crate::scenario::{GridConfig, MotionConfig, Scenario, ScenarioError, Unsteady};
 
@@ -22,6 +23,16 @@ pub enum PackageError {
     /// The model file is unusable.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// A file the scenario refers to (grid, motion history, rigid-body or reduced-order
+    /// model) is unusable, as `aerosens run` would find.
+    #[error(transparent)]
+    Inputs(DriverError),
+    /// The FMU to write names an existing folder.
+    #[error("--out {}: is a folder; name the .fmu file to write", path.display())]
+    OutIsFolder {
+        /// The path given.
+        path: PathBuf,
+    },
     /// The shared library is not where the executable is.
     #[error(
         "the FMU's shared library {} is missing: build it with `cargo build --release` (the \
@@ -113,11 +124,11 @@ fn referenced_files(scenario: &Scenario) -> Vec<(&'static str, &'static str, Str
 /// The scenario's own run: its time step and end, where it has them.
 fn default_experiment(scenario: &Scenario) -> Option<DefaultExperiment> {
     let (dt, steps) = if let Some(unsteady) = &scenario.unsteady {
-        crate::driver::unsteady::step_plan(scenario, unsteady, None)
+        setup::step_plan(scenario, unsteady, None)
     } else {
         let free = scenario.free_response.as_ref()?;
-        let section = crate::driver::free::load_section(scenario, free).ok()?;
-        crate::driver::free::step_plan(&section, free)
+        let section = setup::load_section(scenario, free).ok()?;
+        setup::release_step_plan(&section, free)
     };
     Some(DefaultExperiment {
         step_size: dt,
@@ -133,7 +144,13 @@ pub fn write_fmu(
     library: &Path,
     out: &Path,
 ) -> Result<Packaged, PackageError> {
+    if out.is_dir() {
+        return Err(PackageError::OutIsFolder {
+            path: out.to_path_buf(),
+        });
+    }
     let scenario = Scenario::from_file(scenario_path)?;
+    setup::read_inputs(&scenario).map_err(PackageError::Inputs)?;
     let text = std::fs::read_to_string(scenario_path).map_err(io(scenario_path))?;
     let mut table: toml::Table = text.parse().expect("a scenario that loaded is valid TOML");
     let files = referenced_files(&scenario);

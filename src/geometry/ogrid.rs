@@ -140,7 +140,7 @@ impl OGridParams {
             ));
         }
         let surface = SurfaceTable::new(section);
-        let uniform = surface.half_length() / (self.ni / 2) as f64;
+        let uniform = uniform_wall_spacing(section, self.ni);
         if self.leading_edge_spacing > uniform {
             return Err(invalid(
                 "leading_edge_spacing",
@@ -166,6 +166,12 @@ impl OGridParams {
         }
         Ok(())
     }
+}
+
+/// The wall spacing of `ni` equal cells around `section`: half-surface arc length / (ni / 2),
+/// the largest leading- and trailing-edge spacing [`OGridParams::validate`] accepts.
+pub fn uniform_wall_spacing(section: &NacaSection, ni: usize) -> f64 {
+    SurfaceTable::new(section).half_length() / (ni / 2).max(1) as f64
 }
 
 fn invalid(field: &'static str, value: impl ToString, allowed: &'static str) -> GridError {

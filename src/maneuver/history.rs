@@ -12,7 +12,7 @@ use crate::kinematics::Kinematics;
 /// The CSV file has a header naming the columns `t` (units `c / a_inf`), `alpha_deg` and
 /// `theta_deg` (pitch attitude, degrees), and optionally `v` (speed, Mach number, in `(0, 1)`);
 /// other columns are ignored, cells are trimmed, lines starting with `#` are comments. At least
-/// 3 rows, times strictly increasing, every value finite. With `S_f` the natural spline of
+/// 3 rows, times strictly increasing, every value finite, `|alpha_deg| < 30`. With `S_f` the natural spline of
 /// column `f`:
 ///
 /// ```text
@@ -48,6 +48,8 @@ const T: &str = "t";
 const ALPHA: &str = "alpha_deg";
 const THETA: &str = "theta_deg";
 const V: &str = "v";
+/// Bound of `|alpha_deg|`, the scenario's bound for every motion.
+const MAX_ALPHA_DEG: f64 = 30.0;
 
 impl PrescribedHistory {
     /// Reads the history in the CSV file `path` (`motion.file`); `v` (`motion.mach`, in
@@ -109,7 +111,18 @@ impl PrescribedHistory {
                 });
             }
             t.push(time);
-            alpha.push(value(alpha_col, ALPHA)?.to_radians());
+            let alpha_deg = value(alpha_col, ALPHA)?;
+            if alpha_deg.abs() >= MAX_ALPHA_DEG {
+                return Err(ManeuverError::InvalidValue {
+                    path: path.to_owned(),
+                    line,
+                    column: ALPHA,
+                    text: record.get(alpha_col).unwrap_or("").to_owned(),
+                    allowed: "the angle of attack must lie in (-30, 30) degrees, as for the \
+                              pitch and plunge motions",
+                });
+            }
+            alpha.push(alpha_deg.to_radians());
             theta.push(value(theta_col, THETA)?.to_radians());
             if let Some(index) = v_col {
                 let v = value(index, V)?;

@@ -7,11 +7,11 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
+use super::ranges::{real, validate_time};
 use super::schema::{
     DEFAULT_INNER_DROP_ORDERS, DEFAULT_INNER_ITERATIONS, DEFAULT_PERIODS, DEFAULT_STEPS_PER_PERIOD,
     TimeTable,
 };
-use super::validate::{real, validate_time};
 use super::{InvalidValue, MotionConfig, ScenarioErrorKind, TimeConfig, TimeScheme, TimeSpan};
 
 /// `[dynamics]`: the rigid-body model and how it is released and coupled.

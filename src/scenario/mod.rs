@@ -22,6 +22,7 @@
 mod de;
 mod error;
 mod free_response;
+mod ranges;
 pub mod schema;
 mod summary;
 mod validate;
@@ -33,13 +34,13 @@ use serde::Deserialize;
 
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use free_response::{AeroChoice, DynamicsConfig, FreeResponse, PlantBackend};
+pub use ranges::toml_float;
 pub use schema::{
     CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, HarmonicMotion, HistoryMotion,
     MotionConfig, NacaSection, OGridSettings, OutputConfig, Preconditioner, RampMotion,
     Reconstruction, SensitivityConfig, SolverConfig, TimeConfig, TimeScheme, TimeSpan,
     TrailingEdge, Unsteady,
 };
-pub use validate::toml_float;
 
 /// The default scenario (`scenarios/paper_k0814_coarse.toml`): the reference forced pitching
 /// of NACA 0012 at M = 0.5, k = 0.0814, on a 64 x 24 O-grid, with the sensitivities, the

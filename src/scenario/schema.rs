@@ -28,7 +28,8 @@ pub struct CaseConfig {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlowConfig {
-    /// Free-stream Mach number `M_inf` (required), `0 < M < 1`.
+    /// Free-stream Mach number `M_inf` (required), `0.1 <= M < 1`: the scheme has no low-Mach
+    /// preconditioning, and below 0.1 its numerical dissipation swamps the flow.
     pub mach: f64,
     /// Angle of attack in degrees (required), positive nose up, `|alpha| < 30`: the angle of a
     /// steady run. An unsteady run starts from the angle of its `[motion]` at `t = 0` instead
@@ -474,7 +475,7 @@ pub struct HarmonicMotion {
     /// Amplitude in degrees (required), finite, may be 0 (a negative amplitude reverses the
     /// phase).
     pub alpha1_deg: f64,
-    /// Reduced frequency `k = omega c / (2 V)` (required), finite, `> 0`.
+    /// Reduced frequency `k = omega c / (2 V)` (required), `0.001 <= k <= 10`.
     pub k: f64,
 }
 
@@ -517,8 +518,9 @@ fn default_pitching() -> bool {
 pub struct HistoryMotion {
     /// CSV file with the columns `t, alpha_deg, theta_deg` and optionally `v` (required,
     /// non-empty). A relative path in a scenario file is resolved against the folder of that
-    /// file when the scenario is loaded. The file itself is read by the run, not by the
-    /// scenario layer.
+    /// file when the scenario is loaded. The file itself is read and checked by
+    /// [`read_inputs`](crate::driver::setup::read_inputs) (for `run`, `check` and `fmu`), not
+    /// by the scenario layer; its angles of attack must lie in (-30, 30) degrees.
     pub file: PathBuf,
 }
 
@@ -583,7 +585,8 @@ pub enum TimeSpan {
     /// Periodic motions (pitch, plunge): whole or fractional periods of equal steps,
     /// `dt = T / steps_per_period`.
     Periodic {
-        /// Number of periods (`time.periods`); default 3, finite, `> 0`.
+        /// Number of periods (`time.periods`); default 3, finite, `> 0`, with
+        /// `periods * steps_per_period` from 1 to 1e6 steps.
         periods: f64,
         /// Steps per period (`time.steps_per_period`); default 128, `>= 4`.
         steps_per_period: usize,
@@ -592,8 +595,9 @@ pub enum TimeSpan {
     Stepped {
         /// Physical time step in `c / a_inf` (`time.dt`); default 0.1, finite, `> 0`.
         dt: f64,
-        /// Total time in `c / a_inf` (`time.duration`), finite, `> 0`. Default for a ramp:
-        /// its duration plus 50; for a history, `None`: up to the history's last time.
+        /// Total time in `c / a_inf` (`time.duration`), finite, `> 0`, at most 1e6 steps.
+        /// Default for a ramp: its duration plus 50; for a history, `None`: up to the
+        /// history's last time.
         duration: Option<f64>,
     },
 }

@@ -1,6 +1,7 @@
 //! Range checks on a deserialized scenario, and the resolution of `[time]` against
 //! `[motion]`.
 
+use super::ranges::{count, real, toml_float, validate_time};
 use super::schema::{
     DEFAULT_DT, DEFAULT_INNER_DROP_ORDERS, DEFAULT_INNER_ITERATIONS, DEFAULT_PERIODS,
     DEFAULT_RAMP_SETTLING, DEFAULT_STEPS_PER_PERIOD, TimeTable,
@@ -9,6 +10,13 @@ use super::{
     GridConfig, InvalidValue, MotionConfig, Scenario, ScenarioErrorKind, TimeConfig, TimeScheme,
     TimeSpan, Unsteady,
 };
+
+/// Smallest free-stream Mach number accepted (`flow.mach`).
+const MIN_MACH: f64 = 0.1;
+/// Smallest reduced frequency accepted (`motion.k`).
+const MIN_REDUCED_FREQUENCY: f64 = 1e-3;
+/// Largest reduced frequency accepted (`motion.k`).
+const MAX_REDUCED_FREQUENCY: f64 = 10.0;
 
 /// Builds the unsteady part of a scenario from its `[motion]` and `[time]` tables: `[time]`
 /// without `[motion]` is rejected, `[time]` keys that do not fit the motion's kind or the
@@ -125,8 +133,9 @@ impl Scenario {
         real(
             "flow.mach",
             flow.mach,
-            flow.mach > 0.0 && flow.mach < 1.0,
-            "the Mach number must lie in (0, 1)",
+            (MIN_MACH..1.0).contains(&flow.mach),
+            "the Mach number must lie in [0.1, 1): the scheme has no low-Mach preconditioning, \
+             and below M = 0.1 its numerical dissipation swamps the flow",
         )?;
         real(
             "flow.alpha_deg",
@@ -327,8 +336,10 @@ fn validate_unsteady(unsteady: &Unsteady) -> Result<(), InvalidValue> {
             real(
                 "motion.k",
                 harmonic.k,
-                harmonic.k > 0.0,
-                "the reduced frequency k = omega c / (2 V) must be > 0",
+                (MIN_REDUCED_FREQUENCY..=MAX_REDUCED_FREQUENCY).contains(&harmonic.k),
+                "the reduced frequency k = omega c / (2 V) must lie in [0.001, 10]: below, a \
+                 period lasts over 6000 chords of travel; above, a period is shorter than the \
+                 time sound takes to cross a tenth of the chord",
             )?;
         }
         MotionConfig::Ramp(ramp) => {
@@ -362,106 +373,4 @@ fn validate_unsteady(unsteady: &Unsteady) -> Result<(), InvalidValue> {
     }
 
     validate_time(&unsteady.time)
-}
-
-/// The ranges of `[time]`.
-pub(super) fn validate_time(time: &TimeConfig) -> Result<(), InvalidValue> {
-    match time.span {
-        TimeSpan::Periodic {
-            periods,
-            steps_per_period,
-        } => {
-            real(
-                "time.periods",
-                periods,
-                periods > 0.0,
-                "the number of periods must be > 0",
-            )?;
-            count(
-                "time.steps_per_period",
-                steps_per_period,
-                steps_per_period >= 4,
-                "the number of time steps per period must be >= 4",
-            )?;
-        }
-        TimeSpan::Stepped { dt, duration } => {
-            real(
-                "time.dt",
-                dt,
-                dt > 0.0,
-                "the time step must be > 0 (time units c / a_inf)",
-            )?;
-            if let Some(duration) = duration {
-                real(
-                    "time.duration",
-                    duration,
-                    duration > 0.0,
-                    "the run's duration must be > 0 (time units c / a_inf)",
-                )?;
-            }
-        }
-    }
-    count(
-        "time.inner_iterations",
-        time.inner_iterations,
-        time.inner_iterations > 0,
-        "the number of inner iterations per time step must be > 0",
-    )?;
-    real(
-        "time.inner_drop_orders",
-        time.inner_drop_orders,
-        time.inner_drop_orders > 0.0,
-        "the inner residual drop must be > 0 orders of magnitude",
-    )
-}
-
-/// Requires `value` to be finite and `in_range` to hold.
-pub(super) fn real(
-    path: &'static str,
-    value: f64,
-    in_range: bool,
-    allowed: &str,
-) -> Result<(), InvalidValue> {
-    if value.is_finite() && in_range {
-        return Ok(());
-    }
-    let allowed = if value.is_finite() {
-        allowed.to_owned()
-    } else {
-        format!("not a finite number; {allowed}")
-    };
-    Err(InvalidValue {
-        path,
-        value: toml_float(value),
-        allowed,
-    })
-}
-
-/// Requires `in_range` to hold for the integer `value`.
-fn count(
-    path: &'static str,
-    value: usize,
-    in_range: bool,
-    allowed: &str,
-) -> Result<(), InvalidValue> {
-    if in_range {
-        Ok(())
-    } else {
-        Err(InvalidValue {
-            path,
-            value: value.to_string(),
-            allowed: allowed.to_owned(),
-        })
-    }
-}
-
-/// `value` spelled as in TOML (`nan`, `inf`, `-inf` for the non-finite ones).
-pub fn toml_float(value: f64) -> String {
-    if value.is_nan() {
-        "nan".to_owned()
-    } else if value.is_infinite() {
-        if value > 0.0 { "inf" } else { "-inf" }.to_owned()
-    } else {
-        value.to_string()
-    }
 }

@@ -8,5 +8,6 @@ pub mod steady;
 pub use dual_time::{Bdf2, DualTimeSettings, Sensitivities, StepReport};
 pub use ssprk3::SspRk3;
 pub use steady::{
-    IterationReport, PhysicalTime, Preconditioner, SolverError, SteadySettings, SteadySolver,
+    ConvergeError, IterationReport, PhysicalTime, Preconditioner, SolverError, SteadySettings,
+    SteadySolver,
 };

@@ -24,6 +24,8 @@
 //! sweep, bands of grid rows otherwise); each block is swept on its own and the faces between
 //! blocks are treated explicitly (block Jacobi between the blocks).
 
+use std::convert::Infallible;
+
 use num_dual::Dual64;
 use rayon::prelude::*;
 
@@ -120,6 +122,15 @@ pub enum SolverError {
         /// What went wrong (negative density, ...).
         what: &'static str,
     },
+}
+
+/// Why [`SteadySolver::try_converge`] stopped before convergence or the iteration limit.
+#[derive(Debug)]
+pub enum ConvergeError<E> {
+    /// An iteration diverged.
+    Solver(SolverError),
+    /// The observer failed.
+    Observer(E),
 }
 
 /// What one iteration did.
@@ -281,6 +292,38 @@ impl SteadySolver {
     /// Whether the residual has dropped by the required orders.
     pub fn converged(&self, report: &IterationReport) -> bool {
         report.drop_orders >= self.settings.residual_drop_orders
+    }
+
+    /// Iterates until the residual has dropped by `residual_drop_orders` or `max_iterations`
+    /// iterations have run in all, telling `observe` of each iteration; returns the last
+    /// iteration's report. A diverging iteration stops the loop with its error.
+    pub fn converge(
+        &mut self,
+        mut observe: impl FnMut(&IterationReport),
+    ) -> Result<IterationReport, SolverError> {
+        self.try_converge(|report| {
+            observe(report);
+            Ok::<(), Infallible>(())
+        })
+        .map_err(|error| match error {
+            ConvergeError::Solver(error) => error,
+            ConvergeError::Observer(never) => match never {},
+        })
+    }
+
+    /// [`converge`](Self::converge) with an observer that can fail (one writing a history
+    /// file): its error stops the loop after that iteration.
+    pub fn try_converge<E>(
+        &mut self,
+        mut observe: impl FnMut(&IterationReport) -> Result<(), E>,
+    ) -> Result<IterationReport, ConvergeError<E>> {
+        loop {
+            let report = self.iterate().map_err(ConvergeError::Solver)?;
+            observe(&report).map_err(ConvergeError::Observer)?;
+            if self.converged(&report) || report.iteration >= self.settings.max_iterations {
+                return Ok(report);
+            }
+        }
     }
 
     /// Runs one LU-SGS iteration.

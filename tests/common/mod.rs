@@ -29,11 +29,15 @@ pub fn aerosens(args: &[&str]) -> Output {
 }
 
 /// `aerosens run SCENARIO --quiet --out OUT` with a `--set` for each of `overrides`.
-pub fn run<'a>(scenario: &str, out: &Path, overrides: impl IntoIterator<Item = &'a str>) -> Output {
+pub fn run<S: AsRef<str>>(
+    scenario: &str,
+    out: &Path,
+    overrides: impl IntoIterator<Item = S>,
+) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_aerosens"));
     cmd.args(["run", scenario, "--quiet", "--out"]).arg(out);
     for set in overrides {
-        cmd.args(["--set", set]);
+        cmd.args(["--set", set.as_ref()]);
     }
     cmd.output().expect("the binary runs")
 }

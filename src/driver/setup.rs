@@ -1,0 +1,432 @@
+//! Setting a run up, the one place every driver, the command line and the FMU build from: the
+//! grid and the discretisation of a scenario, its steady settings, the steady start of the CFD
+//! (the converged flow and its steady tangents), the maneuver and the time-step plan, and the
+//! rigid-body and reduced-order model files of a free response, each checked against the
+//! scenario. [`read_inputs`] reads every file a scenario refers to, as a run does before it
+//! writes anything, so that `check` and `fmu` refuse what `run` would.
+
+use std::f64::consts::PI;
+use std::io;
+use std::path::Path;
+
+use crate::cfd_model::CfdModel;
+use crate::checkpoint::{Checkpoint, CheckpointError};
+use crate::dynamics::{RigidBodyModel, Section};
+use crate::flow::{Discretisation, FluxScheme, Reconstruction};
+use crate::gas::Gas;
+use crate::geometry::naca::{NacaSection, TrailingEdge};
+use crate::geometry::ogrid::{self, OGridParams};
+use crate::geometry::plot3d::read_plot3d;
+use crate::geometry::{Grid, GridError, Metrics};
+use crate::kinematics::Kinematics;
+use crate::loads::ForceCoefficients;
+use crate::maneuver::{ForcedPitch, ForcedPlunge, Maneuver, PrescribedHistory, Ramp};
+use crate::rom::{ModelFile, Rom};
+use crate::scenario::{
+    self, AeroChoice, FreeResponse, GridConfig, MotionConfig, Scenario, TimeSpan, Unsteady,
+};
+use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver};
+use crate::time::{
+    DualTimeSettings, IterationReport, Sensitivities, SolverError, SteadySettings, SteadySolver,
+};
+
+use super::DriverError;
+use super::derivatives;
+
+/// Reads and checks every file `scenario` refers to, as a run does before it starts: the
+/// grid (read, or generated), the motion history, the rigid-body model and the reduced-order
+/// model file. Returns the grid, or `None` for a free response flown with a reduced-order
+/// model alone, which needs none.
+pub fn read_inputs(scenario: &Scenario) -> Result<Option<Grid>, DriverError> {
+    if let Some(free) = &scenario.free_response {
+        load_section(scenario, free)?;
+        if load_rom(scenario, free)?.is_some() {
+            return Ok(None);
+        }
+    }
+    if let Some(unsteady) = &scenario.unsteady {
+        build_maneuver(scenario, unsteady)?;
+    }
+    build_grid(scenario).map(Some)
+}
+
+/// The checkpoint a resumed run continues from, checked against the scenario and the grid.
+/// Errors say what is wrong with the file in a sentence of their own and how to start over.
+pub fn load_checkpoint(
+    path: &Path,
+    scenario: &Scenario,
+    grid: &Grid,
+) -> Result<Checkpoint, DriverError> {
+    let refuse = |what: String| DriverError::Resume {
+        message: format!("{what}; run without --resume to start over"),
+    };
+    let checkpoint = Checkpoint::load(path).map_err(|e| match e {
+        CheckpointError::Io { source, .. } if source.kind() == io::ErrorKind::NotFound => {
+            refuse(format!(
+                "{} does not exist (the run wrote none: it had not reached \
+                 time.checkpoint_every = {} steps, or that is 0)",
+                path.display(),
+                scenario
+                    .unsteady
+                    .as_ref()
+                    .map_or(0, |u| u.time.checkpoint_every)
+            ))
+        }
+        CheckpointError::Io { source, .. } => {
+            refuse(format!("{} cannot be read ({source})", path.display()))
+        }
+        e => refuse(e.to_string()),
+    })?;
+    if checkpoint.scenario_digest != scenario.digest
+        || checkpoint.ni != grid.ni
+        || checkpoint.nj != grid.nj
+    {
+        return Err(refuse(format!(
+            "{} was written by another scenario or grid",
+            path.display()
+        )));
+    }
+    Ok(checkpoint)
+}
+
+/// The steady state a time-accurate run starts from at the motion's first instant `k0`: its
+/// speed, angle of attack and pitch rate with every other rate zero, a steady pull-up, the one
+/// steady state with a pitch rate whose undisturbed air is at rest (starting at rest instead,
+/// the sudden pitch rate of the first step sets the far field rotating at `q r`).
+pub fn steady_start(k0: &Kinematics) -> Kinematics {
+    Kinematics {
+        q: k0.q,
+        ..Kinematics::steady(k0.v, k0.alpha)
+    }
+}
+
+/// Builds the grid a scenario asks for: generated around its section, or read from a file.
+/// Errors name the grid file, or the scenario's `[grid]` table and what to change there.
+pub fn build_grid(scenario: &Scenario) -> Result<Grid, DriverError> {
+    let origin = || format!("scenario `{}` [grid]", scenario.case.name);
+    let settings = match &scenario.grid {
+        GridConfig::File(path) => {
+            return read_plot3d(path).map_err(|error| match error {
+                // These name the file themselves.
+                GridError::Io { .. } | GridError::Malformed { .. } => DriverError::GridFile(error),
+                error => DriverError::Grid {
+                    origin: path.display().to_string(),
+                    error,
+                },
+            });
+        }
+        GridConfig::Generate(settings) => settings,
+    };
+    let grid_error = |error| DriverError::Grid {
+        origin: origin(),
+        error,
+    };
+    let trailing_edge = match scenario.geometry.trailing_edge {
+        scenario::TrailingEdge::Sharp => TrailingEdge::Sharp,
+        scenario::TrailingEdge::Closed => TrailingEdge::Closed,
+    };
+    let section = NacaSection::new(scenario.geometry.section.thickness_ratio(), trailing_edge)
+        .map_err(grid_error)?;
+    let defaults = OGridParams::default();
+    let params = OGridParams {
+        ni: settings.ni,
+        nj: settings.nj,
+        far_field_radius: settings.far_field_radius,
+        wall_spacing: settings.wall_spacing.unwrap_or(defaults.wall_spacing),
+        leading_edge_spacing: settings
+            .leading_edge_spacing
+            .unwrap_or(defaults.leading_edge_spacing),
+        trailing_edge_spacing: settings
+            .trailing_edge_spacing
+            .unwrap_or(defaults.trailing_edge_spacing),
+    };
+    ogrid::generate(&section, &params).map_err(|error| {
+        // A spacing the user never set is not theirs to fix: name the cell count that made
+        // the default misfit and what to set instead.
+        let GridError::InvalidParameter { field, allowed, .. } = &error else {
+            return grid_error(error);
+        };
+        let defaulted = match *field {
+            "wall_spacing" => settings.wall_spacing.is_none(),
+            "leading_edge_spacing" => settings.leading_edge_spacing.is_none(),
+            "trailing_edge_spacing" => settings.trailing_edge_spacing.is_none(),
+            _ => false,
+        };
+        if !defaulted {
+            return grid_error(error);
+        }
+        let message = if *field == "wall_spacing" {
+            format!(
+                "grid.nj = {}: the default grid.wall_spacing = {} (not set in the scenario) is \
+                 {allowed}; set grid.wall_spacing smaller, or use fewer cells outward",
+                params.nj, params.wall_spacing
+            )
+        } else {
+            let uniform = ogrid::uniform_wall_spacing(&section, params.ni);
+            let default = if *field == "leading_edge_spacing" {
+                params.leading_edge_spacing
+            } else {
+                params.trailing_edge_spacing
+            };
+            let ni_max = 2 * (uniform * (params.ni / 2) as f64 / default).floor() as usize;
+            format!(
+                "grid.ni = {}: {} cells around leave a uniform wall spacing of {uniform:.3e} \
+                 chords, less than the default grid.{field} = {default} (not set in the \
+                 scenario); set grid.leading_edge_spacing and grid.trailing_edge_spacing to \
+                 at most {uniform:.3e}, or use at most {ni_max} cells around",
+                params.ni, params.ni
+            )
+        };
+        DriverError::GridDefault {
+            origin: origin(),
+            message,
+        }
+    })
+}
+
+/// The spatial discretisation a scenario asks for, on a grid.
+pub fn build_discretisation(scenario: &Scenario, grid: &Grid) -> Discretisation {
+    let solver = &scenario.solver;
+    Discretisation::new(
+        Gas {
+            gamma: scenario.flow.gamma,
+        },
+        Metrics::new(grid),
+        match solver.flux {
+            scenario::Flux::Hll => FluxScheme::Hll,
+            scenario::Flux::Hllc => FluxScheme::Hllc,
+        },
+        match solver.reconstruction {
+            scenario::Reconstruction::Muscl => Reconstruction::VanAlbada {
+                threshold: solver.limiter_threshold,
+            },
+            scenario::Reconstruction::FirstOrder => Reconstruction::FirstOrder,
+        },
+        solver.vortex_correction,
+        scenario.geometry.pivot,
+    )
+}
+
+/// The steady-iteration settings of a scenario.
+pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
+    let s = &scenario.solver;
+    SteadySettings {
+        cfl: s.cfl,
+        cfl_max: s.cfl_max,
+        cfl_growth: s.cfl_growth,
+        max_iterations: s.max_iterations,
+        residual_drop_orders: s.residual_drop_orders,
+        first_order_iterations: s.first_order_iterations,
+        krylov_dimension: s.krylov_dimension,
+        preconditioner: match s.preconditioner {
+            scenario::Preconditioner::LineGaussSeidel => {
+                crate::time::Preconditioner::LineGaussSeidel
+            }
+            scenario::Preconditioner::BlockGaussSeidel => {
+                crate::time::Preconditioner::BlockGaussSeidel
+            }
+            scenario::Preconditioner::LuSgs => crate::time::Preconditioner::LuSgs,
+        },
+        ..SteadySettings::default()
+    }
+}
+
+/// The CFD of a time-accurate run at its start: the steady flow at the start kinematics,
+/// converged, ready to step, carrying its steady tangents when sensitivities are on.
+pub struct CfdStart {
+    /// The flow behind the [`AeroModel`](crate::aero_model::AeroModel) interface.
+    pub model: CfdModel,
+    /// Steady iterations run.
+    pub steady_iterations: usize,
+    /// Cl, Cd, Cm of the converged steady flow.
+    pub coefficients: ForceCoefficients<f64>,
+    /// The steady tangent solve, when sensitivities are on: the derivatives at the start.
+    pub tangents: Option<TangentReport>,
+}
+
+/// Converges the steady flow of `disc` at `start` with the scenario's steady settings (until
+/// converged or at the iteration limit, `on_iteration` told of each iteration), solves its
+/// steady tangents when `tangents` is given, and starts the CFD model from there.
+pub fn start_cfd(
+    scenario: &Scenario,
+    disc: Discretisation,
+    start: Kinematics,
+    dual_time: DualTimeSettings,
+    tangents: Option<TangentSettings>,
+    mut on_iteration: impl FnMut(&IterationReport),
+) -> Result<CfdStart, SolverError> {
+    let mut steady = SteadySolver::new(disc, start, steady_settings(scenario));
+    let steady_iterations = steady.converge(&mut on_iteration)?.iteration;
+    let coefficients = steady.current_coefficients();
+    let start_tangents = tangents.map(|t| (t, derivatives::steady_tangents(&steady, t)));
+    let solver = start_tangents
+        .as_ref()
+        .map(|(t, _)| TangentSolver::new(steady.discretisation(), *t));
+    let mut model = CfdModel::new(steady, dual_time);
+    let mut report = None;
+    if let (Some(solver), Some((_, (r, initial)))) = (solver, start_tangents) {
+        model = model.with_sensitivities(Sensitivities::new(solver, initial));
+        report = Some(r);
+    }
+    Ok(CfdStart {
+        model,
+        steady_iterations,
+        coefficients,
+        tangents: report,
+    })
+}
+
+/// The section of the scenario's model, checked against the scenario: the pivot must be the
+/// scenario's moment reference, a release plunge needs a plunge degree of freedom, the release
+/// must lie within the stops. Errors are input errors naming the model file.
+pub fn load_section(scenario: &Scenario, free: &FreeResponse) -> Result<Section, DriverError> {
+    let path = &free.dynamics.model;
+    let model = RigidBodyModel::from_file(path).map_err(DriverError::Model)?;
+    let section = model.section(scenario.flow.mach);
+    let input = |message: String| DriverError::DynamicsInput {
+        origin: format!("scenario `{}` [dynamics]", scenario.case.name),
+        message,
+    };
+    let pivot = scenario.geometry.pivot;
+    if (0..2).any(|i| (pivot[i] - section.pivot[i]).abs() > 1e-12) {
+        return Err(input(format!(
+            "the model {} has its pivot at [{}, {}] chords but geometry.pivot = [{}, {}]: the \
+             moment reference of the flow must be the model's pivot",
+            path.display(),
+            section.pivot[0],
+            section.pivot[1],
+            pivot[0],
+            pivot[1]
+        )));
+    }
+    if section.plunge.is_none() && free.dynamics.release_plunge != 0.0 {
+        return Err(input(format!(
+            "dynamics.release_plunge = {}: the {} model {} has no plunge degree of freedom",
+            free.dynamics.release_plunge,
+            model.kind(),
+            path.display()
+        )));
+    }
+    let theta = section.rest_angle + free.dynamics.release_pitch_deg.to_radians();
+    if !section.within_stops(theta) {
+        return Err(input(format!(
+            "dynamics.release_pitch_deg = {}: the release at {:.3} deg lies beyond the stops of {}",
+            free.dynamics.release_pitch_deg,
+            theta.to_degrees(),
+            path.display()
+        )));
+    }
+    Ok(section)
+}
+
+/// The reduced-order model of `dynamics.rom_model` for `aero = "rom"` (`None` otherwise),
+/// checked against the scenario: the model's Mach number and pivot must be the scenario's,
+/// and the section's rest angle (the attitude the oscillation is about) must lie within the
+/// model's angle-of-attack range. Errors are input errors naming the model file and key.
+pub fn load_rom(scenario: &Scenario, free: &FreeResponse) -> Result<Option<Rom>, DriverError> {
+    let (AeroChoice::Rom, Some(path)) = (free.dynamics.aero, &free.dynamics.rom_model) else {
+        return Ok(None);
+    };
+    let model = ModelFile::load(path).map_err(DriverError::RomModel)?;
+    let section = load_section(scenario, free)?;
+    model
+        .check_conditions(
+            &path.display().to_string(),
+            scenario.flow.mach,
+            scenario.geometry.pivot,
+            section.rest_angle.to_degrees(),
+        )
+        .map_err(DriverError::RomModel)?;
+    Ok(Some(Rom::from_model_file(&model)))
+}
+
+/// The maneuver of a scenario's `[motion]` table, and for a prescribed history the last time
+/// of its table (where a run without `time.duration` ends).
+pub fn build_maneuver(
+    scenario: &Scenario,
+    unsteady: &Unsteady,
+) -> Result<(Box<dyn Maneuver + Sync>, Option<f64>), DriverError> {
+    let v = scenario.flow.mach;
+    let origin = format!("scenario `{}` [motion]", scenario.case.name);
+    let motion: Result<Box<dyn Maneuver + Sync>, _> = match &unsteady.motion {
+        MotionConfig::Pitch(h) => ForcedPitch::new(v, h.alpha0_deg, h.alpha1_deg, h.k)
+            .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
+        MotionConfig::Plunge(h) => ForcedPlunge::new(v, h.alpha0_deg, h.alpha1_deg, h.k)
+            .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
+        MotionConfig::Ramp(r) => Ramp::new(
+            v,
+            r.alpha_start_deg,
+            r.alpha_end_deg,
+            r.duration,
+            r.pitching,
+        )
+        .map(|m| Box::new(m) as Box<dyn Maneuver + Sync>),
+        MotionConfig::History(h) => {
+            let history =
+                PrescribedHistory::from_csv(&h.file, v).map_err(|error| DriverError::Motion {
+                    origin: origin.clone(),
+                    error,
+                })?;
+            // Runs start at t = 0 on the table's own time axis.
+            let (_, last) = history.span();
+            let end = match unsteady.time.span {
+                TimeSpan::Stepped {
+                    duration: Some(d), ..
+                } => d,
+                _ => last,
+            };
+            history
+                .check_covers(0.0, end)
+                .map_err(|error| DriverError::Motion {
+                    origin: origin.clone(),
+                    error,
+                })?;
+            return Ok((Box::new(history), Some(last)));
+        }
+    };
+    motion
+        .map(|m| (m, None))
+        .map_err(|error| DriverError::Motion { origin, error })
+}
+
+/// The time step and the number of steps of a run (a prescribed history without
+/// `time.duration` ends at `history_end`).
+pub fn step_plan(
+    scenario: &Scenario,
+    unsteady: &Unsteady,
+    history_end: Option<f64>,
+) -> (f64, usize) {
+    let v = scenario.flow.mach;
+    match unsteady.time.span {
+        TimeSpan::Periodic {
+            periods,
+            steps_per_period,
+        } => {
+            let dt = unsteady.time_step(v).unwrap_or(1.0);
+            (dt, (periods * steps_per_period as f64).round() as usize)
+        }
+        TimeSpan::Stepped { dt, duration } => {
+            let end = duration.or(history_end).unwrap_or(dt);
+            (dt, (end / dt).ceil().max(1.0) as usize)
+        }
+    }
+}
+
+/// The time step and the number of steps of a free response: `time.steps_per_period` steps
+/// per period of the fastest wind-off mode of `section`, for `time.periods` periods.
+pub fn release_step_plan(section: &Section, free: &FreeResponse) -> (f64, usize) {
+    let fastest = section
+        .wind_off_frequencies()
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    let TimeSpan::Periodic {
+        periods,
+        steps_per_period,
+    } = free.time.span
+    else {
+        unreachable!("a free response's time span is periodic (scenario::free_response)");
+    };
+    let dt = 2.0 * PI / fastest / steps_per_period as f64;
+    (dt, (periods * steps_per_period as f64).round() as usize)
+}

@@ -1,0 +1,122 @@
+//! The range checks every table's validation shares: finite numbers in a range, counts, the
+//! `[time]` table (prescribed motions and free responses step alike).
+
+use super::{InvalidValue, TimeConfig, TimeSpan};
+
+/// Most physical time steps a run may take.
+const MAX_TIME_STEPS: f64 = 1e6;
+
+/// The ranges of `[time]`.
+pub(super) fn validate_time(time: &TimeConfig) -> Result<(), InvalidValue> {
+    match time.span {
+        TimeSpan::Periodic {
+            periods,
+            steps_per_period,
+        } => {
+            count(
+                "time.steps_per_period",
+                steps_per_period,
+                steps_per_period >= 4,
+                "the number of time steps per period must be >= 4",
+            )?;
+            let steps = periods * steps_per_period as f64;
+            real(
+                "time.periods",
+                periods,
+                periods > 0.0 && (1.0..=MAX_TIME_STEPS).contains(&steps),
+                &format!(
+                    "the run must take from 1 to {MAX_TIME_STEPS:e} time steps: \
+                     time.periods x time.steps_per_period = {} x {steps_per_period} = {}",
+                    toml_float(periods),
+                    toml_float(steps)
+                ),
+            )?;
+        }
+        TimeSpan::Stepped { dt, duration } => {
+            real(
+                "time.dt",
+                dt,
+                dt > 0.0,
+                "the time step must be > 0 (time units c / a_inf)",
+            )?;
+            if let Some(duration) = duration {
+                real(
+                    "time.duration",
+                    duration,
+                    duration > 0.0 && duration / dt <= MAX_TIME_STEPS,
+                    &format!(
+                        "the run's duration must be > 0 (time units c / a_inf) and take at most \
+                         {MAX_TIME_STEPS:e} time steps of time.dt = {}",
+                        toml_float(dt)
+                    ),
+                )?;
+            }
+        }
+    }
+    count(
+        "time.inner_iterations",
+        time.inner_iterations,
+        time.inner_iterations > 0,
+        "the number of inner iterations per time step must be > 0",
+    )?;
+    real(
+        "time.inner_drop_orders",
+        time.inner_drop_orders,
+        time.inner_drop_orders > 0.0,
+        "the inner residual drop must be > 0 orders of magnitude",
+    )
+}
+
+/// Requires `value` to be finite and `in_range` to hold.
+pub(super) fn real(
+    path: &'static str,
+    value: f64,
+    in_range: bool,
+    allowed: &str,
+) -> Result<(), InvalidValue> {
+    if value.is_finite() && in_range {
+        return Ok(());
+    }
+    let allowed = if value.is_finite() {
+        allowed.to_owned()
+    } else {
+        format!("not a finite number; {allowed}")
+    };
+    Err(InvalidValue {
+        path,
+        value: toml_float(value),
+        allowed,
+    })
+}
+
+/// Requires `in_range` to hold for the integer `value`.
+pub(super) fn count(
+    path: &'static str,
+    value: usize,
+    in_range: bool,
+    allowed: &str,
+) -> Result<(), InvalidValue> {
+    if in_range {
+        Ok(())
+    } else {
+        Err(InvalidValue {
+            path,
+            value: value.to_string(),
+            allowed: allowed.to_owned(),
+        })
+    }
+}
+
+/// `value` spelled as in TOML (`nan`, `inf`, `-inf` for the non-finite ones; exponent form
+/// below 1e-4 and from 1e6 in magnitude, so `1e300` does not print three hundred digits).
+pub fn toml_float(value: f64) -> String {
+    if value.is_nan() {
+        "nan".to_owned()
+    } else if value.is_infinite() {
+        if value > 0.0 { "inf" } else { "-inf" }.to_owned()
+    } else if value != 0.0 && !(1e-4..1e6).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
+}

@@ -1,0 +1,333 @@
+//! Bad input is refused before anything runs: exit status 2 and one `error:` line of our own
+//! that names the file or the field and what to change. Each case was accepted (or answered
+//! wrongly, or failed with status 1 and the operating system's text) before. Also: a divergence
+//! names only the files the run has written.
+
+use std::path::{Path, PathBuf};
+
+use aerosens::geometry::plot3d::{read_plot3d, write_plot3d};
+
+mod common;
+use common::{COARSE_GRID, aerosens, assert_bad_input, assert_success, run};
+
+const STEADY: &str = "[case]\nname = \"bad\"\n[flow]\nmach = 0.5\nalpha_deg = 1.25\n";
+
+const PITCH: &str = "[case]
+name = \"bad_pitch\"
+[flow]
+mach = 0.5
+alpha_deg = 5.0
+[motion]
+kind = \"pitch\"
+alpha0_deg = 5.0
+alpha1_deg = 0.2
+k = 0.0814
+[time]
+periods = 0.5
+steps_per_period = 16
+checkpoint_every = 4
+[output]
+vtk = false
+plots = false
+";
+
+/// A prescribed history read from `motion.csv` beside the scenario.
+const HISTORY: &str = "[case]
+name = \"bad_history\"
+[flow]
+mach = 0.5
+alpha_deg = 2.0
+[motion]
+kind = \"history\"
+file = \"motion.csv\"
+[time]
+dt = 0.25
+checkpoint_every = 0
+[output]
+vtk = false
+plots = false
+";
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn s(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// `args` with `--set` for each coarse-grid override appended.
+fn coarse<'a>(args: &[&'a str]) -> Vec<&'a str> {
+    let mut all = args.to_vec();
+    for set in COARSE_GRID {
+        all.extend(["--set", set]);
+    }
+    all
+}
+
+/// Scenario values outside their documented ranges, through `check`.
+#[test]
+fn out_of_range_values_are_refused_by_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let pitch = write(dir.path(), "pitch.toml", PITCH);
+    for (scenario, set, names) in [
+        (
+            &steady,
+            "flow.mach=1e-9",
+            &["flow.mach = 1e-9", "[0.1, 1)"][..],
+        ),
+        (
+            &pitch,
+            "motion.k=1e-300",
+            &["motion.k = 1e-300", "[0.001, 10]"],
+        ),
+        (&pitch, "motion.k=1e6", &["motion.k = 1e6", "[0.001, 10]"]),
+        (
+            &pitch,
+            "time.periods=1e300",
+            &["time.periods = 1e300", "from 1 to 1e6 time steps"],
+        ),
+        (
+            &pitch,
+            "time.periods=0.001",
+            &["time.periods = 0.001", "0.001 x 16 = 0.016"],
+        ),
+        (
+            &steady,
+            "grid.ni=100000",
+            &[
+                "grid.ni = 100000",
+                "default grid.leading_edge_spacing = 0.002 (not set in the scenario)",
+                "set grid.leading_edge_spacing and grid.trailing_edge_spacing to at most",
+                "or use at most 1018 cells around",
+            ],
+        ),
+    ] {
+        let output = aerosens(&["check", s(scenario), "--set", set]);
+        assert_bad_input(&output, names);
+    }
+}
+
+/// `check`, `fmu` and `run` read the motion history as a run does: a missing file, a NaN and
+/// an angle of attack outside (-30, 30) degrees (which diverged) are bad input.
+#[test]
+fn bad_motion_histories_are_refused_by_check_fmu_and_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(dir.path(), "history.toml", HISTORY);
+    let fmu = dir.path().join("history.fmu");
+    let out = dir.path().join("out");
+    for (table, names) in [
+        (None, &["motion.csv", "cannot read the motion history"][..]),
+        (
+            Some("t,alpha_deg,theta_deg\n0,2,2\n1,nan,2\n2,2,2\n"),
+            &["motion.csv:3", "`alpha_deg` = `nan`", "not a finite number"],
+        ),
+        (
+            Some("t,alpha_deg,theta_deg\n0,45,45\n1,45,45\n2,45,45\n"),
+            &["motion.csv:2", "`alpha_deg` = `45`", "(-30, 30) degrees"],
+        ),
+    ] {
+        let csv = dir.path().join("motion.csv");
+        match table {
+            Some(text) => std::fs::write(&csv, text).unwrap(),
+            None => {
+                let _ = std::fs::remove_file(&csv);
+            }
+        }
+        assert_bad_input(&aerosens(&["check", s(&scenario)]), names);
+        assert_bad_input(&aerosens(&["fmu", s(&scenario), "--out", s(&fmu)]), names);
+        assert!(!fmu.exists(), "no FMU written");
+        assert_bad_input(&run(s(&scenario), &out, COARSE_GRID), names);
+    }
+}
+
+/// `fmu` validates the grid file as `run` does: a truncated Plot3D file is not packaged.
+#[test]
+fn fmu_refuses_a_truncated_grid_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let written = dir.path().join("whole.xyz");
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    assert_success(&aerosens(&coarse(&[
+        "grid",
+        s(&steady),
+        "--out",
+        s(&written),
+    ])));
+    let text = std::fs::read_to_string(&written).unwrap();
+    write(dir.path(), "grid.xyz", &text[..text.len() / 2]);
+    let scenario = write(
+        dir.path(),
+        "file_grid.toml",
+        &format!("{STEADY}[grid]\nfile = \"grid.xyz\"\n"),
+    );
+    let fmu = dir.path().join("grid.fmu");
+    let names = ["grid.xyz", "coordinate values"];
+    assert_bad_input(&aerosens(&["fmu", s(&scenario), "--out", s(&fmu)]), &names);
+    assert!(!fmu.exists(), "no FMU written");
+    assert_bad_input(&aerosens(&["check", s(&scenario)]), &names);
+}
+
+/// Output paths that cannot take the results, refused before any flow is computed.
+#[test]
+fn unusable_output_paths_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let file = write(dir.path(), "a_file", "");
+    let under_file = file.join("out");
+    assert_bad_input(
+        &run(s(&steady), &file, COARSE_GRID),
+        &["--out", "a_file", "is a file, not a folder"],
+    );
+    assert_bad_input(
+        &run(s(&steady), &under_file, COARSE_GRID),
+        &["--out", "cannot create the results folder"],
+    );
+    let folder = dir.path().join("folder");
+    std::fs::create_dir(&folder).unwrap();
+    assert_bad_input(
+        &aerosens(&["fmu", s(&steady), "--out", s(&folder)]),
+        &["--out", "is a folder; name the .fmu file"],
+    );
+    assert_bad_input(
+        &aerosens(&["grid", s(&steady), "--out", s(&folder)]),
+        &["--out", "is a folder; name the Plot3D file"],
+    );
+}
+
+/// `--resume` from a checkpoint that is cut, damaged, not a checkpoint or absent, and on runs
+/// that write none: a sentence of our own, once, and how to start over.
+#[test]
+fn unusable_resumes_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let pitch = write(dir.path(), "pitch.toml", PITCH);
+    let out = dir.path().join("run");
+    assert_success(&run(s(&pitch), &out, COARSE_GRID));
+    let checkpoint = out.join("checkpoint.bin");
+    let good = std::fs::read(&checkpoint).unwrap();
+    let mut damaged = good.clone();
+    damaged[good.len() / 2] ^= 0xff;
+    let resume = |out: &Path| aerosens(&coarse(&["run", s(&pitch), "--resume", "--out", s(out)]));
+    for (bytes, names) in [
+        (Some(&good[..300]), &["truncated checkpoint: 300 bytes"][..]),
+        (Some(&damaged[..]), &["corrupt checkpoint"]),
+        (
+            Some(&b"t,alpha_deg\n0,1\n"[..]),
+            &["not an aerosens checkpoint"],
+        ),
+        (None, &["does not exist", "time.checkpoint_every = 4"]),
+    ] {
+        match bytes {
+            Some(b) => std::fs::write(&checkpoint, b).unwrap(),
+            None => std::fs::remove_file(&checkpoint).unwrap(),
+        }
+        let output = resume(&out);
+        assert_bad_input(
+            &output,
+            &[
+                &["cannot resume: ", "checkpoint.bin", "run without --resume"][..],
+                names,
+            ]
+            .concat(),
+        );
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!stderr.contains("os error"), "our own sentence: {stderr}");
+    }
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let steady_out = dir.path().join("steady");
+    assert_bad_input(
+        &aerosens(&coarse(&[
+            "run",
+            s(&steady),
+            "--resume",
+            "--out",
+            s(&steady_out),
+        ])),
+        &[
+            "cannot resume",
+            "only runs of a prescribed [motion]",
+            "is steady",
+        ],
+    );
+    assert!(!steady_out.exists(), "nothing written");
+}
+
+/// A history that rings before a step change: the flow diverges at time step 28, or at the
+/// steady start when the step comes first. The message names the history and the
+/// checkpoint only when they were written.
+#[test]
+fn divergence_names_only_the_files_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(dir.path(), "history.toml", HISTORY);
+    let flat: Vec<String> = (0..=10).map(|t| format!("{t},0,0")).collect();
+    let late = format!(
+        "t,alpha_deg,theta_deg\n{}\n10.02,29,29\n10.04,29,29\n13,29,29\n",
+        flat.join("\n")
+    );
+    let early = "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,29,29\n3,29,29\n";
+    for (table, checkpoints, history, checkpoint) in [
+        (late.as_str(), "0", true, false),
+        (late.as_str(), "4", true, true),
+        (early, "0", false, false),
+    ] {
+        write(dir.path(), "motion.csv", table);
+        let out = dir.path().join(format!("out_{checkpoints}_{history}"));
+        let sets = [
+            "flow.mach=0.8",
+            &format!("time.checkpoint_every={checkpoints}"),
+        ];
+        let output = run(s(&scenario), &out, COARSE_GRID.iter().copied().chain(sets));
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("diverged"), "{stderr}");
+        assert_eq!(stderr.contains("history.csv"), history, "{stderr}");
+        assert_eq!(stderr.contains("checkpoint.bin"), checkpoint, "{stderr}");
+        assert_eq!(out.join("history.csv").is_file(), history);
+        assert_eq!(out.join("checkpoint.bin").is_file(), checkpoint);
+    }
+}
+
+/// `aerosens grid` writes the scenario's grid as Plot3D: it reads back identical to the grid
+/// the run uses, and to the library's own write of it; bad input is status 2.
+#[test]
+fn grid_command_writes_the_scenarios_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let file = dir.path().join("sub/naca0012.xyz");
+    let output = aerosens(&coarse(&["grid", s(&steady), "--out", s(&file)]));
+    assert_success(&output);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("O-grid 48 x 16 cells"), "{stdout}");
+    assert!(stdout.contains("wall orthogonality"), "{stdout}");
+    let read = read_plot3d(&file).unwrap();
+    let sets: Vec<&str> = COARSE_GRID.to_vec();
+    let scenario = aerosens::scenario::Scenario::from_file_with_overrides(&steady, &sets).unwrap();
+    let built = aerosens::driver::setup::build_grid(&scenario).unwrap();
+    assert_eq!(read, built);
+    // And a grid read from a file passes through unchanged.
+    let copy = dir.path().join("copy.xyz");
+    let from_file = write(
+        dir.path(),
+        "from_file.toml",
+        &format!("{STEADY}[grid]\nfile = \"sub/naca0012.xyz\"\n"),
+    );
+    assert_success(&aerosens(&["grid", s(&from_file), "--out", s(&copy)]));
+    assert_eq!(read_plot3d(&copy).unwrap(), built);
+    let library = dir.path().join("library.xyz");
+    write_plot3d(&library, &built).unwrap();
+    assert_eq!(
+        std::fs::read(&library).unwrap(),
+        std::fs::read(&copy).unwrap()
+    );
+
+    assert_bad_input(
+        &aerosens(&["grid", s(&steady), "--out", s(&file), "--set", "grid.ni=15"]),
+        &["grid.ni = 15"],
+    );
+    assert_bad_input(
+        &aerosens(&["grid", "missing.toml", "--out", s(&file)]),
+        &["missing.toml"],
+    );
+}
