@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! # aerosens
 //!
 //! Static and dynamic stability derivatives of an airfoil section from the 2-D Euler equations
@@ -7,7 +8,8 @@
 //!
 //! ```text
 //! scenario (TOML) -> geometry::Grid -> flow residual (generic over the scalar type)
-//!                                   -> time integration (steady: implicit LU-SGS)
+//!                                   -> time integration (steady: Newton-GMRES with a line
+//!                                      Gauss-Seidel preconditioner; unsteady: BDF2 dual time)
 //!                                   -> loads (Cl, Cd, Cm, Cp) -> output (CSV, VTK, PNG, JSON)
 //! ```
 //!
@@ -28,7 +30,9 @@
 //! - [`cfd_model`]: the CFD (BDF2 dual time stepping) behind that interface;
 //! - [`dynamics`]: pitch-plane rigid-body dynamics, plant backends and their coupling to the flow;
 //! - [`scenario`]: the user's input file, validated;
-//! - [`driver`]: runs a scenario and writes its results;
+//! - [`driver`]: runs a scenario and writes its results: [`driver::setup`] (grid,
+//!   discretisation, steady start, maneuver, model files: what every run, `check`, `fmu` and
+//!   the FMU build from), then the steady, unsteady (forced) and free-response drivers;
 //! - [`checkpoint`]: restart files of unsteady runs;
 //! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary;
 //! - [`rom`]: the reduced-order model linear in the five parameters, and its model files;

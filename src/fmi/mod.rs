@@ -249,16 +249,19 @@ pub fn resource_folder(uri: &str) -> Result<PathBuf, String> {
     Ok(PathBuf::from(path))
 }
 
+/// `fmi2GetTypesPlatform`: the platform of the type definitions: `"default"`.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
+/// `fmi2GetVersion`: the FMI version implemented: `"2.0"`.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// `fmi2SetDebugLogging`: turns the logging of debug messages on or off.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: *mut c_void,
@@ -274,6 +277,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     }
 }
 
+/// `fmi2Instantiate`: creates an instance from the FMU's resources; null if they are unusable (the
+/// reason logged).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: *const c_char,
@@ -341,6 +346,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     outcome.unwrap_or(std::ptr::null_mut())
 }
 
+/// `fmi2FreeInstance`: frees an instance made by `fmi2Instantiate`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
     if !c.is_null() {
@@ -350,6 +356,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
     }
 }
 
+/// `fmi2SetupExperiment`: sets the start time of the simulation.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: *mut c_void,
@@ -366,6 +373,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     }
 }
 
+/// `fmi2EnterInitializationMode`: enters initialization mode: inputs and settings may be set.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> c_int {
     unsafe {
@@ -375,6 +383,8 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> c_int {
     }
 }
 
+/// `fmi2ExitInitializationMode`: leaves initialization mode: converges the steady start (CFD) or
+/// evaluates the model (ROM).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int {
     unsafe {
@@ -390,6 +400,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int {
     }
 }
 
+/// `fmi2Terminate`: ends the simulation.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> c_int {
     unsafe {
@@ -399,6 +410,7 @@ pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> c_int {
     }
 }
 
+/// `fmi2Reset`: returns the instance to its state just after `fmi2Instantiate`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> c_int {
     unsafe {
@@ -409,6 +421,7 @@ pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> c_int {
     }
 }
 
+/// `fmi2GetReal`: reads real variables by value reference.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: *mut c_void,
@@ -419,6 +432,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     unsafe { get_values(c, "fmi2GetReal", vr, nvr, value, |i, r| i.get_real(r)) }
 }
 
+/// `fmi2GetInteger`: reads integer variables by value reference.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: *mut c_void,
@@ -429,6 +443,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     unsafe { get_values(c, "fmi2GetInteger", vr, nvr, value, |i, r| i.get_integer(r)) }
 }
 
+/// `fmi2GetBoolean`: reads boolean variables by value reference.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: *mut c_void,
@@ -451,6 +466,7 @@ fn static_c_string(name: &str) -> *const c_char {
     }
 }
 
+/// `fmi2GetString`: reads string variables by value reference.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(
     c: *mut c_void,
@@ -465,6 +481,7 @@ pub unsafe extern "C" fn fmi2GetString(
     }
 }
 
+/// `fmi2SetReal`: sets real inputs or settings by value reference.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(
     c: *mut c_void,
@@ -480,6 +497,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     }
 }
 
+/// `fmi2SetInteger`: sets integer settings by value reference.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: *mut c_void,
@@ -495,6 +513,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     }
 }
 
+/// `fmi2SetBoolean`: sets boolean settings by value reference.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: *mut c_void,
@@ -511,6 +530,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     }
 }
 
+/// `fmi2SetString`: sets string settings by value reference (the fidelity, `"cfd"` or `"rom"`).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(
     c: *mut c_void,
@@ -531,6 +551,8 @@ pub unsafe extern "C" fn fmi2SetString(
     }
 }
 
+/// `fmi2GetFMUstate`: copies the instance's state (the flow and its tangents at the time
+/// reached) into a new snapshot.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int {
     unsafe {
@@ -550,6 +572,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void
     }
 }
 
+/// `fmi2SetFMUstate`: restores the instance to a snapshot from `fmi2GetFMUstate`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> c_int {
     unsafe {
@@ -562,6 +585,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> 
     }
 }
 
+/// `fmi2FreeFMUstate`: frees a snapshot from `fmi2GetFMUstate`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int {
     unsafe {
@@ -579,6 +603,7 @@ fn unsupported(what: &str) -> Result<(), FmuError> {
     Err(FmuError(format!("not supported by this FMU: {what}")))
 }
 
+/// `fmi2SerializedFMUstateSize`: the size in bytes of a snapshot once serialized.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: *mut c_void,
@@ -597,6 +622,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     }
 }
 
+/// `fmi2SerializeFMUstate`: writes a snapshot into the master's buffer.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: *mut c_void,
@@ -622,6 +648,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     }
 }
 
+/// `fmi2DeSerializeFMUstate`: reads a snapshot back from serialized bytes.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: *mut c_void,
@@ -646,6 +673,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     }
 }
 
+/// `fmi2GetDirectionalDerivative`: not provided: returns `fmi2Error` with a message.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: *mut c_void,
@@ -666,6 +694,8 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     }
 }
 
+/// `fmi2SetRealInputDerivatives`: sets the time derivatives of real inputs over the next
+/// communication step.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: *mut c_void,
@@ -685,6 +715,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     }
 }
 
+/// `fmi2GetRealOutputDerivatives`: not provided: returns `fmi2Error` with a message.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: *mut c_void,
@@ -700,6 +731,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     }
 }
 
+/// `fmi2DoStep`: advances the simulation by one communication step.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DoStep(
     c: *mut c_void,
@@ -716,6 +748,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     }
 }
 
+/// `fmi2CancelStep`: not provided (steps are synchronous): returns `fmi2Error` with a message.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> c_int {
     unsafe {
@@ -725,6 +758,7 @@ pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> c_int {
     }
 }
 
+/// `fmi2GetStatus`: status queries of asynchronous steps: not provided, returns `fmi2Error`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(c: *mut c_void, _kind: c_int, _value: *mut c_int) -> c_int {
     unsafe {
@@ -734,6 +768,8 @@ pub unsafe extern "C" fn fmi2GetStatus(c: *mut c_void, _kind: c_int, _value: *mu
     }
 }
 
+/// `fmi2GetRealStatus`: the time of the last successful step (`fmi2LastSuccessfulTime`); other
+/// kinds are refused.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: *mut c_void, kind: c_int, value: *mut f64) -> c_int {
     unsafe {
@@ -747,6 +783,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: *mut c_void, kind: c_int, value: *
     }
 }
 
+/// `fmi2GetIntegerStatus`: status queries of asynchronous steps: not provided, returns `fmi2Error`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: *mut c_void,
@@ -760,6 +797,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     }
 }
 
+/// `fmi2GetBooleanStatus`: status queries of asynchronous steps: not provided, returns `fmi2Error`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: *mut c_void,
@@ -778,6 +816,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     }
 }
 
+/// `fmi2GetStringStatus`: status queries of asynchronous steps: not provided, returns `fmi2Error`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: *mut c_void,
