@@ -16,6 +16,7 @@
 //! one-step check against the CFD), [`stability`] (eigenvalues of a section flying with the
 //! model, flutter sweep).
 
+pub mod fit;
 pub mod model_file;
 pub mod monitor;
 pub mod stability;
