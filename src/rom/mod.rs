@@ -17,10 +17,13 @@
 //! model, flutter sweep).
 
 pub mod fit;
+pub mod lag;
 pub mod model_file;
 pub mod monitor;
 pub mod stability;
 
+pub use fit::{FitReport, FitSettings, FrequencySample, RationalFunction};
+pub use lag::{LagInput, LagModel, LagRom, LagState};
 pub use model_file::{BuildOptions, ModelError, ModelFile, Provenance, Validity};
 pub use monitor::{MonitorSample, MonitorSummary, Monitored, RomMonitor};
 pub use stability::{
