@@ -9,7 +9,7 @@ use aerosens::driver::{self, RunOptions};
 use aerosens::export::jsbsim::{self, WingGeometry};
 use aerosens::fmi::package::{self, PackageError};
 use aerosens::geometry::quality::GridQuality;
-use aerosens::rom::{BuildOptions, FlutterSweep, ModelError, ModelFile};
+use aerosens::rom::{BuildOptions, FitSettings, FlutterSweep, ModelError, ModelFile};
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario, ScenarioError};
 use clap::{Args, Parser, Subcommand};
 
@@ -90,7 +90,9 @@ enum Command {
 
 #[derive(Subcommand)]
 enum ModelCommand {
-    /// Build a model file from a run's `summary.json` (and its `scenario.toml`, if present).
+    /// Build a model file from a run's `summary.json` (and its `scenario.toml`, if present);
+    /// from a frequency-response run (its folder holds `frequency_response.csv`) with the
+    /// lag model fitted to it.
     Build {
         /// The run's output folder.
         run_dir: PathBuf,
@@ -337,7 +339,7 @@ fn model_command(action: ModelCommand) -> Result<(), Failure> {
             options.alpha_range_deg = alpha_range_deg.or(options.alpha_range_deg);
             options.pivot = pivot.or(options.pivot);
             options.alpha_ref_deg = alpha_ref_deg.or(options.alpha_ref_deg);
-            let model = ModelFile::from_summary_json(run_dir.join("summary.json"), &options)?;
+            let model = ModelFile::from_run_dir(&run_dir, &options, &FitSettings::default())?;
             if let Some(folder) = out.parent().filter(|f| !f.as_os_str().is_empty()) {
                 std::fs::create_dir_all(folder)?;
             }

@@ -147,3 +147,82 @@ fn non_positive_chord_is_bad_input() {
     ]);
     assert_bad_input(&export, &["chord", "positive"]);
 }
+
+/// A frequency-response run folder (written here from exactly rational transfer functions,
+/// not a CFD result): `model build` fits the lag model, `model show` prints it, and a model
+/// with an unstable lag root is refused naming the key.
+#[test]
+fn lag_model_is_built_from_a_frequency_response_folder() {
+    use aerosens::rom::RationalFunction;
+    use nalgebra::Complex;
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    std::fs::create_dir(&run).unwrap();
+    let h = |a0: f64, scale: f64| RationalFunction {
+        a0,
+        a1: 0.5 * scale,
+        a2: 0.0,
+        poles: vec![0.08, 0.6],
+        residues: vec![-scale, 0.4 * scale],
+    };
+    let functions = [
+        ("cl", h(7.2, 1.0), h(7.6, 0.8)),
+        ("cd", h(0.05, 0.01), h(0.02, 0.005)),
+        ("cm", h(-0.02, -0.3), h(-0.9, -0.2)),
+    ];
+    let mut header = vec!["k".to_owned()];
+    for (c, _, _) in &functions {
+        for u in ["alpha", "q"] {
+            header.push(format!("h_{u}_{c}_re"));
+            header.push(format!("h_{u}_{c}_im"));
+        }
+    }
+    let mut csv = header.join(",") + "\n";
+    for i in 0..24 {
+        let k = 0.01 * 100f64.powf(i as f64 / 23.0);
+        let s = Complex::new(0.0, k);
+        let mut row = vec![k.to_string()];
+        for (_, alpha, q) in &functions {
+            for f in [alpha, q] {
+                let v = f.evaluate(s);
+                row.extend([v.re.to_string(), v.im.to_string()]);
+            }
+        }
+        csv += &(row.join(",") + "\n");
+    }
+    std::fs::write(run.join("frequency_response.csv"), csv).unwrap();
+    let summary = "{\"case\": \"fixture_lfd\", \"mach\": 0.5, \"alpha_deg\": 5.0, \"ni\": 64, \
+                   \"nj\": 32, \"cl\": 0.58, \"cd\": 0.002, \"cm\": 0.004, \"cl_alpha\": 7.2, \
+                   \"cd_alpha\": 0.05, \"cm_alpha\": -0.02, \"cl_q\": 7.6, \"cd_q\": 0.02, \
+                   \"cm_q\": -0.9, \"frequency_response\": [], \"wall_seconds\": 1.0}";
+    std::fs::write(run.join("summary.json"), summary).unwrap();
+    let out = dir.path().join("lag.toml");
+    let built = aerosens(&[
+        "model",
+        "build",
+        run.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--pivot",
+        "0.25,0",
+    ]);
+    assert!(built.status.success(), "{built:?}");
+    let shown = aerosens(&["model", "show", out.to_str().unwrap()]);
+    assert!(shown.status.success(), "{shown:?}");
+    let text = String::from_utf8_lossy(&shown.stdout);
+    assert!(
+        text.contains("lag model    rational fit of 24 samples"),
+        "{text}"
+    );
+    assert!(text.contains("cm.alpha"), "{text}");
+    assert!(text.contains("b = 0.08"), "{text}");
+    let toml = std::fs::read_to_string(&out).unwrap();
+    assert!(toml.contains("[lag.cl.alpha]"), "{toml}");
+    let first_pole = toml.find("poles = [").unwrap() + "poles = [".len();
+    let mut bad = toml.clone();
+    bad.insert(first_pole, '-');
+    let bad_path = dir.path().join("bad.toml");
+    std::fs::write(&bad_path, bad).unwrap();
+    let refused = aerosens(&["model", "show", bad_path.to_str().unwrap()]);
+    assert_bad_input(&refused, &["bad.toml", "lag.cl.alpha.poles", "> 0"]);
+}

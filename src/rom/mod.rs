@@ -12,19 +12,25 @@
 //! The coefficients are constant (from a [`ModelFile`]) or replaced while a run goes on
 //! ([`Rom::update`]), for example by the live derivatives of a coupled CFD run.
 //!
-//! Module map: [`model_file`] (TOML files with provenance and validity), [`monitor`] (the live
-//! one-step check against the CFD), [`stability`] (eigenvalues of a section flying with the
-//! model, flutter sweep).
+//! Module map: [`fit`] (rational fit of a sampled transfer function), [`lag`] (the unsteady
+//! model with aerodynamic lag states), [`model_file`] (TOML files with provenance and
+//! validity), [`build`] (a model file from a run's output folder), [`monitor`] (the live check
+//! against the CFD), [`stability`] (eigenvalues of a section flying with the model, flutter
+//! sweep).
 
+pub mod build;
 pub mod fit;
 pub mod lag;
 pub mod model_file;
 pub mod monitor;
 pub mod stability;
 
+pub use build::{BuildOptions, FREQUENCY_RESPONSE_CSV, FrequencyResponseSummary};
 pub use fit::{FitReport, FitSettings, FrequencySample, RationalFunction};
 pub use lag::{LagInput, LagModel, LagRom, LagState};
-pub use model_file::{BuildOptions, ModelError, ModelFile, Provenance, Validity};
+pub use model_file::{
+    LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, Validity,
+};
 pub use monitor::{MonitorSample, MonitorSummary, Monitored, RomMonitor};
 pub use stability::{
     FlutterPoint, FlutterSweep, LinearMode, LinearStability, flutter_sweep, linear_stability,

@@ -33,20 +33,39 @@
 //! cl_alphadot = ...      # cl_alphaddot, cl_q, cl_qdot, cd_..., cm_...
 //! ```
 //!
-//! Loading checks every derivative is there, no key is unknown and every number is finite;
-//! errors are one line naming the file and the key. Saving writes each `f64` so that it reads
-//! back bit for bit.
+//! A model built from a frequency-response run also has the lag model (section 6.1 of the
+//! design, [`LagModel`]) beside the Taylor derivatives, about the same `[reference]` (the
+//! steady state of the run):
+//!
+//! ```toml
+//! [lag]
+//! source = "rational fit of 24 samples of the frequency response, k in [0.01, 1]"
+//! k_range = [0.01, 1.0]       # the band fitted
+//! fit_tolerance = 0.001       # relative RMS error the lag count was chosen for
+//!
+//! [lag.cl.alpha]              # H of cl to alpha (q held); also cl.q, cd.alpha, ..., cm.q
+//! a0 = 7.2                    # H(0), the steady derivative
+//! a1 = 3.1
+//! a2 = -0.4                   # 0 for the q input (the kinematics carry no q_ddot)
+//! poles = [0.05, 0.3]         # b_j > 0
+//! residues = [-2.0, -1.1]     # r_j, as many as poles
+//! fit_error = 1.2e-4          # relative RMS error over the band
+//! ```
+//!
+//! Loading checks every derivative is there, no key is unknown and every number is finite,
+//! and that every lag root is positive with one residue each; errors are one line naming the
+//! file and the key. Saving writes each `f64` so that it reads back bit for bit.
 
 use std::fmt;
 use std::path::Path;
-use std::time::SystemTime;
 
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Serialize};
 
 use super::ReferenceState;
+use super::fit::RationalFunction;
+use super::lag::{LagInput, LagModel};
 use crate::loads::ForceCoefficients;
-use crate::scenario::{GridConfig, MotionConfig, Scenario};
 use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
 
 /// Where a model came from.
@@ -125,6 +144,89 @@ pub struct ModelFile {
     pub reference: Reference,
     /// The derivatives.
     pub derivatives: StabilityDerivatives,
+    /// The lag model, where the model was built from a frequency response.
+    pub lag: Option<LagSection>,
+}
+
+/// One transfer function of the `[lag]` table: `H(s) = a0 + a1 s + a2 s^2 +
+/// sum_j r_j s / (s + b_j)`, and its fit error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LagFunction {
+    /// `H(0)`, the steady derivative.
+    pub a0: f64,
+    /// Coefficient of `s`.
+    pub a1: f64,
+    /// Coefficient of `s^2` (0 for the `q` input).
+    pub a2: f64,
+    /// Lag roots `b_j > 0`.
+    pub poles: Vec<f64>,
+    /// Residues `r_j`, one per root.
+    pub residues: Vec<f64>,
+    /// Relative RMS error of the fit over the band, `sqrt(sum |H_fit - H|^2 / sum |H|^2)`.
+    pub fit_error: f64,
+}
+
+impl LagFunction {
+    /// The rational function.
+    pub fn function(&self) -> RationalFunction {
+        RationalFunction {
+            a0: self.a0,
+            a1: self.a1,
+            a2: self.a2,
+            poles: self.poles.clone(),
+            residues: self.residues.clone(),
+        }
+    }
+}
+
+/// The two transfer functions of one coefficient.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LagCoefficient {
+    /// To `alpha - alpha_ref`, `q` held (plunge), per radian.
+    pub alpha: LagFunction,
+    /// To `q^ = q c / (2V)`, `alpha` held.
+    pub q: LagFunction,
+}
+
+impl LagCoefficient {
+    /// The function of input `u`.
+    pub fn input_of(&self, u: LagInput) -> &LagFunction {
+        match u {
+            LagInput::Alpha => &self.alpha,
+            LagInput::Q => &self.q,
+        }
+    }
+}
+
+/// The `[lag]` table: the lag model of a frequency-response run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LagSection {
+    /// Where the fit came from.
+    pub source: String,
+    /// The band of reduced frequencies fitted, `[low, high]`.
+    pub k_range: [f64; 2],
+    /// The relative RMS error the lag count was chosen for.
+    pub fit_tolerance: f64,
+    /// Lift.
+    pub cl: LagCoefficient,
+    /// Drag.
+    pub cd: LagCoefficient,
+    /// Moment about the pivot.
+    pub cm: LagCoefficient,
+}
+
+impl LagSection {
+    /// The table of coefficient `c`.
+    pub fn coefficient(&self, c: Coefficient) -> &LagCoefficient {
+        match c {
+            Coefficient::Cl => &self.cl,
+            Coefficient::Cd => &self.cd,
+            Coefficient::Cm => &self.cm,
+        }
+    }
 }
 
 /// A model file or run summary that cannot be used, as one line naming the file and the key.
@@ -188,6 +290,16 @@ pub enum ModelError {
         /// What is allowed.
         allowed: String,
     },
+    /// A transfer function of a frequency response that cannot be fitted.
+    #[error("{origin}: `{key}`: {error}")]
+    Fit {
+        /// The frequency-response table.
+        origin: String,
+        /// The transfer function (`h_alpha_cl`, ...).
+        key: String,
+        /// Why.
+        error: super::fit::FitError,
+    },
     /// The model's conditions of validity do not match those asked for.
     #[error("{origin}: {key} = {model} in the model, but {actual} in the scenario")]
     ConditionMismatch {
@@ -203,7 +315,7 @@ pub enum ModelError {
 }
 
 /// The keys of the `[derivatives]` table, in the order of [`StabilityDerivatives::named`].
-fn derivative_keys() -> Vec<String> {
+pub(super) fn derivative_keys() -> Vec<String> {
     StabilityDerivatives::default()
         .named()
         .into_iter()
@@ -211,13 +323,28 @@ fn derivative_keys() -> Vec<String> {
         .collect()
 }
 
-fn set_derivative(d: &mut StabilityDerivatives, index: usize, value: f64) {
+pub(super) fn set_derivative(d: &mut StabilityDerivatives, index: usize, value: f64) {
     let (c, g) = (index / 5, index % 5);
     match Coefficient::ALL[c] {
         Coefficient::Cl => d.cl[g] = value,
         Coefficient::Cd => d.cd[g] = value,
         Coefficient::Cm => d.cm[g] = value,
     }
+}
+
+/// Every function of a `[lag]` table with its dotted key, `lag.cl.alpha` to `lag.cm.q`.
+fn lag_functions(lag: &LagSection) -> Vec<(String, &LagFunction)> {
+    Coefficient::ALL
+        .iter()
+        .flat_map(|&c| {
+            LagInput::ALL.iter().map(move |&u| {
+                (
+                    format!("lag.{}.{}", c.name(), u.name()),
+                    lag.coefficient(c).input_of(u),
+                )
+            })
+        })
+        .collect()
 }
 
 /// The `[derivatives]` table written in the order `cl_alpha, ..., cm_qdot`.
@@ -242,6 +369,8 @@ struct Document<D> {
     validity: Validity,
     reference: Reference,
     derivatives: D,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    lag: Option<LagSection>,
 }
 
 const HEADER: &str = "\
@@ -321,6 +450,7 @@ impl ModelFile {
             validity: document.validity,
             reference: document.reference,
             derivatives,
+            lag: document.lag,
         };
         model.validate(origin)?;
         Ok(model)
@@ -355,10 +485,29 @@ impl ModelFile {
                 .into_iter()
                 .map(|(k, x)| (format!("derivatives.{k}"), x)),
         );
+        if let Some(lag) = &self.lag {
+            numbers.push(("lag.k_range".to_owned(), lag.k_range[0]));
+            numbers.push(("lag.k_range".to_owned(), lag.k_range[1]));
+            numbers.push(("lag.fit_tolerance".to_owned(), lag.fit_tolerance));
+            for (key, f) in lag_functions(lag) {
+                let values = [
+                    ("a0", f.a0),
+                    ("a1", f.a1),
+                    ("a2", f.a2),
+                    ("fit_error", f.fit_error),
+                ];
+                for (name, x) in values {
+                    numbers.push((format!("{key}.{name}"), x));
+                }
+                for (name, list) in [("poles", &f.poles), ("residues", &f.residues)] {
+                    numbers.extend(list.iter().map(|&x| (format!("{key}.{name}"), x)));
+                }
+            }
+        }
         numbers
     }
 
-    fn validate(&self, origin: &str) -> Result<(), ModelError> {
+    pub(super) fn validate(&self, origin: &str) -> Result<(), ModelError> {
         let invalid = |key: &str, value: String, allowed: &str| ModelError::InvalidValue {
             origin: origin.to_owned(),
             key: key.to_owned(),
@@ -390,7 +539,85 @@ impl ModelFile {
                 return Err(invalid(key, format!("[{lo}, {hi}]"), "must be [low, high]"));
             }
         }
+        if let Some(lag) = &self.lag {
+            self.validate_lag(lag, origin)?;
+        }
         Ok(())
+    }
+
+    /// A lag model must be stable and well formed: every root `b_j > 0`, one residue per
+    /// root, `a2 = 0` for the `q` input, a positive band, non-negative errors, and a steady
+    /// reference (its rates 0: the lag inputs are `alpha - alpha_ref` and `q^`).
+    fn validate_lag(&self, lag: &LagSection, origin: &str) -> Result<(), ModelError> {
+        let invalid = |key: String, value: String, allowed: &str| ModelError::InvalidValue {
+            origin: origin.to_owned(),
+            key,
+            value,
+            allowed: allowed.to_owned(),
+        };
+        let [lo, hi] = lag.k_range;
+        if !(lo > 0.0 && lo <= hi) {
+            return Err(invalid(
+                "lag.k_range".to_owned(),
+                format!("[{lo}, {hi}]"),
+                "must be [low, high] with 0 < low",
+            ));
+        }
+        let r = &self.reference;
+        for (key, x) in [
+            ("reference.alphadot_hat", r.alphadot_hat),
+            ("reference.alphaddot_hat", r.alphaddot_hat),
+            ("reference.qdot_hat", r.qdot_hat),
+        ] {
+            if x != 0.0 {
+                return Err(invalid(
+                    key.to_owned(),
+                    x.to_string(),
+                    "a model with a [lag] table is about a steady state: the rate must be 0",
+                ));
+            }
+        }
+        for (key, f) in lag_functions(lag) {
+            if f.poles.len() != f.residues.len() {
+                return Err(invalid(
+                    format!("{key}.residues"),
+                    format!("{:?}", f.residues),
+                    &format!("needs one residue per pole, {} of them", f.poles.len()),
+                ));
+            }
+            if let Some(b) = f.poles.iter().find(|&&b| b <= 0.0) {
+                return Err(invalid(
+                    format!("{key}.poles"),
+                    b.to_string(),
+                    "a lag root must be > 0 (a stable lag)",
+                ));
+            }
+            if f.fit_error < 0.0 {
+                return Err(invalid(
+                    format!("{key}.fit_error"),
+                    f.fit_error.to_string(),
+                    "must be >= 0",
+                ));
+            }
+            if key.ends_with(".q") && f.a2 != 0.0 {
+                return Err(invalid(
+                    format!("{key}.a2"),
+                    f.a2.to_string(),
+                    "must be 0: the kinematics carry no q_ddot",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The lag model of the `[lag]` table about the reference state, if there is one.
+    pub fn lag_model(&self) -> Option<LagModel> {
+        let lag = self.lag.as_ref()?;
+        Some(LagModel {
+            reference: self.reference_state(),
+            functions: Coefficient::ALL
+                .map(|c| LagInput::ALL.map(|u| lag.coefficient(c).input_of(u).function())),
+        })
     }
 
     /// The model file's text: a comment stating the model, then the four tables. Every `f64`
@@ -401,6 +628,7 @@ impl ModelFile {
             validity: self.validity,
             reference: self.reference,
             derivatives: NamedDerivatives(&self.derivatives),
+            lag: self.lag.clone(),
         };
         let body = toml::to_string(&document).expect("a model file serializes to TOML");
         format!("{HEADER}\n{body}")
@@ -478,245 +706,6 @@ impl ModelFile {
         }
         Ok(())
     }
-
-    /// Builds a model from a run's `summary.json` at `path`, in either form the driver writes:
-    ///
-    /// - a steady run: `case, mach, alpha_deg, ni, nj, cl, cd, cm` and the fifteen derivatives
-    ///   `cl_alpha, ..., cm_qdot`;
-    /// - an unsteady run: `case, mach, motion`, the cycle means `cl_mean, cd_mean, cm_mean` and
-    ///   `cl_alpha_mean, ..., cm_qdot_mean` (recognised by `cl_alpha_mean`).
-    ///
-    /// What the summary lacks (the pivot; for an unsteady run the reference angle of attack
-    /// and the grid) comes from `options`; the summary's own values take precedence. The
-    /// reference rates are 0. Provenance is filled with this build's version, commit and date.
-    pub fn from_summary_json(
-        path: impl AsRef<Path>,
-        options: &BuildOptions,
-    ) -> Result<Self, ModelError> {
-        let path = path.as_ref();
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Read {
-            origin: origin.clone(),
-            source,
-        })?;
-        let summary: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
-            .map_err(|error| ModelError::Syntax {
-                origin: origin.clone(),
-                location: format!(":{}:{}", error.line(), error.column()),
-                message: error.to_string(),
-            })?;
-        Summary {
-            origin: &origin,
-            map: &summary,
-        }
-        .model(options)
-    }
-}
-
-/// Conditions a run summary does not record, for [`ModelFile::from_summary_json`].
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct BuildOptions {
-    /// Pivot `[x, y]`, chords.
-    pub pivot: Option<[f64; 2]>,
-    /// Reference angle of attack, degrees (an unsteady run's mean angle).
-    pub alpha_ref_deg: Option<f64>,
-    /// Angles of attack the model holds for, degrees; default: the reference angle alone.
-    pub alpha_range_deg: Option<[f64; 2]>,
-    /// Grid cells `[ni, nj]`.
-    pub grid: Option<[usize; 2]>,
-    /// Reduced frequencies covered.
-    pub reduced_frequency_range: Option<[f64; 2]>,
-}
-
-impl BuildOptions {
-    /// What the run's scenario says: the pivot; the angle of attack (`flow.alpha_deg` for a
-    /// steady run, `alpha0_deg` of a harmonic motion) and its range (`alpha0 -+ alpha1`, or
-    /// the ends of a ramp); the cells of a generated grid; `[k, k]` of a harmonic motion.
-    pub fn from_scenario(scenario: &Scenario) -> Self {
-        let grid = match &scenario.grid {
-            GridConfig::Generate(settings) => Some([settings.ni, settings.nj]),
-            GridConfig::File(_) => None,
-        };
-        let (alpha_ref_deg, alpha_range_deg, reduced_frequency_range) =
-            match scenario.unsteady.as_ref().map(|u| &u.motion) {
-                None => {
-                    let a = scenario.flow.alpha_deg;
-                    (Some(a), Some([a, a]), None)
-                }
-                Some(MotionConfig::Pitch(h) | MotionConfig::Plunge(h)) => {
-                    let amplitude = h.alpha1_deg.abs();
-                    (
-                        Some(h.alpha0_deg),
-                        Some([h.alpha0_deg - amplitude, h.alpha0_deg + amplitude]),
-                        Some([h.k, h.k]),
-                    )
-                }
-                Some(MotionConfig::Ramp(r)) => (
-                    None,
-                    Some([
-                        r.alpha_start_deg.min(r.alpha_end_deg),
-                        r.alpha_start_deg.max(r.alpha_end_deg),
-                    ]),
-                    None,
-                ),
-                Some(MotionConfig::History(_)) => (None, None, None),
-            };
-        Self {
-            pivot: Some(scenario.geometry.pivot),
-            alpha_ref_deg,
-            alpha_range_deg,
-            grid,
-            reduced_frequency_range,
-        }
-    }
-}
-
-/// A run's `summary.json`, read key by key.
-struct Summary<'a> {
-    origin: &'a str,
-    map: &'a serde_json::Map<String, serde_json::Value>,
-}
-
-impl Summary<'_> {
-    fn missing(&self, key: &str, hint: &str) -> ModelError {
-        ModelError::MissingKey {
-            origin: self.origin.to_owned(),
-            key: key.to_owned(),
-            hint: hint.to_owned(),
-        }
-    }
-
-    fn number(&self, key: &str) -> Result<Option<f64>, ModelError> {
-        match self.map.get(key) {
-            None => Ok(None),
-            Some(value) => match value.as_f64() {
-                Some(x) if x.is_finite() => Ok(Some(x)),
-                _ => Err(ModelError::InvalidValue {
-                    origin: self.origin.to_owned(),
-                    key: key.to_owned(),
-                    value: value.to_string(),
-                    allowed: "must be a finite number (JSON writes NaN and infinity as null)"
-                        .to_owned(),
-                }),
-            },
-        }
-    }
-
-    fn required(&self, key: &str, hint: &str) -> Result<f64, ModelError> {
-        self.number(key)?.ok_or_else(|| self.missing(key, hint))
-    }
-
-    fn count(&self, key: &str) -> Option<usize> {
-        self.map
-            .get(key)
-            .and_then(serde_json::Value::as_u64)
-            .and_then(|n| usize::try_from(n).ok())
-    }
-
-    fn text(&self, key: &str) -> Option<&str> {
-        self.map.get(key).and_then(serde_json::Value::as_str)
-    }
-
-    fn model(&self, options: &BuildOptions) -> Result<ModelFile, ModelError> {
-        let unsteady = self.map.contains_key("cl_alpha_mean");
-        let (suffix, form) = if unsteady {
-            ("_mean", " (an unsteady run's cycle mean)")
-        } else {
-            ("", " (a steady run's value)")
-        };
-        let mut derivatives = StabilityDerivatives::default();
-        for (index, key) in derivative_keys().iter().enumerate() {
-            let value = self.required(&format!("{key}{suffix}"), form)?;
-            set_derivative(&mut derivatives, index, value);
-        }
-        let coefficient = |name: &str| self.required(&format!("{name}{suffix}"), form);
-        let (cl, cd, cm) = (coefficient("cl")?, coefficient("cd")?, coefficient("cm")?);
-        let scenario_hint = ": give it, or the run's scenario";
-        let alpha_deg = match self.number("alpha_deg")?.or(options.alpha_ref_deg) {
-            Some(a) => a,
-            None => return Err(self.missing("alpha_deg", scenario_hint)),
-        };
-        let grid = match (self.count("ni"), self.count("nj")) {
-            (Some(ni), Some(nj)) => [ni, nj],
-            _ => options
-                .grid
-                .ok_or_else(|| self.missing("ni", scenario_hint))?,
-        };
-        let pivot = match self.map.get("pivot") {
-            Some(value) => serde_json::from_value::<[f64; 2]>(value.clone()).map_err(|_| {
-                ModelError::InvalidValue {
-                    origin: self.origin.to_owned(),
-                    key: "pivot".to_owned(),
-                    value: value.to_string(),
-                    allowed: "must be [x, y] in chords".to_owned(),
-                }
-            })?,
-            None => options
-                .pivot
-                .ok_or_else(|| self.missing("pivot", scenario_hint))?,
-        };
-        let source = if unsteady {
-            format!(
-                "cycle means of an unsteady run ({})",
-                self.text("motion").unwrap_or("motion not recorded")
-            )
-        } else {
-            "steady run".to_owned()
-        };
-        let model = ModelFile {
-            provenance: Provenance {
-                scenario: self
-                    .text("case")
-                    .ok_or_else(|| self.missing("case", ""))?
-                    .to_owned(),
-                ni: grid[0],
-                nj: grid[1],
-                code_version: env!("CARGO_PKG_VERSION").to_owned(),
-                git_commit: git_commit(),
-                created_utc: humantime::format_rfc3339_seconds(SystemTime::now()).to_string(),
-                source,
-            },
-            validity: Validity {
-                mach: self.required("mach", "")?,
-                alpha_deg_range: options.alpha_range_deg.unwrap_or([alpha_deg, alpha_deg]),
-                reduced_frequency_range: options.reduced_frequency_range,
-                pivot,
-            },
-            reference: Reference {
-                alpha_deg,
-                alphadot_hat: 0.0,
-                alphaddot_hat: 0.0,
-                q_hat: 0.0,
-                qdot_hat: 0.0,
-                cl,
-                cd,
-                cm,
-            },
-            derivatives,
-        };
-        model.validate(self.origin)?;
-        Ok(model)
-    }
-}
-
-/// The commit of the source tree this binary was built from (`git rev-parse --short=12 HEAD`
-/// in the package folder), or `"unknown"` where git or the repository is not there.
-fn git_commit() -> String {
-    std::process::Command::new("git")
-        .args([
-            "-C",
-            env!("CARGO_MANIFEST_DIR"),
-            "rev-parse",
-            "--short=12",
-            "HEAD",
-        ])
-        .output()
-        .ok()
-        .filter(|output| output.status.success())
-        .and_then(|output| String::from_utf8(output.stdout).ok())
-        .map(|commit| commit.trim().to_owned())
-        .filter(|commit| !commit.is_empty())
-        .unwrap_or_else(|| "unknown".to_owned())
 }
 
 impl fmt::Display for ModelFile {
@@ -762,6 +751,31 @@ impl fmt::Display for ModelFile {
             write!(f, "\n  {:<10}", c.name())?;
             for g in Parameter::ALL {
                 write!(f, " {:>13.6}", self.derivatives.get(c, g))?;
+            }
+        }
+        if let Some(lag) = &self.lag {
+            write!(
+                f,
+                "\nlag model    {}; k in [{}, {}], lag count for a relative RMS error <= {}",
+                lag.source, lag.k_range[0], lag.k_range[1], lag.fit_tolerance
+            )?;
+            write!(
+                f,
+                "\n  H(s) = a0 + a1 s + a2 s^2 + sum_j r_j s / (s + b_j), s = (c/2V) d/dt"
+            )?;
+            for (key, h) in lag_functions(lag) {
+                write!(
+                    f,
+                    "\n  {:<13} a0 {:>11.6} a1 {:>11.6} a2 {:>11.6}  fit error {:.2e}",
+                    &key[4..],
+                    h.a0,
+                    h.a1,
+                    h.a2,
+                    h.fit_error
+                )?;
+                for (b, r) in h.poles.iter().zip(&h.residues) {
+                    write!(f, "\n      b = {b:<12.6} r = {r:.6}")?;
+                }
             }
         }
         Ok(())
@@ -823,6 +837,39 @@ mod tests {
                 cm: -0.004,
             },
             derivatives,
+            lag: None,
+        }
+    }
+
+    /// The model with a lag table, about a steady reference.
+    fn with_lag() -> ModelFile {
+        let mut m = model();
+        m.reference.alphaddot_hat = 0.0;
+        m.reference.qdot_hat = 0.0;
+        m.lag = Some(lag_section());
+        m
+    }
+
+    fn lag_section() -> LagSection {
+        let f = |a0: f64, a2: f64, poles: &[f64], residues: &[f64]| LagFunction {
+            a0,
+            a1: -1.0 / 7.0,
+            a2,
+            poles: poles.to_vec(),
+            residues: residues.to_vec(),
+            fit_error: 3.3e-5,
+        };
+        let both = |a0: f64| LagCoefficient {
+            alpha: f(a0, 0.1 + 0.2, &[0.05, 0.31, 1.7], &[-2.0, 1e-300, 0.7]),
+            q: f(-a0, 0.0, &[0.2], &[-0.0]),
+        };
+        LagSection {
+            source: "hand-written test values, not a physical result".to_owned(),
+            k_range: [0.01, 1.0],
+            fit_tolerance: 1e-3,
+            cl: both(7.25),
+            cd: both(0.01),
+            cm: both(-0.3),
         }
     }
 
@@ -846,6 +893,68 @@ mod tests {
         assert_eq!(back, original);
         assert_eq!(bits(&back), bits(&original));
         assert_eq!(back.to_toml_string(), original.to_toml_string());
+        assert!(!original.to_toml_string().contains("[lag"));
+        let lag = with_lag();
+        lag.save(&path).unwrap();
+        let back = ModelFile::load(&path).unwrap();
+        assert_eq!(back, lag);
+        assert_eq!(bits(&back), bits(&lag));
+    }
+
+    /// Unstable or ill-formed lag models are refused, naming the file and the key.
+    #[test]
+    fn bad_lag_models_name_the_key() {
+        let refuse = |edit: &dyn Fn(&mut LagSection), expected: &str| {
+            let mut m = with_lag();
+            edit(m.lag.as_mut().unwrap());
+            let error = ModelFile::from_toml_str(&m.to_toml_string(), "m.toml").unwrap_err();
+            assert!(error.to_string().starts_with("m.toml: "), "{error}");
+            assert!(error.to_string().contains(expected), "{error} / {expected}");
+            assert_eq!(error.to_string().lines().count(), 1);
+        };
+        refuse(
+            &|l| l.cm.alpha.poles[1] = -0.31,
+            "`lag.cm.alpha.poles` = -0.31: a lag root must be > 0",
+        );
+        refuse(&|l| l.cl.q.poles[0] = 0.0, "`lag.cl.q.poles` = 0");
+        refuse(
+            &|l| l.cd.alpha.residues.pop().map_or((), |_| ()),
+            "`lag.cd.alpha.residues`",
+        );
+        refuse(
+            &|l| l.cl.alpha.residues[0] = f64::NAN,
+            "`lag.cl.alpha.residues` = NaN: must be a finite",
+        );
+        refuse(&|l| l.cl.q.a2 = 0.5, "`lag.cl.q.a2` = 0.5: must be 0");
+        refuse(&|l| l.k_range = [0.0, 1.0], "`lag.k_range`");
+        refuse(
+            &|l| l.cm.q.fit_error = f64::INFINITY,
+            "`lag.cm.q.fit_error` = inf",
+        );
+        let text = with_lag()
+            .to_toml_string()
+            .replace("fit_tolerance = ", "fit_tol = 1\nfit_tolerance = ");
+        let error = ModelFile::from_toml_str(&text, "m.toml").unwrap_err();
+        assert!(error.to_string().contains("fit_tol"), "{error}");
+        let mut m = with_lag();
+        m.reference.qdot_hat = 0.3;
+        let error = ModelFile::from_toml_str(&m.to_toml_string(), "m.toml").unwrap_err();
+        assert!(
+            error.to_string().contains("`reference.qdot_hat` = 0.3"),
+            "{error}"
+        );
+    }
+
+    /// The lag model of the file holds its functions about its reference state.
+    #[test]
+    fn lag_model_is_read_from_the_table() {
+        let m = with_lag();
+        let lag = m.lag_model().unwrap();
+        assert_eq!(lag.reference, m.reference_state());
+        let f = lag.function(Coefficient::Cm, LagInput::Alpha);
+        assert_eq!(f.poles, vec![0.05, 0.31, 1.7]);
+        assert_eq!(f.a0, -0.3);
+        assert!(ModelFile { lag: None, ..m }.lag_model().is_none());
     }
 
     fn without_line(text: &str, start: &str) -> String {
@@ -938,166 +1047,6 @@ mod tests {
             e.to_string()
                 .contains("validity.alpha_deg_range = [4.8, 5.2] in the model, but alpha = 6 deg"),
             "{e}"
-        );
-    }
-
-    fn write_json(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("summary.json");
-        std::fs::write(&path, text).unwrap();
-        (dir, path)
-    }
-
-    /// The fifteen derivative keys with values `base + index / 100`, as JSON members.
-    fn derivative_members(suffix: &str, base: f64) -> String {
-        derivative_keys()
-            .iter()
-            .enumerate()
-            .map(|(i, k)| format!("\"{k}{suffix}\": {}", base + i as f64 / 100.0))
-            .collect::<Vec<_>>()
-            .join(", ")
-    }
-
-    /// A hand-written steady summary (test values, not a physical result): every key lands
-    /// where it belongs.
-    #[test]
-    fn model_is_built_from_a_steady_summary() {
-        let text = format!(
-            "{{\"case\": \"fixture_steady\", \"mach\": 0.5, \"alpha_deg\": 1.25, \"ni\": 64, \
-             \"nj\": 32, \"cl\": 0.2, \"cd\": 0.0004, \"cm\": -0.003, \"iterations\": 10, {}}}",
-            derivative_members("", 1.0)
-        );
-        let (_dir, path) = write_json(&text);
-        let options = BuildOptions {
-            pivot: Some([0.25, 0.0]),
-            ..BuildOptions::default()
-        };
-        let m = ModelFile::from_summary_json(&path, &options).unwrap();
-        assert_eq!(m.provenance.scenario, "fixture_steady");
-        assert_eq!((m.provenance.ni, m.provenance.nj), (64, 32));
-        assert_eq!(m.provenance.source, "steady run");
-        assert_eq!(m.provenance.code_version, env!("CARGO_PKG_VERSION"));
-        assert_eq!(m.validity.mach, 0.5);
-        assert_eq!(m.validity.alpha_deg_range, [1.25, 1.25]);
-        assert_eq!(m.validity.pivot, [0.25, 0.0]);
-        assert_eq!(
-            (
-                m.reference.alpha_deg,
-                m.reference.cl,
-                m.reference.cd,
-                m.reference.cm
-            ),
-            (1.25, 0.2, 0.0004, -0.003)
-        );
-        // The values `derivative_members` wrote, parsed back exactly.
-        assert_eq!(m.derivatives.cl[0], 1.0); // cl_alpha
-        assert_eq!(m.derivatives.cl[3], 1.0 + 3.0 / 100.0); // cl_q
-        assert_eq!(m.derivatives.cd[1], 1.0 + 6.0 / 100.0); // cd_alphadot
-        assert_eq!(m.derivatives.cm[4], 1.0 + 14.0 / 100.0); // cm_qdot
-        // Without a pivot from anywhere the build says where it could come from.
-        let error = ModelFile::from_summary_json(&path, &BuildOptions::default()).unwrap_err();
-        assert!(
-            error
-                .to_string()
-                .contains("summary.json: missing `pivot`: give it"),
-            "{error}"
-        );
-    }
-
-    /// A hand-written unsteady summary (test values, not a physical result): the cycle means
-    /// are used, and the final-time values beside them are not.
-    #[test]
-    fn model_is_built_from_an_unsteady_summary() {
-        let text = format!(
-            "{{\"case\": \"fixture_pitch\", \"mach\": 0.5, \"motion\": \"pitch, k = 0.0814\", \
-             \"cl\": 9.0, \"cd\": 9.0, \"cm\": 9.0, \"cl_mean\": 0.55, \"cd_mean\": 0.002, \
-             \"cm_mean\": 0.004, \"cl_alpha\": 99.0, {}, {}}}",
-            derivative_members("_mean", 2.0),
-            derivative_members("_max", 50.0)
-        );
-        let (_dir, path) = write_json(&text);
-        let options = BuildOptions {
-            pivot: Some([0.25, 0.0]),
-            alpha_ref_deg: Some(5.0),
-            alpha_range_deg: Some([4.8, 5.2]),
-            grid: Some([300, 100]),
-            reduced_frequency_range: Some([0.0814, 0.0814]),
-        };
-        let m = ModelFile::from_summary_json(&path, &options).unwrap();
-        assert_eq!(
-            m.provenance.source,
-            "cycle means of an unsteady run (pitch, k = 0.0814)"
-        );
-        assert_eq!((m.provenance.ni, m.provenance.nj), (300, 100));
-        assert_eq!(m.reference.alpha_deg, 5.0);
-        assert_eq!(
-            (m.reference.cl, m.reference.cd, m.reference.cm),
-            (0.55, 0.002, 0.004)
-        );
-        assert_eq!(m.derivatives.cl[0], 2.0);
-        assert_eq!(m.derivatives.cm[4], 2.14);
-        assert_eq!(m.validity.reduced_frequency_range, Some([0.0814, 0.0814]));
-        // Without the mean angle the build fails naming the key.
-        let options = BuildOptions {
-            alpha_ref_deg: None,
-            ..options
-        };
-        let error = ModelFile::from_summary_json(&path, &options).unwrap_err();
-        assert!(error.to_string().contains("missing `alpha_deg`"), "{error}");
-        // A missing cycle mean is named with its form.
-        let (_dir, path) = write_json(&text.replace("\"cm_q_mean\"", "\"cm_q_other\""));
-        let error = ModelFile::from_summary_json(&path, &options).unwrap_err();
-        assert!(
-            error
-                .to_string()
-                .contains("missing `cm_q_mean` (an unsteady run's cycle mean)"),
-            "{error}"
-        );
-    }
-
-    /// The reference pitching scenario gives what its unsteady summary lacks: the mean angle,
-    /// its range alpha0 -+ alpha1, the reduced frequency, the pivot and the grid.
-    #[test]
-    fn conditions_of_the_reference_pitching_scenario() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_k0814.toml");
-        let options = BuildOptions::from_scenario(&Scenario::from_file(path).unwrap());
-        assert_eq!(options.alpha_ref_deg, Some(5.0));
-        let [lo, hi] = options.alpha_range_deg.unwrap();
-        assert!(
-            (lo - 4.8).abs() < 1e-12 && (hi - 5.2).abs() < 1e-12,
-            "{lo} {hi}"
-        );
-        assert_eq!(options.reduced_frequency_range, Some([0.0814, 0.0814]));
-        assert_eq!(options.pivot, Some([0.25, 0.0]));
-        assert_eq!(options.grid, Some([300, 100]));
-    }
-
-    #[test]
-    fn non_finite_summary_value_names_the_key() {
-        let text = format!(
-            "{{\"case\": \"c\", \"mach\": 0.5, \"alpha_deg\": 1.0, \"ni\": 4, \"nj\": 4, \
-             \"cl\": 0.1, \"cd\": 0.0, \"cm\": 0.0, {}}}",
-            derivative_members("", 0.0).replace("\"cl_q\": 0.03", "\"cl_q\": null")
-        );
-        let (_dir, path) = write_json(&text);
-        let options = BuildOptions {
-            pivot: Some([0.25, 0.0]),
-            ..BuildOptions::default()
-        };
-        let error = ModelFile::from_summary_json(&path, &options).unwrap_err();
-        assert!(
-            error
-                .to_string()
-                .contains("`cl_q` = null: must be a finite number"),
-            "{error}"
-        );
-        let (_dir, path) = write_json(&text.replace("\"cl_q\": null", "\"cl_q\": \"x\""));
-        let error = ModelFile::from_summary_json(&path, &options).unwrap_err();
-        assert!(
-            error
-                .to_string()
-                .contains("`cl_q` = \"x\": must be a finite"),
-            "{error}"
         );
     }
 }
