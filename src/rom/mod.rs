@@ -34,6 +34,7 @@ pub use model_file::{
 pub use monitor::{MonitorSample, MonitorSummary, Monitored, RomMonitor};
 pub use stability::{
     FlutterPoint, FlutterSweep, LinearMode, LinearStability, flutter_sweep, linear_stability,
+    linear_stability_lag,
 };
 
 use crate::aero_model::{AeroLoads, AeroModel};

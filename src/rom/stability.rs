@@ -22,11 +22,24 @@
 //! rig is the pitch row and column alone. Each complex pair `s = sigma +- i omega_d` is a mode
 //! of natural frequency `|s|` and damping ratio `-sigma / |s|`, the quantities the
 //! identification of a recorded response reports.
+//!
+//! With the lag model ([`linear_stability_lag`]) each lag term `r s / (s + b)` of a transfer
+//! function is written `r - r b / (s + b)`: a state `y' = -b y + u` (in chords `s`) driven by
+//! the input itself, `u = dtheta - h'/V` or `u = theta' c / (2V)`, never by its rate. The
+//! loads are then the polynomial terms above, with `a0 + sum r_j` in place of `a0`, plus
+//! `-sum r_j b_j y_j`. The structure, its derivatives up to the second (and the plunge's
+//! third, through `a2` of `H_alpha`) and the lag states form one first-order descriptor system
+//! `E z' = A z`, `z = (x, x', x'', y)`, `x = (h, theta)` or `(theta)`; its finite eigenvalues
+//! are found from the ordinary eigenvalues `mu` of `(A - sigma E)^{-1} E` (Schur form, shift
+//! `sigma` off the spectrum) as `lambda = sigma + 1 / mu`, those with `|lambda|` beyond `1e6`
+//! times the fastest structural or lag rate being the infinite eigenvalues of the algebraic
+//! rows. No iteration on the frequency (no p-k method).
 
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use super::Rom;
+use super::lag::{LagInput, LagModel};
+use super::{ReferenceState, Rom};
 use crate::dynamics::Section;
 use crate::kinematics::Kinematics;
 use crate::sensitivity::{Coefficient, Parameter};
@@ -212,6 +225,217 @@ pub fn linear_stability(
         modes,
         real_eigenvalues,
     })
+}
+
+/// The equilibrium of `section` at speed `v` under a model that is linear in theta with the
+/// steady pitch stiffness `q_inf Cm_alpha` and the loads of `rom` at rest: the pitch there,
+/// the loads there and the plunge.
+fn equilibrium(
+    section: &Section,
+    rom: &Rom,
+    v: f64,
+) -> Result<(f64, crate::loads::ForceCoefficients<f64>, f64), StabilityError> {
+    let q_inf = 0.5 * v * v;
+    let cm_alpha = rom.derivatives().get(Coefficient::Cm, Parameter::Alpha);
+    let at_rest = |theta: f64| {
+        rom.coefficients(&Kinematics::steady(v, theta))
+            .map_err(StabilityError::Model)
+    };
+    let pitch_stiffness = section.pitch_stiffness - q_inf * cm_alpha;
+    if pitch_stiffness.abs() <= 1e-12 * section.pitch_stiffness {
+        return Err(StabilityError::NoEquilibrium(q_inf * cm_alpha));
+    }
+    let theta_e = section.rest_angle + q_inf * at_rest(section.rest_angle)?.cm / pitch_stiffness;
+    let c_e = at_rest(theta_e)?;
+    let h_e = section.plunge.map_or(0.0, |p| q_inf * c_e.cl / p.stiffness);
+    Ok((theta_e, c_e, h_e))
+}
+
+/// A polynomial in `d/dt` acting on each degree of freedom `(h, theta)`, ascending.
+type Operator = [[f64; 4]; 2];
+
+/// `[u, u', u'']` of an input as operators on `(h, theta)` (module docs), `u'` per chord
+/// `c / 2`: `b = c / (2V)`.
+fn input_operators(u: LagInput, v: f64) -> [Operator; 3] {
+    let b = 1.0 / (2.0 * v);
+    match u {
+        LagInput::Alpha => [
+            [[0.0, -1.0 / v, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]],
+            [[0.0, 0.0, -b / v, 0.0], [0.0, b, 0.0, 0.0]],
+            [[0.0, 0.0, 0.0, -b * b / v], [0.0, 0.0, b * b, 0.0]],
+        ],
+        LagInput::Q => [
+            [[0.0; 4], [0.0, b, 0.0, 0.0]],
+            [[0.0; 4], [0.0, 0.0, b * b, 0.0]],
+            [[0.0; 4]; 2],
+        ],
+    }
+}
+
+/// Eigenvalues of `section` flying at speed `v` with the lag model `model`, rigid body and lag
+/// states together as one linear system (module docs). The equilibrium is that of the steady
+/// model, `C_ref + a0 (alpha - alpha_ref)`. Without lag roots the eigenvalues are those of
+/// [`linear_stability`] with the model's quasi-steady derivatives.
+pub fn linear_stability_lag(
+    section: &Section,
+    model: &LagModel,
+    v: f64,
+) -> Result<LinearStability, StabilityError> {
+    let q_inf = 0.5 * v * v;
+    let steady = Rom::new(
+        ReferenceState {
+            parameters: model.reference.parameters,
+            coefficients: model.reference.coefficients,
+        },
+        model.quasi_steady_derivatives(),
+    );
+    let (theta_e, c_e, h_e) = equilibrium(section, &steady, v)?;
+    // Degrees of freedom: (h, theta) of a typical section, (theta) of a rig.
+    let dofs: Vec<usize> = if section.plunge.is_some() {
+        vec![0, 1]
+    } else {
+        vec![1]
+    };
+    let n = dofs.len();
+    // Which coefficient drives each degree of freedom: Cl the plunge, Cm the pitch.
+    let driving = [Coefficient::Cl, Coefficient::Cm];
+    // Left-hand side operators N[row][col], ascending in d/dt up to the third power.
+    let mut operators = [[0.0f64; 4]; 4];
+    let entry = |row: usize, col: usize| row * 2 + col;
+    let coupling = section
+        .plunge
+        .map_or(0.0, |p| p.static_moment * theta_e.cos());
+    if let Some(p) = &section.plunge {
+        operators[entry(0, 0)] = [p.stiffness, p.damping + q_inf * c_e.cd / v, p.mass, 0.0];
+        operators[entry(0, 1)][2] = -coupling;
+        operators[entry(1, 0)][2] = -coupling;
+    }
+    operators[entry(1, 1)] = [
+        section.pitch_stiffness,
+        section.pitch_damping,
+        section.inertia,
+        0.0,
+    ];
+    // Lag states: (row of the equation, input, root, residue).
+    let mut lags: Vec<(usize, LagInput, f64, f64)> = Vec::new();
+    for (row, &c) in driving.iter().enumerate() {
+        if !dofs.contains(&row) {
+            continue;
+        }
+        for u in LagInput::ALL {
+            let f = model.function(c, u);
+            let lag_sum: f64 = f.residues.iter().sum();
+            let weights = [f.a0 + lag_sum, f.a1, f.a2];
+            for (weight, operator) in weights.iter().zip(input_operators(u, v)) {
+                for col in 0..2 {
+                    for (power, x) in operator[col].iter().enumerate() {
+                        operators[entry(row, col)][power] -= q_inf * weight * x;
+                    }
+                }
+            }
+            for (&b, &r) in f.poles.iter().zip(&f.residues) {
+                lags.push((row, u, b, r));
+            }
+        }
+    }
+    let m = lags.len();
+    let size = 3 * n + m;
+    let mut e = DMatrix::<f64>::zeros(size, size);
+    let mut a = DMatrix::<f64>::zeros(size, size);
+    for i in 0..2 * n {
+        e[(i, i)] = 1.0;
+        a[(i, i + n)] = 1.0;
+    }
+    for (i, &row) in dofs.iter().enumerate() {
+        for (j, &col) in dofs.iter().enumerate() {
+            let op = operators[entry(row, col)];
+            e[(2 * n + i, 2 * n + j)] = op[3];
+            for power in 0..3 {
+                a[(2 * n + i, power * n + j)] = -op[power];
+            }
+        }
+    }
+    let mut fastest_lag = 0.0f64;
+    for (k, &(row, u, b, r)) in lags.iter().enumerate() {
+        let i = dofs
+            .iter()
+            .position(|&d| d == row)
+            .expect("a driven degree of freedom");
+        // The loads' -q_inf (-r b y) moved to the left.
+        a[(2 * n + i, 3 * n + k)] = -q_inf * r * b;
+        let z = 3 * n + k;
+        e[(z, z)] = 1.0;
+        // dy/dt = 2V (-b y + u), u = U0 x + U1 x'.
+        a[(z, z)] = -2.0 * v * b;
+        let [u0, _, _] = input_operators(u, v);
+        for (j, &col) in dofs.iter().enumerate() {
+            a[(z, j)] = 2.0 * v * u0[col][0];
+            a[(z, n + j)] = 2.0 * v * u0[col][1];
+        }
+        fastest_lag = fastest_lag.max(2.0 * v * b);
+    }
+    let scale = section
+        .wind_off_frequencies()
+        .into_iter()
+        .fold(fastest_lag, f64::max);
+    let eigenvalues = descriptor_eigenvalues(&e, &a, scale)?;
+    let b = 1.0 / (2.0 * v);
+    let mut modes = Vec::new();
+    let mut real_eigenvalues = Vec::new();
+    for (re, im) in eigenvalues {
+        if im.abs() <= 1e-9 * re.hypot(im).max(scale) {
+            real_eigenvalues.push(re);
+        } else if im > 0.0 {
+            let frequency = re.hypot(im);
+            modes.push(LinearMode {
+                frequency,
+                reduced_frequency: frequency * b,
+                damping_ratio: -re / frequency,
+            });
+        }
+    }
+    modes.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
+    real_eigenvalues.sort_by(f64::total_cmp);
+    Ok(LinearStability {
+        equilibrium_theta_deg: theta_e.to_degrees(),
+        equilibrium_h: h_e,
+        modes,
+        real_eigenvalues,
+    })
+}
+
+/// The finite eigenvalues `(re, im)` of `E z' = A z` by shift and invert (module docs);
+/// `scale` is the size of the eigenvalues expected.
+fn descriptor_eigenvalues(
+    e: &DMatrix<f64>,
+    a: &DMatrix<f64>,
+    scale: f64,
+) -> Result<Vec<(f64, f64)>, StabilityError> {
+    // A shift on the unstable real axis, off any eigenvalue a real model would have exactly.
+    for sigma in [
+        0.6180339887 * scale,
+        std::f64::consts::SQRT_2 * scale,
+        std::f64::consts::E * scale,
+    ] {
+        let Some(inverse) = (a - e * sigma).lu().solve(e) else {
+            continue;
+        };
+        if !inverse.iter().all(|x| x.is_finite()) {
+            continue;
+        }
+        let limit = 1e6 * scale;
+        return Ok(inverse
+            .complex_eigenvalues()
+            .iter()
+            .filter(|mu| mu.norm() * limit > 1.0)
+            .map(|mu| {
+                let lambda = mu.inv() + sigma;
+                (lambda.re, lambda.im)
+            })
+            .filter(|(re, im)| re.hypot(*im) < limit)
+            .collect());
+    }
+    Err(StabilityError::Degenerate)
 }
 
 /// The lowest speed of a sweep at which the section loses stability.
@@ -513,6 +737,151 @@ mod tests {
             let im = m.frequency * (1.0 - m.damping_ratio.powi(2)).sqrt();
             let sv = matrix(re, im).singular_values();
             assert!(sv[1] < 1e-12 * sv[0], "{m:?}: {sv:?}");
+        }
+    }
+
+    fn lag_model(roots: bool) -> LagModel {
+        let mut m = crate::rom::lag::tests::model();
+        m.reference.parameters = [0.0; 5];
+        m.reference.coefficients = ForceCoefficients::default();
+        if !roots {
+            for f in m.functions.iter_mut().flatten() {
+                f.poles.clear();
+                f.residues.clear();
+            }
+        }
+        m
+    }
+
+    fn assert_same(a: &LinearStability, b: &LinearStability) {
+        assert_eq!(a.modes.len(), b.modes.len(), "{a:?} {b:?}");
+        for (x, y) in a.modes.iter().zip(&b.modes) {
+            assert!(
+                (x.frequency / y.frequency - 1.0).abs() < 1e-9,
+                "{x:?} {y:?}"
+            );
+            assert!(
+                (x.damping_ratio - y.damping_ratio).abs() < 1e-9,
+                "{x:?} {y:?}"
+            );
+        }
+        assert_eq!(
+            a.real_eigenvalues.len(),
+            b.real_eigenvalues.len(),
+            "{a:?} {b:?}"
+        );
+        for (x, y) in a.real_eigenvalues.iter().zip(&b.real_eigenvalues) {
+            // A root six orders faster than the structure (the plunge jerk term's) comes out
+            // of either method to about 1e-8 only.
+            let tolerance = if x.abs() > 1e3 { 1e-7 } else { 1e-9 };
+            assert!((x / y - 1.0).abs() < tolerance, "{x} {y}");
+        }
+        assert!((a.equilibrium_theta_deg - b.equilibrium_theta_deg).abs() < 1e-12);
+    }
+
+    /// Without lag roots the descriptor system has the eigenvalues of the Taylor model's
+    /// characteristic polynomial, rig and typical section, every derivative non-zero (the
+    /// plunge jerk term included): to 1e-9, and 1e-7 for a real root far beyond the others.
+    #[test]
+    fn lag_model_without_roots_has_the_taylor_eigenvalues() {
+        let m = lag_model(false);
+        let taylor = rom(m.quasi_steady_derivatives());
+        for section in [rig(0.01), typical_section()] {
+            let lag = linear_stability_lag(&section, &m, V).unwrap();
+            let expected = linear_stability(&section, &taylor, V).unwrap();
+            assert_same(&lag, &expected);
+        }
+    }
+
+    /// A rig with one lag on `Cm_alpha`, `Cm = a0 theta + r s / (s + b) theta`: in time
+    /// `(I D^2 + C D + K - q_inf a0)(D + d) - q_inf r D = 0`, `d = 2 V b`, a cubic whose roots
+    /// (from its companion matrix) are the eigenvalues.
+    #[test]
+    fn rig_with_one_lag_has_the_roots_of_its_cubic() {
+        let (a0, r, b) = (-0.3, -0.8, 0.1);
+        let mut m = lag_model(false);
+        for f in m.functions.iter_mut().flatten() {
+            *f = crate::rom::RationalFunction::polynomial(0.0, 0.0, 0.0);
+        }
+        m.functions[2][0] = crate::rom::RationalFunction {
+            a0,
+            a1: 0.0,
+            a2: 0.0,
+            poles: vec![b],
+            residues: vec![r],
+        };
+        let section = rig(0.02);
+        let s = linear_stability_lag(&section, &m, V).unwrap();
+        let q = 0.5 * V * V;
+        let d = 2.0 * V * b;
+        let (i, c, k) = (
+            section.inertia,
+            section.pitch_damping,
+            section.pitch_stiffness,
+        );
+        let cubic = [(k - q * a0) * d, c * d + k - q * a0 - q * r, i * d + c, i];
+        let expected = roots(&cubic, 0.1).unwrap();
+        let pair = expected.iter().find(|z| z.1 > 0.0).unwrap();
+        let real = expected.iter().find(|z| z.1.abs() < 1e-12).unwrap();
+        assert_eq!((s.modes.len(), s.real_eigenvalues.len()), (1, 1), "{s:?}");
+        let mode = s.modes[0];
+        assert!(
+            (mode.frequency / pair.0.hypot(pair.1) - 1.0).abs() < 1e-10,
+            "{s:?}"
+        );
+        assert!((mode.damping_ratio + pair.0 / pair.0.hypot(pair.1)).abs() < 1e-10);
+        assert!(
+            (s.real_eigenvalues[0] / real.0 - 1.0).abs() < 1e-10,
+            "{s:?}"
+        );
+        // The lag (r < 0 on a moment that follows alpha) takes energy out of the pitch: it
+        // damps beyond the structural damper alone.
+        let damper_alone = linear_stability(&section, &rom(StabilityDerivatives::default()), V)
+            .unwrap()
+            .modes[0];
+        assert!(mode.damping_ratio > damper_alone.damping_ratio, "{mode:?}");
+    }
+
+    /// Every oscillatory eigenvalue `lambda` of the typical section with lag states makes the
+    /// 2 x 2 matrix of the section with the exact transfer functions singular:
+    /// `u_alpha = theta - lambda h / V`, `u_q = lambda theta c / (2V)`, `H` at `s = lambda c / (2V)`.
+    #[test]
+    fn lag_eigenvalues_make_the_transfer_function_matrix_singular() {
+        let m = lag_model(true);
+        let section = typical_section();
+        let s = linear_stability_lag(&section, &m, V).unwrap();
+        assert_eq!(s.modes.len(), 2, "{s:?}");
+        // One real root per lag state of Cl and Cm (seven; the Cd root does not enter the
+        // section), and the plunge jerk term's.
+        assert_eq!(s.real_eigenvalues.len(), 7 + 1, "{s:?}");
+        let q = 0.5 * V * V;
+        let b = 1.0 / (2.0 * V);
+        let p = section.plunge.unwrap();
+        let theta_e = s.equilibrium_theta_deg.to_radians();
+        let cd_e =
+            m.reference.coefficients.cd + m.function(Coefficient::Cd, LagInput::Alpha).a0 * theta_e;
+        for mode in &s.modes {
+            let re = -mode.damping_ratio * mode.frequency;
+            let im = mode.frequency * (1.0 - mode.damping_ratio.powi(2)).sqrt();
+            let z = nalgebra::Complex::new(re, im);
+            let h = |c, u| m.function(c, u).evaluate(z * b);
+            let coupling = p.static_moment * theta_e.cos();
+            let lift_theta =
+                h(Coefficient::Cl, LagInput::Alpha) + h(Coefficient::Cl, LagInput::Q) * z * b;
+            let moment_theta =
+                h(Coefficient::Cm, LagInput::Alpha) + h(Coefficient::Cm, LagInput::Q) * z * b;
+            let matrix = nalgebra::Matrix2::new(
+                z * z * p.mass
+                    + z * p.damping
+                    + p.stiffness
+                    + h(Coefficient::Cl, LagInput::Alpha) * z * (q / V)
+                    + z * (q * cd_e / V),
+                -z * z * coupling - lift_theta * q,
+                -z * z * coupling + h(Coefficient::Cm, LagInput::Alpha) * z * (q / V),
+                z * z * section.inertia + section.pitch_stiffness - moment_theta * q,
+            );
+            let sv = matrix.singular_values();
+            assert!(sv[1] < 1e-10 * sv[0], "{mode:?}: {sv:?}");
         }
     }
 }
