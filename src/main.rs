@@ -224,6 +224,8 @@ fn dispatch(command: Command) -> Result<(), Failure> {
                     .map_err(|e| Failure::Input(e.to_string()))?;
                 driver::free::load_rom(&scenario, free)
                     .map_err(|e| Failure::Input(e.to_string()))?;
+                driver::free::load_observer(&scenario, free)
+                    .map_err(|e| Failure::Input(e.to_string()))?;
             }
             let quality = check_grid(&scenario)?;
             let mut stdout = io::stdout().lock();

@@ -190,7 +190,7 @@ fn reduced_order_models_that_do_not_fit_are_bad_input() {
         ),
         (
             base(0.5, &paper, "aero = \"cfd\"\n"),
-            vec!["dynamics.rom_model", "aero = \"rom\""],
+            vec!["paper_k0814.toml", "missing `lag`", "lag-state observer"],
         ),
         (
             base(0.5, &paper, "aero = \"panel\"\n"),
@@ -300,4 +300,107 @@ fn stability_command_reports_the_linear_analysis() {
     assert_eq!(output.status.code(), Some(0), "{text}");
     assert!(text.contains("unstable already at U* = 0.5"), "{text}");
     assert!(text.contains("zeta = -"), "{text}");
+}
+
+/// The shipped reference-grid model with a `[lag]` table added: its Taylor derivatives as the
+/// polynomial terms and, on `Cm_alpha`, one lag root `b = 1` with residue `r = -0.3` (a test
+/// model, not a fit of a CFD response).
+fn lag_model_file(dir: &Path) -> String {
+    use aerosens::rom::{LagCoefficient, LagFunction, LagSection, ModelFile};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut model = ModelFile::load(root.join("models/paper_k0814.toml")).unwrap();
+    let d = model.derivatives;
+    let function = |a0: f64, a1: f64, a2: f64| LagFunction {
+        a0,
+        a1,
+        a2,
+        poles: Vec::new(),
+        residues: Vec::new(),
+        fit_error: 0.0,
+    };
+    let coefficient = |c: [f64; 5]| LagCoefficient {
+        alpha: function(c[0], c[1], c[2]),
+        q: function(c[3], c[4], 0.0),
+    };
+    let mut cm = coefficient(d.cm);
+    cm.alpha.poles = vec![1.0];
+    cm.alpha.residues = vec![-0.3];
+    model.lag = Some(LagSection {
+        source: "test model: the Taylor derivatives and one lag root on Cm_alpha".to_owned(),
+        k_range: [0.01, 1.0],
+        fit_tolerance: 1e-3,
+        cl: coefficient(d.cl),
+        cd: coefficient(d.cd),
+        cm,
+    });
+    let path = dir.join("lag.toml");
+    model.save(&path).unwrap();
+    path.to_str().unwrap().to_owned()
+}
+
+/// The free-to-pitch rig flying the lag model (the default kind of a file with a `[lag]`
+/// table): the response decays at the frequency and damping ratio of the eigenvalues of rigid
+/// body and lag state together, to the coupling's second order in the step, and differently
+/// from the same file's Taylor model (`rom_kind = "taylor"`), which ignores the lag. The root
+/// is fast against the pitch mode (its real eigenvalue decays within a few steps), so the fit
+/// of one damped mode to the history is not biased by it: with `b = 0.1` the identified
+/// damping ratio stayed 1 % off the eigenvalue at 128 and 256 steps per period alike, the
+/// real mode's transient being outside the fitted form. Asking a Taylor-only file for its lag
+/// model is bad input naming the key.
+#[test]
+fn rom_free_pitch_with_lag_states_decays_as_its_eigenvalues_predict() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = lag_model_file(dir.path());
+    let rom_model = format!("dynamics.rom_model={model}");
+    let mut differences = Vec::new();
+    for steps in [128, 256] {
+        let out = dir.path().join(format!("lag{steps}"));
+        let set = format!("time.steps_per_period={steps}");
+        assert_success(&run(
+            "scenarios/free_pitch_rom.toml",
+            &out,
+            &[&set, &rom_model, "output.plots=false"],
+        ));
+        let s = summary(&out);
+        assert_eq!(s["rom_kind"], "lag", "{s}");
+        let [omega, zeta] = mode(&s, 0);
+        let [omega_l, zeta_l] = mode(&s["linear_stability"], 0);
+        println!(
+            "lag, {steps} steps per period: identified omega {omega:.7}, zeta {zeta:.6}; \
+             linear omega {omega_l:.7}, zeta {zeta_l:.6}"
+        );
+        differences.push(((omega / omega_l - 1.0).abs(), (zeta / zeta_l - 1.0).abs()));
+    }
+    println!("relative differences: {differences:?}");
+    assert!(
+        differences[1].0 < 1e-4 && differences[1].1 < 1e-3,
+        "{differences:?}"
+    );
+    assert!(differences[0].1 > 2.5 * differences[1].1, "{differences:?}");
+    let taylor = dir.path().join("taylor");
+    assert_success(&run(
+        "scenarios/free_pitch_rom.toml",
+        &taylor,
+        &[
+            &rom_model,
+            "dynamics.rom_kind=\"taylor\"",
+            "output.plots=false",
+        ],
+    ));
+    let s = summary(&taylor);
+    assert_eq!(s["rom_kind"], "taylor");
+    let [_, zeta_taylor] = mode(&s["linear_stability"], 0);
+    let lag = summary(&dir.path().join("lag256"));
+    let [_, zeta_lag] = mode(&lag["linear_stability"], 0);
+    println!("damping ratio: Taylor {zeta_taylor:.6}, lag {zeta_lag:.6}");
+    assert!(
+        (zeta_lag / zeta_taylor - 1.0).abs() > 1e-2,
+        "{zeta_lag} {zeta_taylor}"
+    );
+    let refused = run(
+        "scenarios/free_pitch_rom.toml",
+        &dir.path().join("refused"),
+        &["dynamics.rom_kind=\"lag\""],
+    );
+    assert_bad_input(&refused, &["paper_k0814.toml", "missing `lag`"]);
 }

@@ -33,8 +33,8 @@ use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::rom::{
-    FlutterSweep, LinearStability, ModelFile, MonitorSample, MonitorSummary, Monitored, Rom,
-    RomMonitor, linear_stability,
+    FlutterSweep, LagRom, LinearStability, ModelError, ModelFile, MonitorSample, MonitorSummary,
+    Monitored, Observed, ReducedModel, Rom, RomMonitor,
 };
 use crate::scenario::{AeroChoice, FreeResponse, PlantBackend, Scenario, TimeSpan};
 use crate::sensitivity::StabilityDerivatives;
@@ -124,8 +124,11 @@ pub struct FreeSummary {
     pub wall_seconds: f64,
     /// The aerodynamics flown: `cfd`, `rom`, or `cfd, then rom` (the swap).
     pub aero: String,
-    /// The reduced-order model file flown (`aero = "rom"`).
+    /// The reduced-order model file flown (`aero = "rom"`), or observing the CFD.
     pub rom_model: Option<String>,
+    /// Which of its models flew: `taylor` or `lag` (`None` without a reduced-order model
+    /// flown).
+    pub rom_kind: Option<String>,
     /// The live reduced-order monitor's error over the CFD steps (sensitivities on): RMS and
     /// largest difference of the one-step prediction from the CFD, absolute and in percent of
     /// the CFD's peak-to-peak.
@@ -253,25 +256,72 @@ pub fn load_section(scenario: &Scenario, free: &FreeResponse) -> Result<Section,
     Ok(section)
 }
 
-/// The reduced-order model of `dynamics.rom_model` for `aero = "rom"` (`None` otherwise),
-/// checked against the scenario: the model's Mach number and pivot must be the scenario's,
-/// and the section's rest angle (the attitude the oscillation is about) must lie within the
-/// model's angle-of-attack range. Errors are input errors naming the model file and key.
-pub fn load_rom(scenario: &Scenario, free: &FreeResponse) -> Result<Option<Rom>, DriverError> {
-    let (AeroChoice::Rom, Some(path)) = (free.dynamics.aero, &free.dynamics.rom_model) else {
+/// The model file of `dynamics.rom_model`, if any, checked against the scenario: the
+/// model's Mach number and pivot must be the scenario's, and the section's rest angle (the
+/// attitude the oscillation is about) must lie within the model's angle-of-attack range.
+fn load_model_file(
+    scenario: &Scenario,
+    free: &FreeResponse,
+) -> Result<Option<(ModelFile, String)>, DriverError> {
+    let Some(path) = &free.dynamics.rom_model else {
         return Ok(None);
     };
+    let origin = path.display().to_string();
     let model = ModelFile::load(path).map_err(DriverError::RomModel)?;
     let section = load_section(scenario, free)?;
     model
         .check_conditions(
-            &path.display().to_string(),
+            &origin,
             scenario.flow.mach,
             scenario.geometry.pivot,
             section.rest_angle.to_degrees(),
         )
         .map_err(DriverError::RomModel)?;
-    Ok(Some(Rom::from_model_file(&model)))
+    Ok(Some((model, origin)))
+}
+
+/// The reduced-order model of `dynamics.rom_model` for `aero = "rom"` (`None` otherwise), of
+/// the kind `dynamics.rom_kind` (default: lag where the file has a `[lag]` table), the lag
+/// model at rest at the release. Errors are input errors naming the model file and key.
+pub fn load_rom(
+    scenario: &Scenario,
+    free: &FreeResponse,
+) -> Result<Option<ReducedModel>, DriverError> {
+    if free.dynamics.aero != AeroChoice::Rom {
+        return Ok(None);
+    }
+    let Some((model, origin)) = load_model_file(scenario, free)? else {
+        return Ok(None);
+    };
+    let release = Release::new(scenario, free)?;
+    ReducedModel::from_model_file(&model, free.dynamics.rom_kind, &release.kinematics, &origin)
+        .map(Some)
+        .map_err(DriverError::RomModel)
+}
+
+/// The lag model that observes the CFD (`aero = "cfd"` with `dynamics.rom_model`), at rest
+/// at the release; `None` without a model file. The file must have a `[lag]` table.
+pub fn load_observer(
+    scenario: &Scenario,
+    free: &FreeResponse,
+) -> Result<Option<LagRom>, DriverError> {
+    if free.dynamics.aero != AeroChoice::Cfd {
+        return Ok(None);
+    }
+    let Some((model, origin)) = load_model_file(scenario, free)? else {
+        return Ok(None);
+    };
+    let Some(lag) = model.lag_model() else {
+        return Err(DriverError::RomModel(ModelError::MissingKey {
+            origin,
+            key: "lag".to_owned(),
+            hint: " (a model file beside the CFD runs as a lag-state observer: build it from \
+                   a frequency response)"
+                .to_owned(),
+        }));
+    };
+    let release = Release::new(scenario, free)?;
+    Ok(Some(LagRom::at_rest(lag, &release.kinematics)))
 }
 
 /// The aerodynamics a free response flies with.
@@ -280,8 +330,10 @@ enum FreeAero {
     Cfd(Box<CfdModel>),
     /// The CFD, each step predicted first by the reduced-order model of the live derivatives.
     Monitored(Box<Monitored<CfdModel>>),
+    /// The CFD, with a lag model of a model file beside it, stepped along the same motion.
+    Observed(Box<Observed<CfdModel>>),
     /// A reduced-order model alone: from a model file, or after the swap.
-    Rom(Rom),
+    Rom(ReducedModel),
 }
 
 impl FreeAero {
@@ -289,6 +341,7 @@ impl FreeAero {
         match self {
             Self::Cfd(cfd) => Some(cfd),
             Self::Monitored(m) => Some(m.inner()),
+            Self::Observed(o) => Some(o.inner()),
             Self::Rom(_) => None,
         }
     }
@@ -296,14 +349,28 @@ impl FreeAero {
     fn monitor_sample(&self) -> Option<&MonitorSample> {
         match self {
             Self::Monitored(m) => m.last_sample(),
+            Self::Observed(o) => o.last_sample(),
             _ => None,
         }
     }
 
-    /// Continues with the monitor's model: about the last step's state, with its derivatives.
+    fn monitor_summary(&self) -> Option<MonitorSummary> {
+        match self {
+            Self::Monitored(m) => Some(m.monitor().summary()),
+            Self::Observed(o) => Some(o.summary()),
+            _ => None,
+        }
+    }
+
+    /// Continues with the monitor's model (about the last step's state, with its
+    /// derivatives), or with the observer and its warm lag states.
     fn swap_to_rom(&mut self) {
-        if let Self::Monitored(m) = self {
-            *self = Self::Rom(*m.monitor().rom());
+        match self {
+            Self::Monitored(m) => *self = Self::Rom(ReducedModel::Taylor(*m.monitor().rom())),
+            Self::Observed(o) => {
+                *self = Self::Rom(ReducedModel::Lag(Box::new(o.observer().clone())));
+            }
+            _ => {}
         }
     }
 }
@@ -313,6 +380,7 @@ impl AeroModel for FreeAero {
         match self {
             Self::Cfd(cfd) => cfd.step(kin, dt),
             Self::Monitored(m) => m.step(kin, dt),
+            Self::Observed(o) => o.step(kin, dt),
             Self::Rom(rom) => rom.step(kin, dt),
         }
     }
@@ -321,6 +389,7 @@ impl AeroModel for FreeAero {
         match self {
             Self::Cfd(cfd) => cfd.undo_step(),
             Self::Monitored(m) => m.undo_step(),
+            Self::Observed(o) => o.undo_step(),
             Self::Rom(rom) => rom.undo_step(),
         }
     }
@@ -440,6 +509,7 @@ pub(super) fn run_free(
     bar.finish_and_clear();
     let (cfd, steady_iterations, c0) = (start.model, start.steady_iterations, start.coefficients);
     let disc_for_output = cfd.bdf2().solver().discretisation().clone();
+    let observer = load_observer(scenario, free)?;
     let (aero, derivative_writer) = match start.tangents {
         Some(report) => {
             let first = DerivativeRow::new(
@@ -451,13 +521,22 @@ pub(super) fn run_free(
                 &report,
             );
             let writer = DerivativeWriter::create(&out_dir.join("derivatives.csv"), &[first])?;
-            let monitor = RomMonitor::new(&start_kinematics, c0, &report.derivatives(v));
-            (
-                FreeAero::Monitored(Box::new(Monitored::new(cfd, monitor))),
-                Some(writer),
-            )
+            let aero = match observer {
+                Some(lag) => FreeAero::Observed(Box::new(Observed::new(cfd, lag, &c0))),
+                None => {
+                    let monitor = RomMonitor::new(&start_kinematics, c0, &report.derivatives(v));
+                    FreeAero::Monitored(Box::new(Monitored::new(cfd, monitor)))
+                }
+            };
+            (aero, Some(writer))
         }
-        None => (FreeAero::Cfd(Box::new(cfd)), None),
+        None => match observer {
+            Some(lag) => (
+                FreeAero::Observed(Box::new(Observed::new(cfd, lag, &c0))),
+                None,
+            ),
+            None => (FreeAero::Cfd(Box::new(cfd)), None),
+        },
     };
     let flow = FlowOutput {
         grid,
@@ -482,15 +561,18 @@ pub(super) fn run_free(
 pub(super) fn run_free_rom(
     scenario: &Scenario,
     free: &FreeResponse,
-    rom: Rom,
+    rom: ReducedModel,
     out_dir: &Path,
     options: &RunOptions,
 ) -> Result<FreeSummary, DriverError> {
     let start_clock = Instant::now();
     refuse_resume(options)?;
     let release = Release::new(scenario, free)?;
+    // A step of length 0 at the release: the loads there, the states unchanged.
     let c0 = rom
-        .coefficients(&release.kinematics)
+        .clone()
+        .step(&release.kinematics, 0.0)
+        .map(|loads| loads.coefficients)
         .map_err(|error| DriverError::DynamicsInput {
             origin: format!("scenario `{}` [dynamics]", scenario.case.name),
             message: format!("{error:#}"),
@@ -569,7 +651,7 @@ fn fly(
     let v = scenario.flow.mach;
     let (section, dt, steps) = (release.section, release.dt, release.steps);
     let flies_rom_from_start = matches!(aero, FreeAero::Rom(_));
-    let monitoring = matches!(aero, FreeAero::Monitored(_));
+    let monitoring = matches!(aero, FreeAero::Monitored(_) | FreeAero::Observed(_));
     let backend = match free.dynamics.backend {
         PlantBackend::Ode => Backend::Ode,
         PlantBackend::Rapier => Backend::Rapier,
@@ -665,8 +747,8 @@ fn fly(
                 .map_err(|e| csv_error(&monitor_path, e))?;
             w.flush().map_err(|e| io_error(&monitor_path, e))?;
         }
-        if let FreeAero::Monitored(m) = coupling.aero() {
-            monitor_summary = Some(m.monitor().summary());
+        if let Some(summary) = coupling.aero().monitor_summary() {
+            monitor_summary = Some(summary);
         }
         bar.set_position((n + 1) as u64);
         bar.set_message(format!("theta {:.4} deg  Cm {:.6}", r.theta_deg, r.cm));
@@ -694,14 +776,18 @@ fn fly(
     // wind-off period of a CFD run.
     let fastest = release.wind_off.iter().copied().fold(0.0, f64::max);
     let (stability_rom, stability_source) = match coupling.aero() {
-        FreeAero::Rom(rom) if flies_rom_from_start => (Some(*rom), "the model file flown"),
+        FreeAero::Rom(rom) if flies_rom_from_start => (Some(rom.clone()), "the model file flown"),
+        FreeAero::Rom(rom @ ReducedModel::Lag(_)) => (
+            Some(rom.clone()),
+            "the lag model flown after the swap (the model file's)",
+        ),
         FreeAero::Rom(rom) => (
-            Some(*rom),
+            Some(rom.clone()),
             "the reduced-order model flown after the swap (the live derivatives at the swap)",
         ),
         _ => (
             mean_of_last_period(&live_derivatives, 2.0 * PI / fastest).map(|d| {
-                Rom::new(
+                ReducedModel::Taylor(Rom::new(
                     crate::rom::ReferenceState {
                         parameters: crate::sensitivity::non_dimensional_parameters(
                             &release.kinematics,
@@ -709,12 +795,14 @@ fn fly(
                         coefficients: c0,
                     },
                     d,
-                )
+                ))
             }),
             "the mean live derivatives of the last wind-off period",
         ),
     };
-    let stability = stability_rom.map(|rom| linear_stability(&section, &rom, v));
+    let stability = stability_rom
+        .as_ref()
+        .map(|rom| rom.linear_stability(&section, v));
 
     let mut summary = summarise(
         scenario,
@@ -739,6 +827,10 @@ fn fly(
         .as_ref()
         .map(|p| p.display().to_string());
     summary.rom_monitor = monitor_summary;
+    summary.rom_kind = stability_rom
+        .as_ref()
+        .filter(|_| flies_rom_from_start || swap_time.is_some())
+        .map(|rom| rom.kind().to_owned());
     summary.swap_time = swap_time;
     match stability {
         Some(Ok(s)) => {
@@ -854,6 +946,7 @@ fn summarise(
         wall_seconds: start.elapsed().as_secs_f64(),
         aero: "cfd".to_owned(),
         rom_model: None,
+        rom_kind: None,
         rom_monitor: None,
         swap_time: None,
         linear_stability: None,

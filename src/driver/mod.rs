@@ -455,6 +455,7 @@ pub fn run(
     if let Some(free) = &scenario.free_response {
         // Bad model input fails before the grid is built and anything is written.
         free::load_section(scenario, free)?;
+        free::load_observer(scenario, free)?;
         if let Some(rom) = free::load_rom(scenario, free)? {
             // The reduced-order model alone: no grid, no flow.
             fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;

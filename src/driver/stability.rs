@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::DriverError;
 use super::free::{load_rom, load_section};
 use crate::dynamics::{RigidBodyModel, TypicalSection};
-use crate::rom::{FlutterSweep, LinearStability, Rom, flutter_sweep, linear_stability};
+use crate::rom::{FlutterSweep, LinearStability, ReducedModel, flutter_sweep};
 use crate::scenario::{FreeResponse, Scenario};
 use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
 
@@ -69,8 +69,9 @@ pub fn rom_stability(
     };
     let section = load_section(scenario, free)?;
     let v = scenario.flow.mach;
-    let linear =
-        linear_stability(&section, &rom, v).map_err(|error| DriverError::DynamicsInput {
+    let linear = rom
+        .linear_stability(&section, v)
+        .map_err(|error| DriverError::DynamicsInput {
             origin: format!("scenario `{}` [dynamics]", scenario.case.name),
             message: error.to_string(),
         })?;
@@ -93,7 +94,7 @@ pub(super) const FLUTTER_SWEEP: [f64; 2] = [0.5, 30.0];
 /// speed `v` (`None` if the model cannot be read again or the analysis fails), by a
 /// sweep of its reduced velocity `U*` over [`FLUTTER_SWEEP`] in steps of 0.05 (the structure's
 /// frequencies follow `U*` at the fixed Mach number of the model).
-pub(super) fn flutter_of(free: &FreeResponse, rom: &Rom, v: f64) -> Option<FlutterSweep> {
+pub(super) fn flutter_of(free: &FreeResponse, rom: &ReducedModel, v: f64) -> Option<FlutterSweep> {
     let model = RigidBodyModel::from_file(&free.dynamics.model).ok()?;
     let RigidBodyModel::PitchPlunge(section) = model else {
         return None;
@@ -106,7 +107,7 @@ pub(super) fn flutter_of(free: &FreeResponse, rom: &Rom, v: f64) -> Option<Flutt
             reduced_velocity: u,
             ..section.clone()
         });
-        linear_stability(&at.section(v), rom, v)
+        rom.linear_stability(&at.section(v), v)
     })
     .ok()
 }

@@ -575,7 +575,7 @@ impl ModelFile {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn write_json(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {

@@ -31,15 +31,17 @@ pub use lag::{LagInput, LagModel, LagRom, LagState};
 pub use model_file::{
     LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, Validity,
 };
-pub use monitor::{MonitorSample, MonitorSummary, Monitored, RomMonitor};
+pub use monitor::{MonitorSample, MonitorSummary, Monitored, Observed, RomMonitor};
 pub use stability::{
     FlutterPoint, FlutterSweep, LinearMode, LinearStability, flutter_sweep, linear_stability,
     linear_stability_lag,
 };
 
 use crate::aero_model::{AeroLoads, AeroModel};
+use crate::dynamics::Section;
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
+use crate::scenario::RomKind;
 use crate::sensitivity::{
     Coefficient, Parameter, StabilityDerivatives, non_dimensional_parameters,
 };
@@ -133,6 +135,80 @@ impl AeroModel for Rom {
     /// Nothing to undo: the next step depends on its own kinematics only.
     fn undo_step(&mut self) -> anyhow::Result<()> {
         Ok(())
+    }
+}
+
+/// The reduced-order model a model file is flown as: the quasi-steady Taylor model, or the
+/// lag model with its states.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ReducedModel {
+    /// [`Rom`].
+    Taylor(Rom),
+    /// [`LagRom`].
+    Lag(Box<LagRom>),
+}
+
+impl ReducedModel {
+    /// The model of `model` (file `origin`) of kind `kind`, default the lag model where the
+    /// file has a `[lag]` table, else the Taylor model; the lag model starts at rest at the
+    /// kinematics `kin`. Asking for the lag model of a file without one is an error naming
+    /// the file and the key.
+    pub fn from_model_file(
+        model: &ModelFile,
+        kind: Option<RomKind>,
+        kin: &Kinematics,
+        origin: &str,
+    ) -> Result<Self, ModelError> {
+        match (kind, model.lag_model()) {
+            (Some(RomKind::Taylor), _) | (None, None) => {
+                Ok(Self::Taylor(Rom::from_model_file(model)))
+            }
+            (_, Some(lag)) => Ok(Self::Lag(Box::new(LagRom::at_rest(lag, kin)))),
+            (Some(RomKind::Lag), None) => Err(ModelError::MissingKey {
+                origin: origin.to_owned(),
+                key: "lag".to_owned(),
+                hint: " (dynamics.rom_kind = \"lag\" needs a model built from a frequency \
+                       response)"
+                    .to_owned(),
+            }),
+        }
+    }
+
+    /// `taylor` or `lag`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Taylor(_) => "taylor",
+            Self::Lag(_) => "lag",
+        }
+    }
+
+    /// The eigenvalues of `section` flying with this model at speed `v`
+    /// ([`linear_stability`] or [`linear_stability_lag`]).
+    pub fn linear_stability(
+        &self,
+        section: &Section,
+        v: f64,
+    ) -> Result<LinearStability, stability::StabilityError> {
+        match self {
+            Self::Taylor(rom) => linear_stability(section, rom, v),
+            Self::Lag(lag) => linear_stability_lag(section, lag.model(), v),
+        }
+    }
+}
+
+impl AeroModel for ReducedModel {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+        match self {
+            Self::Taylor(rom) => rom.step(kin, dt),
+            Self::Lag(lag) => lag.step(kin, dt),
+        }
+    }
+
+    fn undo_step(&mut self) -> anyhow::Result<()> {
+        match self {
+            Self::Taylor(rom) => rom.undo_step(),
+            Self::Lag(lag) => lag.undo_step(),
+        }
     }
 }
 

@@ -14,10 +14,15 @@
 //! [`RomMonitor`] holds the model and running statistics (no history, so it can live inside an
 //! FMU); [`Monitored`] wraps any [`AeroModel`] that returns derivatives and runs the monitor
 //! around each of its steps.
+//!
+//! [`Observed`] is the other check: a lag model ([`LagRom`]) with its own states runs beside
+//! the CFD from the start, stepped with the same kinematics (the motion flown), never reset to
+//! the CFD's loads. Its difference from the CFD is the honest simulation error of flying the
+//! lag model along that motion, and its states are warm for a swap.
 
 use serde::Serialize;
 
-use super::{ReferenceState, Rom};
+use super::{LagRom, ReferenceState, Rom};
 use crate::aero_model::{AeroLoads, AeroModel};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
@@ -88,13 +93,71 @@ pub struct MonitorSummary {
     pub cm: MonitorError,
 }
 
+/// Running statistics of predictions against the CFD, for Cl, Cd and Cm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Statistics {
+    steps: usize,
+    running: [Running; 3],
+}
+
+impl Statistics {
+    /// Starting from the CFD's loads `start` (in the peak-to-peak).
+    fn new(start: &ForceCoefficients<f64>) -> Self {
+        let mut running = [Running::default(); 3];
+        for (r, c) in running.iter_mut().zip(components(start)) {
+            r.min_actual = c;
+            r.max_actual = c;
+        }
+        Self { steps: 0, running }
+    }
+
+    fn record(&mut self, sample: &MonitorSample) {
+        for ((r, d), c) in self
+            .running
+            .iter_mut()
+            .zip(sample.difference())
+            .zip(components(&sample.actual))
+        {
+            r.sum_squares += d * d;
+            r.max_abs = r.max_abs.max(d.abs());
+            r.min_actual = r.min_actual.min(c);
+            r.max_actual = r.max_actual.max(c);
+        }
+        self.steps += 1;
+    }
+
+    fn summary(&self) -> MonitorSummary {
+        let error = |r: &Running| {
+            let rms = if self.steps == 0 {
+                0.0
+            } else {
+                (r.sum_squares / self.steps as f64).sqrt()
+            };
+            let peak_to_peak = r.max_actual - r.min_actual;
+            let pct = |x: f64| (peak_to_peak > 0.0).then(|| 100.0 * x / peak_to_peak);
+            MonitorError {
+                rms,
+                max: r.max_abs,
+                peak_to_peak,
+                rms_pct: pct(rms),
+                max_pct: pct(r.max_abs),
+            }
+        };
+        MonitorSummary {
+            steps: self.steps,
+            cl: error(&self.running[0]),
+            cd: error(&self.running[1]),
+            cm: error(&self.running[2]),
+        }
+    }
+}
+
 /// A reduced-order model updated from live derivatives, and the statistics of its one-step
 /// predictions against the loads that followed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RomMonitor {
     rom: Rom,
-    steps: usize,
-    running: [Running; 3],
+    statistics: Statistics,
 }
 
 impl RomMonitor {
@@ -105,15 +168,9 @@ impl RomMonitor {
         coefficients: ForceCoefficients<f64>,
         derivatives: &StabilityDerivatives,
     ) -> Self {
-        let mut running = [Running::default(); 3];
-        for (r, c) in running.iter_mut().zip(components(&coefficients)) {
-            r.min_actual = c;
-            r.max_actual = c;
-        }
         Self {
             rom: Rom::new(reference_at(kin, coefficients), *derivatives),
-            steps: 0,
-            running,
+            statistics: Statistics::new(&coefficients),
         }
     }
 
@@ -137,46 +194,14 @@ impl RomMonitor {
         derivatives: &StabilityDerivatives,
     ) -> MonitorSample {
         let sample = MonitorSample { predicted, actual };
-        for ((r, d), c) in self
-            .running
-            .iter_mut()
-            .zip(sample.difference())
-            .zip(components(&actual))
-        {
-            r.sum_squares += d * d;
-            r.max_abs = r.max_abs.max(d.abs());
-            r.min_actual = r.min_actual.min(c);
-            r.max_actual = r.max_actual.max(c);
-        }
-        self.steps += 1;
+        self.statistics.record(&sample);
         self.rom.update(reference_at(kin, actual), derivatives);
         sample
     }
 
     /// RMS and largest difference so far, absolute and in percent of the CFD's peak-to-peak.
     pub fn summary(&self) -> MonitorSummary {
-        let error = |r: &Running| {
-            let rms = if self.steps == 0 {
-                0.0
-            } else {
-                (r.sum_squares / self.steps as f64).sqrt()
-            };
-            let peak_to_peak = r.max_actual - r.min_actual;
-            let pct = |x: f64| (peak_to_peak > 0.0).then(|| 100.0 * x / peak_to_peak);
-            MonitorError {
-                rms,
-                max: r.max_abs,
-                peak_to_peak,
-                rms_pct: pct(rms),
-                max_pct: pct(r.max_abs),
-            }
-        };
-        MonitorSummary {
-            steps: self.steps,
-            cl: error(&self.running[0]),
-            cd: error(&self.running[1]),
-            cm: error(&self.running[2]),
-        }
+        self.statistics.summary()
     }
 }
 
@@ -255,6 +280,85 @@ impl<A: AeroModel> AeroModel for Monitored<A> {
         };
         self.inner.undo_step()?;
         self.monitor = monitor;
+        self.last = None;
+        Ok(())
+    }
+}
+
+/// An aerodynamic model (the CFD) with a lag model beside it, stepped with the same
+/// kinematics and its own states (module docs).
+pub struct Observed<A: AeroModel> {
+    inner: A,
+    observer: LagRom,
+    statistics: Statistics,
+    /// Statistics before the last step, to take it again.
+    before_last_step: Option<Statistics>,
+    last: Option<MonitorSample>,
+}
+
+impl<A: AeroModel> Observed<A> {
+    /// Observes `inner`, whose loads at the start are `start`, with `observer` (at rest at the
+    /// start, normally).
+    pub fn new(inner: A, observer: LagRom, start: &ForceCoefficients<f64>) -> Self {
+        Self {
+            inner,
+            observer,
+            statistics: Statistics::new(start),
+            before_last_step: None,
+            last: None,
+        }
+    }
+
+    /// The observed model.
+    pub fn inner(&self) -> &A {
+        &self.inner
+    }
+
+    /// The lag model with its states now.
+    pub fn observer(&self) -> &LagRom {
+        &self.observer
+    }
+
+    /// Prediction and result of the last step.
+    pub fn last_sample(&self) -> Option<&MonitorSample> {
+        self.last.as_ref()
+    }
+
+    /// RMS and largest difference of the observer from the observed model so far.
+    pub fn summary(&self) -> MonitorSummary {
+        self.statistics.summary()
+    }
+}
+
+impl<A: AeroModel> AeroModel for Observed<A> {
+    /// Steps the observer and the inner model with the same kinematics and records the
+    /// difference; the inner model's loads are returned.
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+        let predicted = self.observer.step(kin, dt)?.coefficients;
+        let loads = match self.inner.step(kin, dt) {
+            Ok(loads) => loads,
+            Err(error) => {
+                self.observer.undo_step()?;
+                return Err(error);
+            }
+        };
+        self.before_last_step = Some(self.statistics);
+        let sample = MonitorSample {
+            predicted,
+            actual: loads.coefficients,
+        };
+        self.statistics.record(&sample);
+        self.last = Some(sample);
+        Ok(loads)
+    }
+
+    fn undo_step(&mut self) -> anyhow::Result<()> {
+        let Some(statistics) = self.before_last_step.take() else {
+            anyhow::bail!("no step to undo");
+        };
+        self.inner.undo_step()?;
+        self.observer.undo_step()?;
+        self.statistics = statistics;
         self.last = None;
         Ok(())
     }
@@ -401,5 +505,33 @@ mod tests {
             .step(&kinematics(1.0), 1.0)
             .unwrap_err();
         assert!(error.to_string().contains("sensitivities"), "{error}");
+    }
+
+    /// A lag model observing a copy of itself has no error, however the motion goes; the
+    /// observer's states follow the motion (they are warm), and an undone step leaves both
+    /// as before.
+    #[test]
+    fn observer_of_its_own_model_has_no_error() {
+        let model = crate::rom::lag::tests::model();
+        let start = kinematics(0.0);
+        let twin = LagRom::at_rest(model.clone(), &start);
+        let c0 = twin.coefficients();
+        let mut observed = Observed::new(twin.clone(), twin, &c0);
+        for n in 1..=100 {
+            observed.step(&kinematics(n as f64), 1.0).unwrap();
+        }
+        let summary = observed.summary();
+        assert_eq!(summary.steps, 100);
+        assert_eq!(summary.cl.max, 0.0, "{summary:?}");
+        assert!(summary.cl.peak_to_peak > 0.05, "{summary:?}");
+        assert_ne!(
+            observed.observer().state(),
+            LagRom::at_rest(model, &start).state()
+        );
+        let before = observed.observer().state().clone();
+        observed.step(&kinematics(101.0), 1.0).unwrap();
+        observed.undo_step().unwrap();
+        assert_eq!(observed.observer().state(), &before);
+        assert_eq!(observed.summary(), summary);
     }
 }

@@ -43,11 +43,18 @@ pub struct DynamicsConfig {
     /// Which aerodynamics the section flies with; default [`AeroChoice::Cfd`].
     #[serde(default)]
     pub aero: AeroChoice,
-    /// Reduced-order model file (`models/paper_*.toml`) for `aero = "rom"`, required there and
-    /// only there; a relative path is resolved against the scenario file's folder. The run
-    /// checks its Mach number, pivot and angle-of-attack range against the scenario.
+    /// Reduced-order model file (`models/paper_*.toml`): flown with `aero = "rom"` (required
+    /// there); with `aero = "cfd"` its lag model runs beside the CFD as an observer with its
+    /// own states (`rom_monitor.csv`) and is what the swap continues with. A relative path is
+    /// resolved against the scenario file's folder. The run checks its Mach number, pivot and
+    /// angle-of-attack range against the scenario.
     #[serde(default)]
     pub rom_model: Option<PathBuf>,
+    /// Which model of the file: `"taylor"` (the five derivatives) or `"lag"` (the lag states
+    /// of its `[lag]` table); default `lag` where the file has one, else `taylor`. An
+    /// observer beside the CFD is always the lag model.
+    #[serde(default)]
+    pub rom_kind: Option<RomKind>,
     /// With `aero = "cfd"` and the sensitivities on: run the CFD for this many periods of the
     /// fastest wind-off mode, then continue with the reduced-order model of the last step's
     /// live derivatives (default: no swap); finite, `> 0` and below `time.periods`.
@@ -74,6 +81,16 @@ impl fmt::Display for AeroChoice {
             Self::Rom => "reduced-order model",
         })
     }
+}
+
+/// Which reduced-order model of a model file is flown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RomKind {
+    /// `"taylor"`: `C = C_ref + sum_g C_g (g^ - g^_ref)`, quasi-steady.
+    Taylor,
+    /// `"lag"`: the rational transfer functions with aerodynamic lag states.
+    Lag,
 }
 
 fn default_tolerance() -> f64 {
@@ -135,11 +152,11 @@ pub(super) fn resolve(
                 field: "rom_model".to_owned(),
             });
         }
-        (AeroChoice::Cfd, Some(_)) => {
+        (AeroChoice::Cfd, Some(_)) if dynamics.rom_kind == Some(RomKind::Taylor) => {
             return Err(inapplicable(
-                "dynamics.rom_model",
-                "a model file is flown only with aero = \"rom\" (aero = \"cfd\" builds its \
-                 reduced-order model from the live derivatives)",
+                "dynamics.rom_kind",
+                "beside the CFD a model file runs as a lag-state observer (aero = \"cfd\" \
+                 builds its Taylor model from the live derivatives)",
             ));
         }
         _ => {}

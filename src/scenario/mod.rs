@@ -32,7 +32,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
-pub use free_response::{AeroChoice, DynamicsConfig, FreeResponse, PlantBackend};
+pub use free_response::{AeroChoice, DynamicsConfig, FreeResponse, PlantBackend, RomKind};
 pub use schema::{
     CaseConfig, FlowConfig, Flux, GeometryConfig, GridConfig, HarmonicMotion, HistoryMotion,
     MotionConfig, NacaSection, OGridSettings, OutputConfig, Preconditioner, RampMotion,
@@ -110,14 +110,15 @@ impl ScenarioFile {
                 Some(free_response::resolve(dynamics, self.motion, self.time)?),
             ),
         };
-        let swaps = free_response
-            .as_ref()
-            .is_some_and(|f| f.dynamics.swap_to_rom_after_periods.is_some());
-        if swaps && !self.sensitivities.enabled {
+        // Without an observer's model file the swap continues with the live derivatives.
+        let swaps_to_live = free_response.as_ref().is_some_and(|f| {
+            f.dynamics.swap_to_rom_after_periods.is_some() && f.dynamics.rom_model.is_none()
+        });
+        if swaps_to_live && !self.sensitivities.enabled {
             return Err(ScenarioErrorKind::Inapplicable {
                 path: "dynamics.swap_to_rom_after_periods".to_owned(),
                 reason: "the reduced-order model is built from the live derivatives: it needs \
-                         sensitivities.enabled = true"
+                         sensitivities.enabled = true (or a lag model file, dynamics.rom_model)"
                     .to_owned(),
             });
         }
