@@ -15,7 +15,7 @@ use crate::dynamics::SectionState;
 use crate::dynamics::motion::SectionMotion;
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
-use crate::rom::{MonitorSample, Rom, RomMonitor};
+use crate::rom::{LagState, MonitorSample, ReducedModel, RomMonitor};
 use crate::sensitivity::Coefficient;
 use crate::time::DualTimeSettings;
 
@@ -74,7 +74,7 @@ enum Aero {
         model: Box<CfdModel>,
         pool: rayon::ThreadPool,
     },
-    Rom(Rom),
+    Rom(ReducedModel),
 }
 
 /// The model and what it last gave.
@@ -86,8 +86,8 @@ struct Running {
     dt: Option<f64>,
 }
 
-/// A saved FMU state: the flow and its tangents (two time levels each), and the few numbers
-/// around them.
+/// A saved FMU state: the flow and its tangents (two time levels each), or the lag model's
+/// states, and the few numbers around them.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
     phase: Phase,
@@ -101,6 +101,8 @@ pub struct Snapshot {
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct RunningSnapshot {
     levels: Option<TimeLevels>,
+    /// The lag states of a lag model (`fidelity = "rom"` with a `[lag]` table).
+    lag: Option<LagState>,
     last: Sample,
     rom_error: ForceCoefficients<f64>,
     dt: Option<f64>,
@@ -222,7 +224,14 @@ impl Instance {
                          package it with `aerosens fmu SCENARIO --model MODEL.toml`",
                     );
                 };
-                let mut rom = Rom::from_model_file(model);
+                // The lag model where the file has one, at rest at the initial inputs.
+                let mut rom = ReducedModel::from_model_file(
+                    model,
+                    None,
+                    &kinematics,
+                    super::resources::ROM_MODEL_FILE,
+                )
+                .map_err(|e| FmuError(e.to_string()))?;
                 let loads = rom.step(&kinematics, 0.0)?;
                 Running {
                     aero: Aero::Rom(rom),
@@ -647,6 +656,10 @@ impl Instance {
                     Aero::Cfd { model, .. } => Some(model.time_levels()),
                     Aero::Rom(_) => None,
                 },
+                lag: match &r.aero {
+                    Aero::Rom(ReducedModel::Lag(lag)) => Some(lag.state().clone()),
+                    _ => None,
+                },
                 last: r.last,
                 rom_error: r.rom_error,
                 dt: r.dt,
@@ -679,7 +692,16 @@ impl Instance {
             (Some(running), Some(saved)) => {
                 match (&mut running.aero, &saved.levels) {
                     (Aero::Cfd { model, .. }, Some(levels)) => model.restore(levels.clone()),
-                    (Aero::Rom(_), None) => {}
+                    (Aero::Rom(rom), None) => match (rom, &saved.lag) {
+                        (ReducedModel::Lag(lag), Some(state)) => lag.set_state(state.clone())?,
+                        (ReducedModel::Taylor(_), None) => {}
+                        _ => {
+                            return fail(
+                                "fmi2SetFMUstate: the state was saved with the other \
+                                 reduced-order model",
+                            );
+                        }
+                    },
                     _ => {
                         return fail(
                             "fmi2SetFMUstate: the state was saved with the other fidelity",
@@ -712,7 +734,7 @@ mod tests {
     use super::*;
     use crate::fmi::resources::guid;
     use crate::fmi::variables::value_reference;
-    use crate::rom::{BuildOptions, ModelFile};
+    use crate::rom::{BuildOptions, ModelFile, Rom};
     use crate::scenario::Scenario;
 
     const SCENARIO: &str = "[case]\nname = \"rom\"\n[flow]\nmach = 0.5\nalpha_deg = 5.0\n";
@@ -818,5 +840,46 @@ mod tests {
         let error = instance.do_step(3.0, 1.0).unwrap_err();
         assert!(error.0.contains("not the time reached, 1"), "{error}");
         instance.do_step(1.0, 1.0).unwrap();
+    }
+
+    /// An instance flying the lag model carries its states in the FMU state: a state saved,
+    /// serialized and restored after further steps gives the same loads on the same steps
+    /// again, and those loads depend on the states (the lag has memory of the motion).
+    #[test]
+    fn lag_states_are_carried_in_the_fmu_state() {
+        let dir = tempfile::tempdir().unwrap();
+        crate::rom::build::tests::write_fixture(dir.path());
+        let options = BuildOptions {
+            pivot: Some([0.25, 0.0]),
+            alpha_range_deg: Some([4.0, 6.0]),
+            ..BuildOptions::default()
+        };
+        let model =
+            ModelFile::from_run_dir(dir.path(), &options, &crate::rom::FitSettings::default())
+                .unwrap();
+        let mut instance = Instance::new(Resources {
+            scenario: Scenario::from_toml_str(SCENARIO, "test").unwrap(),
+            rom: Some(model),
+            guid: guid(SCENARIO, None),
+        });
+        instance.enter_initialization_mode().unwrap();
+        set(&mut instance, Input::Alpha, 5f64.to_radians());
+        instance.exit_initialization_mode().unwrap();
+        let step = |instance: &mut Instance, alpha_dot: f64| {
+            set(instance, Input::AlphaDot, alpha_dot);
+            instance.do_step(instance.time(), 1.0).unwrap();
+            cl(instance)
+        };
+        for _ in 0..5 {
+            step(&mut instance, 0.01);
+        }
+        let bytes = instance.serialize(&instance.snapshot()).unwrap();
+        let ahead: Vec<f64> = (0..3).map(|_| step(&mut instance, 0.0)).collect();
+        let restored = instance.deserialize(&bytes).unwrap();
+        instance.restore(&restored).unwrap();
+        let again: Vec<f64> = (0..3).map(|_| step(&mut instance, 0.0)).collect();
+        assert_eq!(ahead, again);
+        // With the rate held at 0 the lag states relax: the loads change from step to step.
+        assert!((ahead[2] - ahead[0]).abs() > 1e-6, "{ahead:?}");
     }
 }
