@@ -15,6 +15,8 @@
 //!
 //! The second-rate terms (`alpha_ddot`, `q_dot`) are left out: JSBSim has no standard property
 //! for them, so the section is the model with those two rates at their reference values. The
+//! lag states of a model with a `[lag]` table are left out too (a comment in the file says
+//! so): the functions are the Taylor derivatives, the lag model's quasi-steady limit. The
 //! model's Cm is about its pivot, JSBSim's about the aerodynamic reference point: the
 //! aircraft's `AERORP` must be at the pivot. The file states both in comments, with the
 //! `<metrics>` the chord and span imply (a rectangular wing of the section, `S = c b`).
@@ -118,6 +120,18 @@ pub fn aerodynamics_xml(model: &ModelFile, origin: &str, wing: WingGeometry) -> 
         number(wing.span_ft),
         number(wing.chord_ft),
     );
+    if let Some(lag) = &model.lag {
+        let states: usize = model.lag_model().map_or(0, |m| m.state_count());
+        let _ = writeln!(
+            x,
+            "<!-- Left out: the lag model of the [lag] table ({states} lag states, fitted over \
+             k in [{}, {}]).\n     The functions below are its quasi-steady limit, the \
+             Taylor derivatives of the\n     model file; JSBSim flies them without the \
+             aerodynamic lags. -->",
+            number(lag.k_range[0]),
+            number(lag.k_range[1])
+        );
+    }
     let _ = writeln!(x, "<aerodynamics>");
     for c in Coefficient::ALL {
         let c_ref = match c {
