@@ -17,13 +17,12 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::derivatives::{DerivativeRow, DerivativeWriter};
-use super::setup::{self, load_section, release_step_plan};
+use super::setup::{self, load_observer, load_section, release_step_plan};
 use super::stability::{FLUTTER_SWEEP, flutter_of, mean_of_last_period};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use crate::aero_model::{AeroLoads, AeroModel};
 use crate::cfd_model::CfdModel;
 use crate::dynamics::identification::{FittedMode, fit_damped_modes};
-use crate::dynamics::motion::SectionMotion;
 use crate::dynamics::{Backend, CoupledStep, Coupling, CouplingSettings, Section, SectionState};
 use crate::flow::Discretisation;
 use crate::geometry::Grid;
@@ -32,8 +31,8 @@ use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::rom::{
-    FlutterSweep, LinearStability, MonitorSample, MonitorSummary, Monitored, Rom, RomMonitor,
-    linear_stability,
+    FlutterSweep, LinearStability, MonitorSample, MonitorSummary, Monitored, Observed,
+    ReducedModel, Rom, RomMonitor,
 };
 use crate::scenario::{FreeResponse, PlantBackend, Scenario, TimeSpan};
 use crate::sensitivity::StabilityDerivatives;
@@ -123,8 +122,11 @@ pub struct FreeSummary {
     pub wall_seconds: f64,
     /// The aerodynamics flown: `cfd`, `rom`, or `cfd, then rom` (the swap).
     pub aero: String,
-    /// The reduced-order model file flown (`aero = "rom"`).
+    /// The reduced-order model file flown (`aero = "rom"`), or observing the CFD.
     pub rom_model: Option<String>,
+    /// Which of its models flew: `taylor` or `lag` (`None` without a reduced-order model
+    /// flown).
+    pub rom_kind: Option<String>,
     /// The live reduced-order monitor's error over the CFD steps (sensitivities on): RMS and
     /// largest difference of the one-step prediction from the CFD, absolute and in percent of
     /// the CFD's peak-to-peak.
@@ -215,8 +217,10 @@ enum FreeAero {
     Cfd(Box<CfdModel>),
     /// The CFD, each step predicted first by the reduced-order model of the live derivatives.
     Monitored(Box<Monitored<CfdModel>>),
+    /// The CFD, with a lag model of a model file beside it, stepped along the same motion.
+    Observed(Box<Observed<CfdModel>>),
     /// A reduced-order model alone: from a model file, or after the swap.
-    Rom(Rom),
+    Rom(ReducedModel),
 }
 
 impl FreeAero {
@@ -224,6 +228,7 @@ impl FreeAero {
         match self {
             Self::Cfd(cfd) => Some(cfd),
             Self::Monitored(m) => Some(m.inner()),
+            Self::Observed(o) => Some(o.inner()),
             Self::Rom(_) => None,
         }
     }
@@ -231,14 +236,28 @@ impl FreeAero {
     fn monitor_sample(&self) -> Option<&MonitorSample> {
         match self {
             Self::Monitored(m) => m.last_sample(),
+            Self::Observed(o) => o.last_sample(),
             _ => None,
         }
     }
 
-    /// Continues with the monitor's model: about the last step's state, with its derivatives.
+    fn monitor_summary(&self) -> Option<MonitorSummary> {
+        match self {
+            Self::Monitored(m) => Some(m.monitor().summary()),
+            Self::Observed(o) => Some(o.summary()),
+            _ => None,
+        }
+    }
+
+    /// Continues with the monitor's model (about the last step's state, with its
+    /// derivatives), or with the observer and its warm lag states.
     fn swap_to_rom(&mut self) {
-        if let Self::Monitored(m) = self {
-            *self = Self::Rom(*m.monitor().rom());
+        match self {
+            Self::Monitored(m) => *self = Self::Rom(ReducedModel::Taylor(*m.monitor().rom())),
+            Self::Observed(o) => {
+                *self = Self::Rom(ReducedModel::Lag(Box::new(o.observer().clone())));
+            }
+            _ => {}
         }
     }
 }
@@ -248,6 +267,7 @@ impl AeroModel for FreeAero {
         match self {
             Self::Cfd(cfd) => cfd.step(kin, dt),
             Self::Monitored(m) => m.step(kin, dt),
+            Self::Observed(o) => o.step(kin, dt),
             Self::Rom(rom) => rom.step(kin, dt),
         }
     }
@@ -256,6 +276,7 @@ impl AeroModel for FreeAero {
         match self {
             Self::Cfd(cfd) => cfd.undo_step(),
             Self::Monitored(m) => m.undo_step(),
+            Self::Observed(o) => o.undo_step(),
             Self::Rom(rom) => rom.undo_step(),
         }
     }
@@ -274,19 +295,10 @@ struct Release {
 impl Release {
     fn new(scenario: &Scenario, free: &FreeResponse) -> Result<Self, DriverError> {
         let section = load_section(scenario, free)?;
-        let state = SectionState {
-            h: free.dynamics.release_plunge,
-            theta: section.rest_angle + free.dynamics.release_pitch_deg.to_radians(),
-            ..SectionState::default()
-        };
+        let state = setup::release_state(scenario, free)?;
         let wind_off = section.wind_off_frequencies();
         let (dt, steps) = release_step_plan(&section, free);
-        // At rest at the release attitude.
-        let kinematics = SectionMotion {
-            state,
-            ..SectionMotion::default()
-        }
-        .kinematics(scenario.flow.mach);
+        let kinematics = setup::release_kinematics(scenario, state);
         Ok(Self {
             section,
             state,
@@ -343,6 +355,7 @@ pub(super) fn run_free(
     bar.finish_and_clear();
     let (cfd, steady_iterations, c0) = (start.model, start.steady_iterations, start.coefficients);
     let disc_for_output = cfd.bdf2().solver().discretisation().clone();
+    let observer = load_observer(scenario, free)?;
     let (aero, derivative_writer) = match start.tangents {
         Some(report) => {
             let first = DerivativeRow::new(
@@ -354,13 +367,22 @@ pub(super) fn run_free(
                 &report,
             );
             let writer = DerivativeWriter::create(&out_dir.join("derivatives.csv"), &[first])?;
-            let monitor = RomMonitor::new(&start_kinematics, c0, &report.derivatives(v));
-            (
-                FreeAero::Monitored(Box::new(Monitored::new(cfd, monitor))),
-                Some(writer),
-            )
+            let aero = match observer {
+                Some(lag) => FreeAero::Observed(Box::new(Observed::new(cfd, lag, &c0))),
+                None => {
+                    let monitor = RomMonitor::new(&start_kinematics, c0, &report.derivatives(v));
+                    FreeAero::Monitored(Box::new(Monitored::new(cfd, monitor)))
+                }
+            };
+            (aero, Some(writer))
         }
-        None => (FreeAero::Cfd(Box::new(cfd)), None),
+        None => match observer {
+            Some(lag) => (
+                FreeAero::Observed(Box::new(Observed::new(cfd, lag, &c0))),
+                None,
+            ),
+            None => (FreeAero::Cfd(Box::new(cfd)), None),
+        },
     };
     let flow = FlowOutput {
         grid,
@@ -385,14 +407,17 @@ pub(super) fn run_free(
 pub(super) fn run_free_rom(
     scenario: &Scenario,
     free: &FreeResponse,
-    rom: Rom,
+    rom: ReducedModel,
     out_dir: &Path,
     options: &RunOptions,
 ) -> Result<FreeSummary, DriverError> {
     let start_clock = Instant::now();
     let release = Release::new(scenario, free)?;
+    // A step of length 0 at the release: the loads there, the states unchanged.
     let c0 = rom
-        .coefficients(&release.kinematics)
+        .clone()
+        .step(&release.kinematics, 0.0)
+        .map(|loads| loads.coefficients)
         .map_err(|error| DriverError::DynamicsInput {
             origin: format!("scenario `{}` [dynamics]", scenario.case.name),
             message: format!("{error:#}"),
@@ -471,7 +496,7 @@ fn fly(
     let v = scenario.flow.mach;
     let (section, dt, steps) = (release.section, release.dt, release.steps);
     let flies_rom_from_start = matches!(aero, FreeAero::Rom(_));
-    let monitoring = matches!(aero, FreeAero::Monitored(_));
+    let monitoring = matches!(aero, FreeAero::Monitored(_) | FreeAero::Observed(_));
     let backend = match free.dynamics.backend {
         PlantBackend::Ode => Backend::Ode,
         PlantBackend::Rapier => Backend::Rapier,
@@ -567,8 +592,8 @@ fn fly(
                 .map_err(|e| csv_error(&monitor_path, e))?;
             w.flush().map_err(|e| io_error(&monitor_path, e))?;
         }
-        if let FreeAero::Monitored(m) = coupling.aero() {
-            monitor_summary = Some(m.monitor().summary());
+        if let Some(summary) = coupling.aero().monitor_summary() {
+            monitor_summary = Some(summary);
         }
         bar.set_position((n + 1) as u64);
         bar.set_message(format!("theta {:.4} deg  Cm {:.6}", r.theta_deg, r.cm));
@@ -596,14 +621,18 @@ fn fly(
     // wind-off period of a CFD run.
     let fastest = release.wind_off.iter().copied().fold(0.0, f64::max);
     let (stability_rom, stability_source) = match coupling.aero() {
-        FreeAero::Rom(rom) if flies_rom_from_start => (Some(*rom), "the model file flown"),
+        FreeAero::Rom(rom) if flies_rom_from_start => (Some(rom.clone()), "the model file flown"),
+        FreeAero::Rom(rom @ ReducedModel::Lag(_)) => (
+            Some(rom.clone()),
+            "the lag model flown after the swap (the model file's)",
+        ),
         FreeAero::Rom(rom) => (
-            Some(*rom),
+            Some(rom.clone()),
             "the reduced-order model flown after the swap (the live derivatives at the swap)",
         ),
         _ => (
             mean_of_last_period(&live_derivatives, 2.0 * PI / fastest).map(|d| {
-                Rom::new(
+                ReducedModel::Taylor(Rom::new(
                     crate::rom::ReferenceState {
                         parameters: crate::sensitivity::non_dimensional_parameters(
                             &release.kinematics,
@@ -611,12 +640,14 @@ fn fly(
                         coefficients: c0,
                     },
                     d,
-                )
+                ))
             }),
             "the mean live derivatives of the last wind-off period",
         ),
     };
-    let stability = stability_rom.map(|rom| linear_stability(&section, &rom, v));
+    let stability = stability_rom
+        .as_ref()
+        .map(|rom| rom.linear_stability(&section, v));
 
     let mut summary = summarise(
         scenario,
@@ -641,6 +672,10 @@ fn fly(
         .as_ref()
         .map(|p| p.display().to_string());
     summary.rom_monitor = monitor_summary;
+    summary.rom_kind = stability_rom
+        .as_ref()
+        .filter(|_| flies_rom_from_start || swap_time.is_some())
+        .map(|rom| rom.kind().to_owned());
     summary.swap_time = swap_time;
     match stability {
         Some(Ok(s)) => {
@@ -756,6 +791,7 @@ fn summarise(
         wall_seconds: start.elapsed().as_secs_f64(),
         aero: "cfd".to_owned(),
         rom_model: None,
+        rom_kind: None,
         rom_monitor: None,
         swap_time: None,
         linear_stability: None,

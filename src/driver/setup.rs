@@ -11,7 +11,8 @@ use std::path::Path;
 
 use crate::cfd_model::CfdModel;
 use crate::checkpoint::{Checkpoint, CheckpointError};
-use crate::dynamics::{RigidBodyModel, Section};
+use crate::dynamics::motion::SectionMotion;
+use crate::dynamics::{RigidBodyModel, Section, SectionState};
 use crate::flow::{Discretisation, FluxScheme, Reconstruction};
 use crate::gas::Gas;
 use crate::geometry::naca::{NacaSection, TrailingEdge};
@@ -21,7 +22,7 @@ use crate::geometry::{Grid, GridError, Metrics};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::maneuver::{ForcedPitch, ForcedPlunge, Maneuver, PrescribedHistory, Ramp};
-use crate::rom::{ModelFile, Rom};
+use crate::rom::{LagRom, ModelError, ModelFile, ReducedModel};
 use crate::scenario::{
     self, AeroChoice, FreeResponse, GridConfig, MotionConfig, Scenario, TimeSpan, Unsteady,
 };
@@ -40,6 +41,7 @@ use super::derivatives;
 pub fn read_inputs(scenario: &Scenario) -> Result<Option<Grid>, DriverError> {
     if let Some(free) = &scenario.free_response {
         load_section(scenario, free)?;
+        load_observer(scenario, free)?;
         if load_rom(scenario, free)?.is_some() {
             return Ok(None);
         }
@@ -334,25 +336,95 @@ pub fn load_section(scenario: &Scenario, free: &FreeResponse) -> Result<Section,
     Ok(section)
 }
 
-/// The reduced-order model of `dynamics.rom_model` for `aero = "rom"` (`None` otherwise),
-/// checked against the scenario: the model's Mach number and pivot must be the scenario's,
-/// and the section's rest angle (the attitude the oscillation is about) must lie within the
-/// model's angle-of-attack range. Errors are input errors naming the model file and key.
-pub fn load_rom(scenario: &Scenario, free: &FreeResponse) -> Result<Option<Rom>, DriverError> {
-    let (AeroChoice::Rom, Some(path)) = (free.dynamics.aero, &free.dynamics.rom_model) else {
+/// The model file of `dynamics.rom_model`, if any, checked against the scenario: the
+/// model's Mach number and pivot must be the scenario's, and the section's rest angle (the
+/// attitude the oscillation is about) must lie within the model's angle-of-attack range.
+fn load_model_file(
+    scenario: &Scenario,
+    free: &FreeResponse,
+) -> Result<Option<(ModelFile, String)>, DriverError> {
+    let Some(path) = &free.dynamics.rom_model else {
         return Ok(None);
     };
+    let origin = path.display().to_string();
     let model = ModelFile::load(path).map_err(DriverError::RomModel)?;
     let section = load_section(scenario, free)?;
     model
         .check_conditions(
-            &path.display().to_string(),
+            &origin,
             scenario.flow.mach,
             scenario.geometry.pivot,
             section.rest_angle.to_degrees(),
         )
         .map_err(DriverError::RomModel)?;
-    Ok(Some(Rom::from_model_file(&model)))
+    Ok(Some((model, origin)))
+}
+
+/// The reduced-order model of `dynamics.rom_model` for `aero = "rom"` (`None` otherwise), of
+/// the kind `dynamics.rom_kind` (default: lag where the file has a `[lag]` table), the lag
+/// model at rest at the release. Errors are input errors naming the model file and key.
+pub fn load_rom(
+    scenario: &Scenario,
+    free: &FreeResponse,
+) -> Result<Option<ReducedModel>, DriverError> {
+    if free.dynamics.aero != AeroChoice::Rom {
+        return Ok(None);
+    }
+    let Some((model, origin)) = load_model_file(scenario, free)? else {
+        return Ok(None);
+    };
+    let kinematics = release_kinematics(scenario, release_state(scenario, free)?);
+    ReducedModel::from_model_file(&model, free.dynamics.rom_kind, &kinematics, &origin)
+        .map(Some)
+        .map_err(DriverError::RomModel)
+}
+
+/// The lag model that observes the CFD (`aero = "cfd"` with `dynamics.rom_model`), at rest
+/// at the release; `None` without a model file. The file must have a `[lag]` table.
+pub fn load_observer(
+    scenario: &Scenario,
+    free: &FreeResponse,
+) -> Result<Option<LagRom>, DriverError> {
+    if free.dynamics.aero != AeroChoice::Cfd {
+        return Ok(None);
+    }
+    let Some((model, origin)) = load_model_file(scenario, free)? else {
+        return Ok(None);
+    };
+    let Some(lag) = model.lag_model() else {
+        return Err(DriverError::RomModel(ModelError::MissingKey {
+            origin,
+            key: "lag".to_owned(),
+            hint: " (a model file beside the CFD runs as a lag-state observer: build it from \
+                   a frequency response)"
+                .to_owned(),
+        }));
+    };
+    let kinematics = release_kinematics(scenario, release_state(scenario, free)?);
+    Ok(Some(LagRom::at_rest(lag, &kinematics)))
+}
+
+/// The section's state at the release: the rest angle plus the release pitch, the release
+/// plunge, at rest.
+pub fn release_state(
+    scenario: &Scenario,
+    free: &FreeResponse,
+) -> Result<SectionState, DriverError> {
+    let section = load_section(scenario, free)?;
+    Ok(SectionState {
+        h: free.dynamics.release_plunge,
+        theta: section.rest_angle + free.dynamics.release_pitch_deg.to_radians(),
+        ..SectionState::default()
+    })
+}
+
+/// The kinematics of the section at rest in `state`.
+pub fn release_kinematics(scenario: &Scenario, state: SectionState) -> Kinematics {
+    SectionMotion {
+        state,
+        ..SectionMotion::default()
+    }
+    .kinematics(scenario.flow.mach)
 }
 
 /// The maneuver of a scenario's `[motion]` table, and for a prescribed history the last time
