@@ -1,4 +1,4 @@
-//! The interface from motion back to aerodynamics (DESIGN.md section 2): given the kinematics
+//! The interface from motion back to aerodynamics (docs/design.md section 2): given the kinematics
 //! at the end of a step, advance and return the loads. The CFD and the reduced-order model
 //! both implement it, so a driver does not know which one it flies with.
 

@@ -1,5 +1,5 @@
 //! The motion of the body frame at one instant: the whole coupling interface from motion to
-//! aerodynamics (DESIGN.md sections 2 and 4).
+//! aerodynamics (docs/design.md sections 2 and 4).
 //!
 //! Body axes: x along the chord towards the trailing edge, y up, origin at the pivot. Angles
 //! and rates in flight-mechanics signs (nose up positive), so the frame's counter-clockwise

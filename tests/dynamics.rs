@@ -1,5 +1,6 @@
 //! Rigid-body dynamics with the aerodynamics off and with a quasi-steady aerodynamic model
-//! (DESIGN.md rung 8, issue 6): both plant backends against the analytic spring-mass-damper
+//! (docs/design.md section 8, rung 8, issue 6): both plant backends against the analytic
+//! spring-mass-damper
 //! (response, frequency, damping, observed order under step refinement), the two
 //! eigenfrequencies of the typical section against its analytic 2-DOF eigenvalues, angular
 //! stops, and the time accuracy of the plant-aerodynamics coupling.

@@ -1,4 +1,5 @@
-//! The frequency-domain tangents (DESIGN.md section 5.1, rung 9) on the coarse NACA 0012 grid
+//! The frequency-domain tangents (docs/design.md section 5.1; section 8, rung 9) on the coarse
+//! NACA 0012 grid
 //! of the tests (48 x 16 cells, far field at 20 chords), M = 0.5, alpha = 2 deg.
 //!
 //! The transfer function of the discrete linearised flow, `H(w) = dC/dU (i w A + J)^-1 ...`,
@@ -205,7 +206,7 @@ fn time_domain_harmonics(
 
 /// With the BDF2 symbol of the time step, the frequency-domain response is the
 /// small-amplitude limit of the periodic state of the time-domain solver at that step
-/// (DESIGN.md section 5.1, check (b)): at alpha1 = 0.01 deg about alpha0 = 5 deg, pitching
+/// (docs/design.md section 5.1, check (b)): at alpha1 = 0.01 deg about alpha0 = 5 deg, pitching
 /// and plunging at k = 0.0814, the first harmonics of Cl and Cm of the third period agree to
 /// 1e-4 in amplitude and 0.005 deg in phase at 32 and 64 steps per period (measured: 1.4e-5
 /// and 4e-4 deg, the start's transient, which after 8 periods leaves 3e-8). Against the

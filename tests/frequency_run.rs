@@ -30,7 +30,7 @@ fn run_coarse(out: &Path, extra: &[&str]) -> Output {
 
 /// A coarse frequency response writes its CSV, plot and summary; the summary holds the steady
 /// derivatives and one entry per k in increasing order, each consistent with the CSV row
-/// (pitch damping = plunge damping + C_q, the separation of DESIGN.md section 5.1).
+/// (pitch damping = plunge damping + C_q, the separation of docs/design.md section 5.1).
 #[test]
 fn frequency_response_run_writes_its_tables() {
     let dir = tempfile::tempdir().unwrap();

@@ -13,7 +13,8 @@ use aerosens::maneuver::{
     ForcedPitch, ForcedPlunge, Maneuver, ManeuverError, PrescribedHistory, Ramp,
 };
 
-/// The reference case of DESIGN.md: M = 0.5, alpha = 5 + 0.2 sin(omega t) deg, k = 0.0814.
+/// The reference case of docs/design.md section 1: M = 0.5, alpha = 5 + 0.2 sin(omega t) deg, k =
+/// 0.0814.
 fn reference_pitch() -> ForcedPitch {
     ForcedPitch::new(0.5, 5.0, 0.2, 0.0814).expect("valid reference case")
 }

@@ -1,4 +1,4 @@
-//! The Euler equations in the moving body frame (DESIGN.md rung 2 and rung 5).
+//! The Euler equations in the moving body frame (docs/design.md section 8, rungs 2 and 5).
 //!
 //! A uniform inertial flow seen from a frame that pitches, plunges and accelerates is the
 //! relative flow `W(t) - omega(t) z x r` with `rho = 1`, `p = p_inf`. On a grid without a

@@ -1,7 +1,8 @@
-//! The tangents against central finite differences of full nonlinear runs (DESIGN.md rung 4),
+//! The tangents against central finite differences of full nonlinear runs (docs/design.md section
+//! 8, rung 4),
 //! on a coarse NACA 0012 grid (48 x 16 cells, far field at 20 chords) at M = 0.5.
 //!
-//! Exact identities of the model (DESIGN.md section 5): a constant offset of alpha or q
+//! Exact identities of the model (docs/design.md section 5): a constant offset of alpha or q
 //! perturbs the flow by exactly `U_alpha` or `U_q`, steady or along a maneuver; a perturbation
 //! of alpha growing like `eps (t - t0)` perturbs it by `U_alphadot + (t - t0) U_alpha`, and
 //! so on. The first two hold for the discrete scheme to the finite-difference error; the
@@ -473,7 +474,8 @@ fn unsteady_tangents_are_the_derivatives_of_the_maneuver() {
     }
 }
 
-/// Validation (DESIGN.md rung 3 for the derivatives): the steady lift slope at M = 0.5,
+/// Validation (docs/design.md section 8, rung 3 for the derivatives): the steady lift slope at M =
+/// 0.5,
 /// alpha = 1.25 deg on the fine grid of the reference family (600 x 200, far field at 50
 /// chords), referenced like the published data (section chord 1.00893, reference length 1),
 /// within 2 % of the slope derived from the published converged lift, 8.24 per radian.

@@ -1,4 +1,5 @@
-//! Temporal order of the time integrators on a forced pitching case (DESIGN.md rung 5):
+//! Temporal order of the time integrators on a forced pitching case (docs/design.md section 8,
+//! rung 5):
 //! NACA 0012 on a coarse grid (far field at 20 chords), M = 0.5, `alpha = 2 + 0.5 sin(omega t)`
 //! deg about the quarter chord at k = 0.3, started from the steady flow at the initial kinematics, integrated over an
 //! eighth of a period.

@@ -85,7 +85,7 @@ fn forced_pitching_becomes_periodic() {
             assert!(lo <= mean && mean <= hi, "{c}_{g}: {lo} {mean} {hi}");
         }
     }
-    // Signs of the thin-airfoil guide (DESIGN.md section 5).
+    // Signs of the thin-airfoil guide (docs/design.md section 5.3).
     let d = |k: &str| s[k].as_f64().unwrap();
     println!(
         "Cl_alpha {:.3}, Cl_q {:.3}, Cm_q {:.3}, Cm_q + Cm_alphadot {:.3}",

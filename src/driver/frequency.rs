@@ -1,5 +1,5 @@
 //! A frequency-response run (`[frequency_response]`): the steady flow of `[flow]`, then the
-//! frequency-domain tangents at every requested reduced frequency (DESIGN.md section 5.1),
+//! frequency-domain tangents at every requested reduced frequency (docs/design.md section 5.1),
 //! the transfer functions of Cl, Cd and Cm for pitching and plunging, their in-phase and
 //! damping derivatives and the derivatives separated at each k, beside the Taylor model of the
 //! steady tangents. Writes `frequency_response.csv`, `frequency_response.png`,

@@ -1,4 +1,5 @@
-//! The method's own verification after a run with sensitivities (DESIGN.md rungs 6 and 7):
+//! The method's own verification after a run with sensitivities (docs/design.md section 8, rungs 6
+//! and 7):
 //! Cl(t) and Cm(t) rebuilt from the derivative histories with each derivative's contribution
 //! (`reconstruction.csv`, `reconstruction.png`), the constant-coefficient linear model of the
 //! last cycle's mean derivatives, and the plunge cross-check.

@@ -1,5 +1,6 @@
 //! The coupling of a structural plant to an aerodynamic model, one time step at a time
-//! (DESIGN.md section 7): predict the motion at `t + dt`, turn it into exact kinematics, advance
+//! (docs/design.md section 7): predict the motion at `t + dt`, turn it into exact kinematics,
+//! advance
 //! the flow, apply its loads, correct the motion; optionally repeat the flow step from the
 //! corrected motion until the motion stops changing.
 //!

@@ -1,4 +1,4 @@
-//! Pitch-plane rigid-body dynamics coupled to the aerodynamics (DESIGN.md section 7): a
+//! Pitch-plane rigid-body dynamics coupled to the aerodynamics (docs/design.md section 7): a
 //! free-to-pitch rig or a pitch-plunge typical section, integrated by one of two plant backends
 //! and coupled every time step to an [`AeroModel`](crate::aero_model::AeroModel).
 //!

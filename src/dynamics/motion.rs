@@ -1,5 +1,5 @@
 //! From the section's motion to the flow's [`Kinematics`], and from the flow's coefficients
-//! back to the loads on the section (DESIGN.md sections 3, 4 and 7).
+//! back to the loads on the section (docs/design.md sections 3, 4 and 7).
 //!
 //! The section flies to the left (towards `-x`) at the constant speed `V_inf` while its pivot
 //! plunges at `h_dot` (positive up). In inertial axes the undisturbed air moves past the pivot

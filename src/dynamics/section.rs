@@ -1,4 +1,4 @@
-//! The equations of motion of a rigid section in the pitch plane, in solver units (DESIGN.md
+//! The equations of motion of a rigid section in the pitch plane, in solver units (docs/design.md
 //! section 7): the one set of equations both plant backends integrate, and from which the
 //! coupling takes the accelerations that enter the flow's kinematics.
 //!

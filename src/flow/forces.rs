@@ -1,5 +1,5 @@
 //! The force integral: force and moment coefficients and surface pressure from the wall
-//! pressure, in the conventions of DESIGN.md section 3, written once for any [`Real`] scalar.
+//! pressure, in the conventions of docs/design.md section 3, written once for any [`Real`] scalar.
 //!
 //! `F = -sum (p_w - p_inf) n ds` over the wall faces (n out of the body), `Cl = F . n_L / q_inf`,
 //! `Cd = F . w / q_inf` with `w = (cos a, sin a)`, `n_L = (-sin a, cos a)`, and

@@ -4,7 +4,7 @@
 //! `area_c dU_c/dt = -R_c`. Evaluated with `f64` it drives the flow; evaluated with a dual
 //! number it gives the exact tangent of the discrete scheme.
 //!
-//! The equations are those of the frame fixed to the moving body (DESIGN.md section 4): the
+//! The equations are those of the frame fixed to the moving body (docs/design.md section 4): the
 //! velocities are relative to the frame, the far field sees the local relative wind
 //! `W - omega z x r`, and each cell carries the non-inertial source terms of its centroid
 //! (Coriolis, centrifugal, angular and linear acceleration of the frame), so a uniform
@@ -505,7 +505,7 @@ impl<T: Real> FrameTerms<T> {
     }
 
     /// Source of `dU/dt` at a point `r` from the origin for the primitive state `w`
-    /// (DESIGN.md section 4): the fictitious forces per volume are `-rho a_f` with
+    /// (docs/design.md section 4): the fictitious forces per volume are `-rho a_f` with
     /// `a_f = a0 + omega_dot z x r + 2 omega z x u - omega^2 r`, and only the non-Coriolis part
     /// does work.
     #[inline]

@@ -134,7 +134,7 @@ impl Maneuver for ForcedPitch {
 
 /// Pure plunge at constant speed and attitude: the [`Sinusoid`] law with `q = q_dot = 0`,
 /// `V_dot = 0`. The flight path turns at `-alpha_dot`, so the frame origin accelerates by
-/// `a0 = -V alpha_dot n_L` (DESIGN.md section 4).
+/// `a0 = -V alpha_dot n_L` (docs/design.md section 4).
 ///
 /// A classical heave `h(t)` at constant horizontal speed `U` gives
 /// `tan(alpha - alpha0) = -h_dot / U` and a speed `V = U / cos(alpha - alpha0)` that varies by

@@ -1,4 +1,4 @@
-//! Prescribed maneuvers: motion laws `t -> Kinematics` (DESIGN.md sections 3 and 4).
+//! Prescribed maneuvers: motion laws `t -> Kinematics` (docs/design.md sections 3 and 4).
 //!
 //! A [`Maneuver`] gives the [`Kinematics`] of the body frame at any time `t` (units `c / a_inf`,
 //! `t = 0` the start of the maneuver). Angles are in radians inside the laws; constructors take

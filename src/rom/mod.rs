@@ -1,11 +1,11 @@
-//! The reduced-order aerodynamic model (DESIGN.md section 6): Cl, Cd and Cm linear in the five
+//! The reduced-order aerodynamic model (docs/design.md section 6): Cl, Cd and Cm linear in the five
 //! motion parameters about a reference state,
 //!
 //! ```text
 //! C = C_ref + sum_g C_g (g^ - g^_ref),   g^ in (alpha, alpha_dot^, alpha_ddot^, q^, q_dot^)
 //! ```
 //!
-//! with the derivatives `C_g` per radian and per non-dimensional rate (DESIGN.md section 3,
+//! with the derivatives `C_g` per radian and per non-dimensional rate (docs/design.md section 3,
 //! chord 1): `alpha_dot^ = alpha_dot c / (2V)`, `q^ = q c / (2V)`,
 //! `alpha_ddot^ = alpha_ddot (c / (2V))^2`, `q_dot^ = q_dot (c / (2V))^2`.
 //!

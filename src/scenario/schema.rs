@@ -349,7 +349,7 @@ impl fmt::Display for Reconstruction {
 }
 
 /// `[sensitivities]`: the tangent equations for the five motion parameters, which give the
-/// stability derivatives (DESIGN.md sections 5 and 6). Off, they cost nothing.
+/// stability derivatives (docs/design.md sections 5 and 6). Off, they cost nothing.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensitivityConfig {
@@ -368,7 +368,7 @@ pub struct SensitivityConfig {
     pub max_cycles: usize,
     /// After a forced pitching run, also run the pure plunge with the same angle-of-attack law
     /// (q = 0) and predict its Cl(t), Cm(t) from the pitching run's derivatives: the check that
-    /// `alpha_dot` and `q` are separated (DESIGN.md rung 7); default `false`. Needs
+    /// `alpha_dot` and `q` are separated (docs/design.md section 8, rung 7); default `false`. Needs
     /// `[motion] kind = "pitch"` with `periods` and `steps_per_period`.
     pub plunge_cross_check: bool,
 }
@@ -467,7 +467,7 @@ impl MotionConfig {
 }
 
 /// A harmonic angle-of-attack law `alpha(t) = alpha0 + alpha1 sin(omega t)` with
-/// `omega = 2 V k / c` (DESIGN.md section 1; c = 1, V = `flow.mach`, t in `c / a_inf`).
+/// `omega = 2 V k / c` (docs/design.md section 1; c = 1, V = `flow.mach`, t in `c / a_inf`).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HarmonicMotion {
@@ -673,7 +673,7 @@ impl Default for TimeTable {
 }
 
 /// `[frequency_response]`: the linear response of the loads to harmonic pitching and plunging
-/// about the steady state of `[flow]`, solved in the frequency domain (DESIGN.md section 5.1).
+/// about the steady state of `[flow]`, solved in the frequency domain (docs/design.md section 5.1).
 /// It excludes `[motion]` and `[dynamics]`: it linearises about the steady flow.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]

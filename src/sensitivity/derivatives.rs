@@ -1,4 +1,4 @@
-//! Stability derivatives in the flight-mechanics convention of DESIGN.md section 3.
+//! Stability derivatives in the flight-mechanics convention of docs/design.md section 3.
 //!
 //! The tangents give `dC/dg` in solver units (per radian, per `a_inf / c` for rates). Users
 //! see them per radian and per non-dimensional rate: `q^ = q c / (2V)`,
@@ -62,7 +62,7 @@ impl Parameter {
     }
 
     /// The parameter that makes it dynamic, whose tangent enters this one's equation as the
-    /// lag term `- U_{g-1}` (DESIGN.md section 5).
+    /// lag term `- U_{g-1}` (docs/design.md section 5).
     pub fn lag(self) -> Option<Parameter> {
         match self {
             Parameter::Alpha | Parameter::Q => None,
@@ -127,7 +127,7 @@ impl StabilityDerivatives {
     }
 }
 
-/// The loose theory guide of DESIGN.md section 5 for a quarter-chord pivot: thin airfoil,
+/// The loose theory guide of docs/design.md section 5.3 for a quarter-chord pivot: thin airfoil,
 /// incompressible, with the Prandtl-Glauert factor `1 / sqrt(1 - M^2)` on the circulatory
 /// `Cl_alpha = Cl_q = 2 pi`; apparent mass `Cl_alphadot = pi`, `Cl_qdot = pi / 2`;
 /// `Cm_q = Cm_alphadot = -pi / 4`, `Cm_qdot = -3 pi / 16`, `Cm_alpha = 0`. `None` where the

@@ -1,5 +1,5 @@
-//! Frequency-domain (linear frequency domain, LFD) tangents of the discrete flow, DESIGN.md
-//! section 5.1 (docs/design.md in the repository).
+//! Frequency-domain (linear frequency domain, LFD) tangents of the discrete flow, docs/design.md
+//! section 5.1.
 //!
 //! Linearised about a converged steady state `U0` at steady kinematics `p0` (residual
 //! convention `area dU/dt = -R(U; p)`, `A = diag(area)`, `J = dR/dU`, `R_g = dR/dp_g`), a

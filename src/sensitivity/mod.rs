@@ -1,5 +1,5 @@
 //! Sensitivities of the flow to the five motion parameters and the stability derivatives they
-//! give (DESIGN.md sections 5 and 6): in the time domain ([`tangent`]) and in the frequency
+//! give (docs/design.md sections 5 and 6): in the time domain ([`tangent`]) and in the frequency
 //! domain ([`frequency`], with the transfer functions of the loads in [`transfer`]).
 
 pub mod derivatives;

@@ -1,4 +1,4 @@
-//! Force histories rebuilt from the derivative histories (DESIGN.md section 6, the source
+//! Force histories rebuilt from the derivative histories (docs/design.md section 6, the source
 //! paper's Eqs. 22 and 23), and the agreement measure the verification reports.
 //!
 //! Along a maneuver, with the non-dimensional parameters `p = (alpha, alpha_dot^,

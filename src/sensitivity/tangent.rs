@@ -1,5 +1,5 @@
 //! The tangent (sensitivity) equations of the discrete flow for the five motion parameters,
-//! DESIGN.md section 5, in the residual's sign convention `area dU/dt = -R(U; p)`:
+//! docs/design.md section 5, in the residual's sign convention `area dU/dt = -R(U; p)`:
 //!
 //! ```text
 //! area (dU_g/dt + U_lag(g)) + dR/dU U_g + dR/dp_g = 0

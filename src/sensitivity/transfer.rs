@@ -1,5 +1,5 @@
 //! Transfer functions of the loads and the dynamic derivatives at a reduced frequency, from
-//! the frequency-domain tangents (DESIGN.md section 5.1; docs/design.md).
+//! the frequency-domain tangents (docs/design.md section 5.1).
 //!
 //! Non-dimensional throughout: reduced frequency `k = w c / (2V)`, rates per `c / (2V)`,
 //! `q^ = q c / (2V)`. With `C_hat_g` per unit parameter in solver units (chord 1):
