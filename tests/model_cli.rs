@@ -212,3 +212,57 @@ fn lag_model_is_built_from_a_frequency_response_folder() {
     let refused = aerosens(&["model", "show", bad_path.to_str().unwrap()]);
     assert_bad_input(&refused, &["bad.toml", "lag.cl.alpha.poles", "> 0"]);
 }
+
+/// The lag model fitted to the reference grid's frequency response (tests/fixtures/lfd_reference)
+/// is well conditioned: in every coefficient and input the residues add up to no more than 100
+/// times the largest sample (an unguarded fit of 6 nearly coincident roots had residues of
+/// 1e10 cancelling one another), and it holds the samples to 1.5 %.
+#[test]
+fn lag_model_of_the_reference_frequency_response_is_well_conditioned() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/lfd_reference");
+    let out = dir.path().join("reference.toml");
+    let built = aerosens(&[
+        "model",
+        "build",
+        run,
+        "--out",
+        out.to_str().unwrap(),
+        "--pivot",
+        "0.25,0",
+    ]);
+    assert!(built.status.success(), "{built:?}");
+    let model: toml::Table = std::fs::read_to_string(&out).unwrap().parse().unwrap();
+    let mut reader = csv::Reader::from_path(format!("{run}/frequency_response.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    for c in ["cl", "cd", "cm"] {
+        for u in ["alpha", "q"] {
+            let column = |part: &str| {
+                let name = format!("h_{u}_{c}_{part}");
+                let i = header.iter().position(|h| h == name).unwrap();
+                rows.iter().map(move |r| r[i].parse::<f64>().unwrap())
+            };
+            let size = column("re")
+                .zip(column("im"))
+                .map(|(re, im)| re.hypot(im))
+                .fold(0.0, f64::max);
+            let fit = model["lag"][c][u].as_table().unwrap();
+            let residues: f64 = fit["residues"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| r.as_float().unwrap().abs())
+                .sum();
+            let error = fit["fit_error"].as_float().unwrap();
+            println!(
+                "{c}.{u}: sum |r| = {residues:.3}, largest |H| = {size:.3}, error {error:.2e}"
+            );
+            assert!(
+                residues <= 100.0 * size,
+                "{c}.{u}: {residues} against {size}"
+            );
+            assert!(error < 1.5e-2, "{c}.{u}: fit error {error}");
+        }
+    }
+}

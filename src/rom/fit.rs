@@ -20,7 +20,11 @@
 //!
 //! Error: the relative RMS over the band, `e = sqrt(sum_m |H_fit - H_m|^2 / sum_m |H_m|^2)`.
 //! Lag count: the smallest count in `[min_lags, max_lags]` with `e <= tolerance`; if none
-//! reaches it, the count with the smallest `e` (the fewest on a tie).
+//! reaches it, the count with the smallest `e` (the fewest on a tie). Only well-conditioned
+//! fits are chosen: each lag term `r s / (s + b)` is at most `|r|` in size, so residues whose
+//! magnitudes add up to far more than the function itself ([`CANCELLATION_LIMIT`] times its
+//! largest sample) cancel one another: nearly coincident roots fitted to the samples' noise,
+//! which a time integration of the states would amplify. The one-lag fit is always admitted.
 
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -438,6 +442,10 @@ pub fn fit_with_lags(
     fit_transfer_function(samples, a0, &settings).map(|report| report.chosen)
 }
 
+/// How far the residues of a chosen fit may add up beyond the largest sample, `sum |r_j| <=
+/// CANCELLATION_LIMIT max |H_m|`.
+pub const CANCELLATION_LIMIT: f64 = 100.0;
+
 /// Fits `samples` about the steady value `a0` with each lag count of `settings` and chooses
 /// one by the error criterion of the module docs.
 pub fn fit_transfer_function(
@@ -474,6 +482,12 @@ pub fn fit_transfer_function(
         .iter()
         .map(|f| (f.function.poles.len(), f.relative_rms))
         .collect();
+    let size = samples.iter().map(|m| m.h.norm()).fold(0.0, f64::max);
+    let first = fits[0].function.poles.len();
+    fits.retain(|f| {
+        let residues: f64 = f.function.residues.iter().map(|r| r.abs()).sum();
+        f.function.poles.len() == first || residues <= CANCELLATION_LIMIT * size
+    });
     let chosen = match fits
         .iter()
         .position(|f| f.relative_rms <= settings.tolerance)
