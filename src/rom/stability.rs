@@ -203,28 +203,13 @@ pub fn linear_stability(
             )
         }
     };
-    let mut modes = Vec::new();
-    let mut real_eigenvalues = Vec::new();
-    for (re, im) in roots(&characteristic, scale)? {
-        if im.abs() <= 1e-9 * re.hypot(im).max(scale) {
-            real_eigenvalues.push(re);
-        } else if im > 0.0 {
-            let frequency = re.hypot(im);
-            modes.push(LinearMode {
-                frequency,
-                reduced_frequency: frequency * b,
-                damping_ratio: -re / frequency,
-            });
-        }
-    }
-    modes.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
-    real_eigenvalues.sort_by(f64::total_cmp);
-    Ok(LinearStability {
-        equilibrium_theta_deg: theta_e.to_degrees(),
-        equilibrium_h: h_e,
-        modes,
-        real_eigenvalues,
-    })
+    Ok(classify(
+        roots(&characteristic, scale)?,
+        scale,
+        b,
+        theta_e,
+        h_e,
+    ))
 }
 
 /// The equilibrium of `section` at speed `v` under a model that is linear in theta with the
@@ -380,6 +365,19 @@ pub fn linear_stability_lag(
         .fold(fastest_lag, f64::max);
     let eigenvalues = descriptor_eigenvalues(&e, &a, scale)?;
     let b = 1.0 / (2.0 * v);
+    Ok(classify(eigenvalues, scale, b, theta_e, h_e))
+}
+
+/// The linear stability of eigenvalues `(re, im)` about the equilibrium `(theta_e, h_e)`: the
+/// complex pairs as modes (frequency, reduced frequency with semi-chord `b`, damping ratio),
+/// ascending, and the real eigenvalues (imaginary part below 1e-9 of `scale`), ascending.
+fn classify(
+    eigenvalues: impl IntoIterator<Item = (f64, f64)>,
+    scale: f64,
+    b: f64,
+    theta_e: f64,
+    h_e: f64,
+) -> LinearStability {
     let mut modes = Vec::new();
     let mut real_eigenvalues = Vec::new();
     for (re, im) in eigenvalues {
@@ -396,12 +394,12 @@ pub fn linear_stability_lag(
     }
     modes.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
     real_eigenvalues.sort_by(f64::total_cmp);
-    Ok(LinearStability {
+    LinearStability {
         equilibrium_theta_deg: theta_e.to_degrees(),
         equilibrium_h: h_e,
         modes,
         real_eigenvalues,
-    })
+    }
 }
 
 /// The finite eigenvalues `(re, im)` of `E z' = A z` by shift and invert (module docs);
