@@ -5,13 +5,15 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use aerosens::driver::{self, DriverError, RunOptions, setup};
+use aerosens::driver::{self, DriverError, RunOptions, replay, setup};
 use aerosens::export::jsbsim::{self, WingGeometry};
 use aerosens::fmi::package::{self, PackageError};
 use aerosens::geometry::plot3d::write_plot3d;
 use aerosens::geometry::quality::GridQuality;
 use aerosens::rom::{BuildOptions, FitSettings, FlutterSweep, ModelError, ModelFile};
-use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario, ScenarioError};
+use aerosens::scenario::{
+    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, RomKind, Scenario, ScenarioError,
+};
 use clap::{Args, Parser, Subcommand};
 
 /// Static and dynamic stability derivatives of an airfoil section from the Euler equations.
@@ -131,6 +133,31 @@ enum ModelCommand {
         /// Model file (TOML).
         model: PathBuf,
     },
+    /// Fly a model file along the motion of a recorded CFD history (a time-accurate run's
+    /// `history.csv`) and compare its loads with the CFD's: `replay.csv`, `replay.json`,
+    /// `replay.png`.
+    Replay {
+        /// Model file (TOML).
+        model: PathBuf,
+        /// The CFD history (columns t, alpha_deg, alpha_dot, q, cl, cd, cm).
+        #[arg(long, value_name = "FILE")]
+        history: PathBuf,
+        /// Output folder.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// `lag` or `taylor` [default: the lag model where the file has one].
+        #[arg(long, value_name = "KIND", value_parser = parse_rom_kind)]
+        rom_kind: Option<RomKind>,
+    },
+}
+
+/// `lag` or `taylor`.
+fn parse_rom_kind(text: &str) -> Result<RomKind, String> {
+    match text {
+        "lag" => Ok(RomKind::Lag),
+        "taylor" => Ok(RomKind::Taylor),
+        _ => Err(format!("`{text}`: expected `lag` or `taylor`")),
+    }
 }
 
 /// `LO,HI` as two finite numbers.
@@ -392,6 +419,37 @@ fn model_command(action: ModelCommand) -> Result<(), Failure> {
             let mut stdout = io::stdout().lock();
             writeln!(stdout, "{model}")?;
             writeln!(stdout, "model written to {}", out.display())?;
+            Ok(())
+        }
+        ModelCommand::Replay {
+            model,
+            history,
+            out,
+            rom_kind,
+        } => {
+            let summary = replay::replay(&model, rom_kind, &history, &out, true).map_err(
+                |error| match error.is_input_error() {
+                    true => Failure::Input(error.to_string()),
+                    false => Failure::Runtime(error.into()),
+                },
+            )?;
+            let e = &summary.error;
+            let pct = |x: Option<f64>| x.map_or("-".to_owned(), |p| format!("{p:.2} %"));
+            let mut stdout = io::stdout().lock();
+            writeln!(
+                stdout,
+                "{} model along {} ({} steps): RMS error Cl {}, Cd {}, Cm {} of the CFD \
+                 peak-to-peak (largest Cl {}, Cm {})",
+                summary.rom_kind,
+                history.display(),
+                e.steps,
+                pct(e.cl.rms_pct),
+                pct(e.cd.rms_pct),
+                pct(e.cm.rms_pct),
+                pct(e.cl.max_pct),
+                pct(e.cm.max_pct),
+            )?;
+            writeln!(stdout, "results written to {}", out.display())?;
             Ok(())
         }
         ModelCommand::Show { model: path } => {

@@ -200,3 +200,39 @@ fn published_lift_is_approached_on_fine_grids() {
     assert!(((cls[1] - PUBLISHED) / PUBLISHED).abs() < 0.01);
     assert!(((extrapolated - PUBLISHED) / PUBLISHED).abs() < 0.01);
 }
+
+/// A Newton step with one Krylov vector cannot converge the coarse case (its residual falls
+/// 3.3 orders and stays there): the iteration stops as stalled 50 iterations after its last
+/// gain of 0.1 orders, naming the linear solve, instead of running to the iteration limit.
+/// With two vectors the same case converges, so the rule does not stop slow progress.
+#[test]
+fn a_stalled_steady_iteration_stops_and_says_why() {
+    use aerosens::time::Stop;
+    let solve = |krylov: usize| {
+        let s = scenario(&[
+            "grid.ni=48",
+            "grid.nj=16",
+            "flow.alpha_deg=5.0",
+            &format!("solver.krylov_dimension={krylov}"),
+        ]);
+        let grid = build_grid(&s).expect("grid");
+        let fs = Kinematics::steady(s.flow.mach, s.flow.alpha_deg.to_radians());
+        let mut solver =
+            SteadySolver::new(build_discretisation(&s, &grid), fs, steady_settings(&s));
+        solver.converge(|_| {}).expect("no divergence")
+    };
+    let stalled = solve(1);
+    let Stop::Stalled {
+        since,
+        best_drop_orders,
+        krylov_capped,
+    } = stalled.stop
+    else {
+        panic!("expected a stall, got {:?}", stalled.stop);
+    };
+    assert_eq!(stalled.last.iteration, since + 50);
+    assert!(best_drop_orders < 5.0, "{best_drop_orders}");
+    assert!(krylov_capped);
+    assert!(stalled.shortfall().contains("solver.krylov_dimension"));
+    assert!(solve(2).converged());
+}

@@ -17,7 +17,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::derivatives::{DerivativeRow, DerivativeWriter};
-use super::setup::{self, load_observer, load_section, release_step_plan};
+use super::setup::{self, SteadyStart, load_observer, load_section, release_step_plan};
 use super::stability::{FLUTTER_SWEEP, flutter_of, mean_of_last_period};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use crate::aero_model::{AeroLoads, AeroModel};
@@ -110,8 +110,9 @@ pub struct FreeSummary {
     pub fit_error: Option<String>,
     /// Structural energy at the end over that at the release.
     pub energy_ratio: f64,
-    /// Steady-start iterations.
-    pub steady_iterations: usize,
+    /// How the steady start ended (none on resume or without CFD).
+    #[serde(flatten)]
+    pub steady_start: Option<SteadyStart>,
     /// Mean inner (pseudo-time) iterations per flow step.
     pub mean_inner_iterations: f64,
     /// Smallest inner residual drop of any flow step, orders.
@@ -346,14 +347,14 @@ pub(super) fn run_free(
             inner_drop_orders: free.time.inner_drop_orders,
         },
         scenario.sensitivities.settings(),
-        |report| bar.set_position(report.iteration as u64),
+        setup::show_residual(&bar),
     )
     .map_err(|error| DriverError::Diverged {
         error,
         history: None,
     })?;
     bar.finish_and_clear();
-    let (cfd, steady_iterations, c0) = (start.model, start.steady_iterations, start.coefficients);
+    let (cfd, steady_start, c0) = (start.model, Some(start.steady), start.coefficients);
     let disc_for_output = cfd.bdf2().solver().discretisation().clone();
     let observer = load_observer(scenario, free)?;
     let (aero, derivative_writer) = match start.tangents {
@@ -395,7 +396,7 @@ pub(super) fn run_free(
         &release,
         aero,
         c0,
-        steady_iterations,
+        steady_start,
         Some(flow),
         out_dir,
         options,
@@ -428,7 +429,7 @@ pub(super) fn run_free_rom(
         &release,
         FreeAero::Rom(rom),
         c0,
-        0,
+        None,
         None,
         out_dir,
         options,
@@ -487,7 +488,7 @@ fn fly(
     release: &Release,
     aero: FreeAero,
     c0: ForceCoefficients<f64>,
-    steady_iterations: usize,
+    steady_start: Option<SteadyStart>,
     mut flow: Option<FlowOutput>,
     out_dir: &Path,
     options: &RunOptions,
@@ -656,7 +657,7 @@ fn fly(
         &release.wind_off,
         dt,
         &rows,
-        steady_iterations,
+        steady_start,
         start_clock,
         section.plunge.is_some(),
     );
@@ -733,7 +734,7 @@ fn summarise(
     wind_off: &[f64],
     dt: f64,
     rows: &[ResponseRow],
-    steady_iterations: usize,
+    steady_start: Option<SteadyStart>,
     start: Instant,
     plunging: bool,
 ) -> FreeSummary {
@@ -784,7 +785,7 @@ fn summarise(
         fit_residual_rms_deg: fit.as_ref().ok().map(|f| f.residual_rms),
         fit_error: fit.as_ref().err().map(|e| e.to_string()),
         energy_ratio: last.energy / rows[0].energy,
-        steady_iterations,
+        steady_start,
         mean_inner_iterations: mean(&|r| r.inner_iterations as f64),
         min_inner_drop_orders: if min_drop.is_finite() { min_drop } else { 0.0 },
         mean_sub_iterations: mean(&|r| r.sub_iterations as f64),

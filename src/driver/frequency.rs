@@ -222,12 +222,11 @@ pub fn steady_base(
 ) -> Result<SteadyBase, DriverError> {
     let kin = Kinematics::steady(scenario.flow.mach, alpha_deg.to_radians());
     let mut solver = SteadySolver::new(disc, kin, steady_settings(scenario));
-    let (reports, _) = converge_steady(scenario, &mut solver, out_dir, options)?;
-    let last = reports.last();
+    let (reports, convergence, _) = converge_steady(scenario, &mut solver, out_dir, options)?;
     Ok(SteadyBase {
         iterations: reports.len(),
-        drop_orders: last.map_or(0.0, |r| r.drop_orders),
-        converged: last.is_some_and(|r| solver.converged(r)),
+        drop_orders: convergence.last.drop_orders,
+        converged: convergence.converged(),
         solver,
     })
 }

@@ -5,6 +5,7 @@
 pub mod derivatives;
 pub mod free;
 pub mod frequency;
+pub mod replay;
 pub mod setup;
 pub mod stability;
 pub mod unsteady;
@@ -30,7 +31,7 @@ use crate::output::vtk::write_structured_grid;
 use crate::scenario::Scenario;
 use crate::sensitivity::TangentSolver;
 use crate::sensitivity::tangent::zero_tangents;
-use crate::time::{ConvergeError, IterationReport, SolverError, SteadySolver};
+use crate::time::{ConvergeError, Convergence, IterationReport, SolverError, SteadySolver, Stop};
 pub use free::FreeSummary;
 pub use frequency::FrequencySummary;
 pub use setup::{CfdStart, build_discretisation, build_grid, start_cfd, steady_settings};
@@ -49,7 +50,7 @@ pub struct RunOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunSummary {
     /// A steady run.
-    Steady(SteadySummary),
+    Steady(Box<SteadySummary>),
     /// An unsteady run.
     Unsteady(Box<UnsteadySummary>),
     /// A free response.
@@ -71,7 +72,9 @@ impl RunSummary {
                     s.cm,
                     s.iterations,
                     s.residual_drop_orders,
-                    if s.converged { "" } else { ", NOT converged" },
+                    s.convergence_note
+                        .as_ref()
+                        .map_or_else(String::new, |note| format!(", {note}")),
                     s.wall_seconds
                 ) + &steady_derivative_line(s)
             }
@@ -161,6 +164,13 @@ pub struct SteadySummary {
     pub iterations: usize,
     /// Whether the requested residual drop was reached.
     pub converged: bool,
+    /// When the residual stalled: the last iteration that gained 0.1 orders.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stalled_since_iteration: Option<usize>,
+    /// When not converged: why, in one phrase (stalled or at the iteration limit, and what
+    /// to change).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub convergence_note: Option<String>,
     /// Wall-clock time of the iterations, seconds.
     pub wall_seconds: f64,
     /// With sensitivities on: the steady tangent solve's wall-clock time, seconds.
@@ -408,7 +418,8 @@ pub fn run(
         (None, None) => match &scenario.frequency_response {
             Some(config) => frequency::run_frequency(scenario, config, &grid, out_dir, options)
                 .map(|s| RunSummary::Frequency(Box::new(s))),
-            None => run_steady(scenario, &grid, out_dir, options).map(RunSummary::Steady),
+            None => run_steady(scenario, &grid, out_dir, options)
+                .map(|s| RunSummary::Steady(Box::new(s))),
         },
         (Some(unsteady), _) => {
             let disc = build_discretisation(scenario, &grid);
@@ -495,16 +506,16 @@ pub(crate) fn write_field(
     )
 }
 
-/// Iterates `solver` to convergence or its iteration limit, writing `history.csv` into
-/// `out_dir` as it goes and showing the residual on a progress bar; returns the iterations'
-/// reports and the wall-clock seconds. A divergence leaves the history (and `steady.png`)
+/// Iterates `solver` to convergence, a stall or its iteration limit, writing `history.csv`
+/// into `out_dir` as it goes and showing the residual on a progress bar; returns the
+/// iterations' reports, how the iteration ended and the wall-clock seconds. A divergence leaves the history (and `steady.png`)
 /// and is an error.
 pub(crate) fn converge_steady(
     scenario: &Scenario,
     solver: &mut SteadySolver,
     out_dir: &Path,
     options: &RunOptions,
-) -> Result<(Vec<IterationReport>, f64), DriverError> {
+) -> Result<(Vec<IterationReport>, Convergence, f64), DriverError> {
     let max_iterations = solver.settings().max_iterations;
     let history_path = out_dir.join("history.csv");
     let mut history =
@@ -533,19 +544,18 @@ pub(crate) fn converge_steady(
     let wall_seconds = start.elapsed().as_secs_f64();
 
     match converged {
-        Err(ConvergeError::Observer(error)) => return Err(error.into()),
+        Err(ConvergeError::Observer(error)) => Err(error.into()),
         Err(ConvergeError::Solver(error)) => {
             if scenario.output.plots {
                 plot_convergence(out_dir, &reports, None)?;
             }
-            return Err(DriverError::Diverged {
+            Err(DriverError::Diverged {
                 error,
                 history: Some(history_path),
-            });
+            })
         }
-        Ok(_) => {}
+        Ok(convergence) => Ok((reports, convergence, wall_seconds)),
     }
-    Ok((reports, wall_seconds))
 }
 
 fn run_steady(
@@ -558,7 +568,8 @@ fn run_steady(
     let settings = steady_settings(scenario);
     let kinematics = Kinematics::steady(scenario.flow.mach, scenario.flow.alpha_deg.to_radians());
     let mut solver = SteadySolver::new(disc, kinematics, settings);
-    let (reports, wall_seconds) = converge_steady(scenario, &mut solver, out_dir, options)?;
+    let (reports, convergence, wall_seconds) =
+        converge_steady(scenario, &mut solver, out_dir, options)?;
 
     let last = reports.last().copied();
     let coefficients = last.map_or(ForceCoefficients::default(), |r| r.coefficients);
@@ -591,7 +602,12 @@ fn run_steady(
         cm: coefficients.cm,
         residual_drop_orders: last.map_or(0.0, |r| r.drop_orders),
         iterations: reports.len(),
-        converged: last.is_some_and(|r| solver.converged(&r)),
+        converged: convergence.converged(),
+        stalled_since_iteration: match convergence.stop {
+            Stop::Stalled { since, .. } => Some(since),
+            _ => None,
+        },
+        convergence_note: (!convergence.converged()).then(|| convergence.shortfall()),
         wall_seconds,
         tangent_seconds: tangents.as_ref().map(|(_, s)| *s),
         tangent_krylov_iterations: tangents.as_ref().map(|(r, _)| r.krylov_iterations),

@@ -9,6 +9,9 @@ use std::f64::consts::PI;
 use std::io;
 use std::path::Path;
 
+use indicatif::ProgressBar;
+use serde::Serialize;
+
 use crate::cfd_model::CfdModel;
 use crate::checkpoint::{Checkpoint, CheckpointError};
 use crate::dynamics::motion::SectionMotion;
@@ -28,7 +31,8 @@ use crate::scenario::{
 };
 use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver};
 use crate::time::{
-    DualTimeSettings, IterationReport, Sensitivities, SolverError, SteadySettings, SteadySolver,
+    Convergence, DualTimeSettings, IterationReport, Sensitivities, SolverError, SteadySettings,
+    SteadySolver,
 };
 
 use super::DriverError;
@@ -233,6 +237,7 @@ pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
         cfl_growth: s.cfl_growth,
         max_iterations: s.max_iterations,
         residual_drop_orders: s.residual_drop_orders,
+        stall_iterations: s.stall_iterations,
         first_order_iterations: s.first_order_iterations,
         krylov_dimension: s.krylov_dimension,
         preconditioner: match s.preconditioner {
@@ -248,13 +253,47 @@ pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
     }
 }
 
+/// How the steady start of a time-accurate run ended (keys of its `summary.json`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SteadyStart {
+    /// Iterations run.
+    pub steady_iterations: usize,
+    /// Orders the density residual dropped.
+    pub steady_start_drop_orders: f64,
+    /// Whether the drop reached `solver.residual_drop_orders` (else it stalled or hit the
+    /// iteration limit, and the run started from that state).
+    pub steady_start_converged: bool,
+}
+
+impl From<Convergence> for SteadyStart {
+    fn from(c: Convergence) -> Self {
+        Self {
+            steady_iterations: c.last.iteration,
+            steady_start_drop_orders: c.last.drop_orders,
+            steady_start_converged: c.converged(),
+        }
+    }
+}
+
+/// Shows a steady iteration's residual on `bar`: the steady start of a long run can take
+/// minutes on a fine grid.
+pub fn show_residual(bar: &ProgressBar) -> impl FnMut(&IterationReport) + '_ {
+    |report| {
+        bar.set_position(report.iteration as u64);
+        bar.set_message(format!(
+            "residual {:.2e} (-{:.2} orders)  Cl {:.6}",
+            report.residual[0], report.drop_orders, report.coefficients.cl
+        ));
+    }
+}
+
 /// The CFD of a time-accurate run at its start: the steady flow at the start kinematics,
 /// converged, ready to step, carrying its steady tangents when sensitivities are on.
 pub struct CfdStart {
     /// The flow behind the [`AeroModel`](crate::aero_model::AeroModel) interface.
     pub model: CfdModel,
-    /// Steady iterations run.
-    pub steady_iterations: usize,
+    /// How the steady iteration ended.
+    pub steady: SteadyStart,
     /// Cl, Cd, Cm of the converged steady flow.
     pub coefficients: ForceCoefficients<f64>,
     /// The steady tangent solve, when sensitivities are on: the derivatives at the start.
@@ -273,7 +312,7 @@ pub fn start_cfd(
     mut on_iteration: impl FnMut(&IterationReport),
 ) -> Result<CfdStart, SolverError> {
     let mut steady = SteadySolver::new(disc, start, steady_settings(scenario));
-    let steady_iterations = steady.converge(&mut on_iteration)?.iteration;
+    let steady_start = SteadyStart::from(steady.converge(&mut on_iteration)?);
     let coefficients = steady.current_coefficients();
     let start_tangents = tangents.map(|t| (t, derivatives::steady_tangents(&steady, t)));
     let solver = start_tangents
@@ -287,7 +326,7 @@ pub fn start_cfd(
     }
     Ok(CfdStart {
         model,
-        steady_iterations,
+        steady: steady_start,
         coefficients,
         tangents: report,
     })

@@ -17,7 +17,7 @@ use indicatif::ProgressBar;
 use serde::Serialize;
 
 use super::derivatives::{self, DerivativeRow, DerivativeWriter};
-use super::setup::{self, build_maneuver, steady_start, step_plan};
+use super::setup::{self, SteadyStart, build_maneuver, steady_start, step_plan};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
 use super::{frequency, verification};
 use crate::checkpoint::Checkpoint;
@@ -73,8 +73,9 @@ pub struct UnsteadySummary {
     pub cd: f64,
     /// Pitching-moment coefficient at the final time.
     pub cm: f64,
-    /// Steady-start iterations.
-    pub steady_iterations: usize,
+    /// How the steady start ended (none on resume or without CFD).
+    #[serde(flatten)]
+    pub steady_start: Option<SteadyStart>,
     /// Mean inner iterations per step (BDF2).
     pub mean_inner_iterations: f64,
     /// Smallest inner residual drop of any step (BDF2).
@@ -269,18 +270,19 @@ pub(super) fn run_unsteady(
     let kin0 = maneuver.kinematics(0.0);
     let start_kinematics = steady_start(&kin0);
     let mut steady = SteadySolver::new(disc, start_kinematics, setup::steady_settings(scenario));
-    let mut steady_iterations = 0;
+    let mut steady_outcome = None;
     let resume = if options.resume {
         Some(setup::load_checkpoint(&checkpoint_path, scenario, grid)?)
     } else {
         let bar = progress_bar(options, scenario.solver.max_iterations, "steady start");
-        steady_iterations = steady
-            .converge(|report| bar.set_position(report.iteration as u64))
-            .map_err(|error| DriverError::Diverged {
-                error,
-                history: None,
-            })?
-            .iteration;
+        steady_outcome = Some(SteadyStart::from(
+            steady
+                .converge(setup::show_residual(&bar))
+                .map_err(|error| DriverError::Diverged {
+                    error,
+                    history: None,
+                })?,
+        ));
         bar.finish_and_clear();
         None
     };
@@ -439,7 +441,7 @@ pub(super) fn run_unsteady(
         maneuver.as_ref(),
         dt,
         &rows,
-        steady_iterations,
+        steady_outcome,
         start,
     )?;
     if tangent_settings.is_some() {
@@ -642,7 +644,7 @@ fn summarise(
     maneuver: &dyn Maneuver,
     dt: f64,
     rows: &[StepRow],
-    steady_iterations: usize,
+    steady_start: Option<SteadyStart>,
     start: Instant,
 ) -> Result<UnsteadySummary, OutputError> {
     let last = rows.last().cloned();
@@ -693,7 +695,7 @@ fn summarise(
         cl: last.as_ref().map_or(0.0, |r| r.cl),
         cd: last.as_ref().map_or(0.0, |r| r.cd),
         cm: last.as_ref().map_or(0.0, |r| r.cm),
-        steady_iterations,
+        steady_start,
         mean_inner_iterations: mean_inner,
         min_inner_drop_orders: if min_drop.is_finite() { min_drop } else { 0.0 },
         wall_seconds: start.elapsed().as_secs_f64(),

@@ -95,14 +95,14 @@ pub struct MonitorSummary {
 
 /// Running statistics of predictions against the CFD, for Cl, Cd and Cm.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Statistics {
+pub(crate) struct Statistics {
     steps: usize,
     running: [Running; 3],
 }
 
 impl Statistics {
     /// Starting from the CFD's loads `start` (in the peak-to-peak).
-    fn new(start: &ForceCoefficients<f64>) -> Self {
+    pub(crate) fn new(start: &ForceCoefficients<f64>) -> Self {
         let mut running = [Running::default(); 3];
         for (r, c) in running.iter_mut().zip(components(start)) {
             r.min_actual = c;
@@ -111,7 +111,7 @@ impl Statistics {
         Self { steps: 0, running }
     }
 
-    fn record(&mut self, sample: &MonitorSample) {
+    pub(crate) fn record(&mut self, sample: &MonitorSample) {
         for ((r, d), c) in self
             .running
             .iter_mut()
@@ -126,7 +126,7 @@ impl Statistics {
         self.steps += 1;
     }
 
-    fn summary(&self) -> MonitorSummary {
+    pub(crate) fn summary(&self) -> MonitorSummary {
         let error = |r: &Running| {
             let rms = if self.steps == 0 {
                 0.0

@@ -260,6 +260,9 @@ pub struct SolverConfig {
     /// Stop when the density residual has dropped this many orders of magnitude from its
     /// first value; default 10, `> 0`.
     pub residual_drop_orders: f64,
+    /// Iterations at the largest CFL number without a 0.1-order gain after which the steady
+    /// iteration counts as stalled and stops (reported NOT converged); default 50, 0 = never.
+    pub stall_iterations: usize,
     /// Iterations run first order before switching to the configured reconstruction; default 0.
     pub first_order_iterations: usize,
     /// Krylov vectors of each Newton-GMRES step; default 20. 0 makes every iteration a
@@ -285,6 +288,7 @@ impl Default for SolverConfig {
             cfl_growth: steady.cfl_growth,
             max_iterations: steady.max_iterations,
             residual_drop_orders: steady.residual_drop_orders,
+            stall_iterations: steady.stall_iterations,
             first_order_iterations: steady.first_order_iterations,
             krylov_dimension: steady.krylov_dimension,
             preconditioner: match steady.preconditioner {

@@ -137,8 +137,9 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
     };
     writeln!(
         f,
-        "          stop after {} iterations or a density residual drop of {} orders; {threads}",
-        solver.max_iterations, solver.residual_drop_orders
+        "          stop after {} iterations, a density residual drop of {} orders, or {} \
+         iterations without progress at the largest CFL; {threads}",
+        solver.max_iterations, solver.residual_drop_orders, solver.stall_iterations
     )
 }
 

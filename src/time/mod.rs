@@ -8,6 +8,6 @@ pub mod steady;
 pub use dual_time::{Bdf2, DualTimeSettings, Sensitivities, StepReport};
 pub use ssprk3::SspRk3;
 pub use steady::{
-    ConvergeError, IterationReport, PhysicalTime, Preconditioner, SolverError, SteadySettings,
-    SteadySolver,
+    ConvergeError, Convergence, IterationReport, PhysicalTime, Preconditioner, SolverError,
+    SteadySettings, SteadySolver, Stop,
 };

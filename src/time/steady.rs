@@ -50,6 +50,10 @@ pub struct SteadySettings {
     pub max_iterations: usize,
     /// Orders of magnitude the density residual must drop; default 10.
     pub residual_drop_orders: f64,
+    /// Iterations at the largest CFL number without a further drop of
+    /// [`STALL_PROGRESS_ORDERS`] after which the iteration counts as stalled and stops; 0
+    /// never stops for a stall. Default 50.
+    pub stall_iterations: usize,
     /// Iterations with first-order reconstruction before switching to MUSCL; default 0.
     pub first_order_iterations: usize,
     /// LU-SGS over-relaxation of the spectral radius, >= 1; default 1.
@@ -98,6 +102,7 @@ impl Default for SteadySettings {
             cfl_growth: 1.2,
             max_iterations: 5000,
             residual_drop_orders: 10.0,
+            stall_iterations: 50,
             first_order_iterations: 0,
             omega: 1.0,
             krylov_dimension: 20,
@@ -131,6 +136,77 @@ pub enum ConvergeError<E> {
     Solver(SolverError),
     /// The observer failed.
     Observer(E),
+}
+
+/// The residual drop, in orders, an iteration must add within
+/// [`SteadySettings::stall_iterations`] iterations to count as progress.
+pub const STALL_PROGRESS_ORDERS: f64 = 0.1;
+
+/// Why [`SteadySolver::try_converge`] stopped iterating.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stop {
+    /// The residual dropped by the required orders.
+    Converged,
+    /// The residual stopped falling: no gain of [`STALL_PROGRESS_ORDERS`] over its best drop
+    /// for [`SteadySettings::stall_iterations`] iterations at the largest CFL number (a limit
+    /// cycle, or a floor of the linearisation).
+    Stalled {
+        /// The last iteration that made progress.
+        since: usize,
+        /// The best drop reached, orders.
+        best_drop_orders: f64,
+        /// Whether every iteration since used all the Newton step's Krylov vectors: the
+        /// linear solve, not the flow, is what stalled.
+        krylov_capped: bool,
+    },
+    /// The iteration limit came first.
+    IterationLimit,
+}
+
+/// The end of a steady iteration: its last report and why it stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Convergence {
+    /// The last iteration.
+    pub last: IterationReport,
+    /// Why the iteration stopped.
+    pub stop: Stop,
+}
+
+impl Convergence {
+    /// Whether the required drop was reached.
+    pub fn converged(&self) -> bool {
+        self.stop == Stop::Converged
+    }
+
+    /// One phrase for a terminal line: empty when converged, else why not.
+    pub fn shortfall(&self) -> String {
+        match self.stop {
+            Stop::Converged => String::new(),
+            Stop::Stalled {
+                since,
+                best_drop_orders,
+                krylov_capped,
+            } => {
+                let hint = if krylov_capped {
+                    format!(
+                        "; every Newton step since used all {} Krylov vectors: raise \
+                         solver.krylov_dimension",
+                        self.last.krylov_iterations
+                    )
+                } else {
+                    String::new()
+                };
+                format!(
+                    "NOT converged: stalled at {best_drop_orders:.2} orders, no gain of \
+                     {STALL_PROGRESS_ORDERS} orders since iteration {since}{hint}"
+                )
+            }
+            Stop::IterationLimit => format!(
+                "NOT converged: iteration limit {} at {:.2} orders",
+                self.last.iteration, self.last.drop_orders
+            ),
+        }
+    }
 }
 
 /// What one iteration did.
@@ -294,13 +370,13 @@ impl SteadySolver {
         report.drop_orders >= self.settings.residual_drop_orders
     }
 
-    /// Iterates until the residual has dropped by `residual_drop_orders` or `max_iterations`
-    /// iterations have run in all, telling `observe` of each iteration; returns the last
-    /// iteration's report. A diverging iteration stops the loop with its error.
+    /// Iterates until the residual has dropped by `residual_drop_orders`, has stalled (see
+    /// [`Stop::Stalled`]) or `max_iterations` iterations have run in all, telling `observe` of
+    /// each iteration. A diverging iteration stops the loop with its error.
     pub fn converge(
         &mut self,
         mut observe: impl FnMut(&IterationReport),
-    ) -> Result<IterationReport, SolverError> {
+    ) -> Result<Convergence, SolverError> {
         self.try_converge(|report| {
             observe(report);
             Ok::<(), Infallible>(())
@@ -316,13 +392,38 @@ impl SteadySolver {
     pub fn try_converge<E>(
         &mut self,
         mut observe: impl FnMut(&IterationReport) -> Result<(), E>,
-    ) -> Result<IterationReport, ConvergeError<E>> {
+    ) -> Result<Convergence, ConvergeError<E>> {
+        let mut best = f64::NEG_INFINITY;
+        // The iteration and best drop of the last progress; the CFL ramp counts as progress.
+        let mut mark = (0, f64::NEG_INFINITY);
+        let mut krylov_capped = true;
         loop {
-            let report = self.iterate().map_err(ConvergeError::Solver)?;
-            observe(&report).map_err(ConvergeError::Observer)?;
-            if self.converged(&report) || report.iteration >= self.settings.max_iterations {
-                return Ok(report);
+            let last = self.iterate().map_err(ConvergeError::Solver)?;
+            observe(&last).map_err(ConvergeError::Observer)?;
+            best = best.max(last.drop_orders);
+            if last.cfl < self.settings.cfl_max || best >= mark.1 + STALL_PROGRESS_ORDERS {
+                mark = (last.iteration, best);
+                krylov_capped = true;
+            } else {
+                krylov_capped &= self.settings.krylov_dimension > 0
+                    && last.krylov_iterations >= self.settings.krylov_dimension;
             }
+            let stop = if self.converged(&last) {
+                Stop::Converged
+            } else if self.settings.stall_iterations > 0
+                && last.iteration - mark.0 >= self.settings.stall_iterations
+            {
+                Stop::Stalled {
+                    since: mark.0,
+                    best_drop_orders: best,
+                    krylov_capped,
+                }
+            } else if last.iteration >= self.settings.max_iterations {
+                Stop::IterationLimit
+            } else {
+                continue;
+            };
+            return Ok(Convergence { last, stop });
         }
     }
 

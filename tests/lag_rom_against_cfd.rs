@@ -1,0 +1,118 @@
+//! The lag-state model against the nonlinear CFD it was not fitted to (`aerosens model
+//! replay`): a model built from a coarse frequency-response run flies the motion of a forced
+//! pitching run of the same grid, and its loads are compared with the CFD's, step by step,
+//! from the steady start on.
+//!
+//! The lag model is a continuous-time model; the CFD steps BDF2. So the difference must fall
+//! at second order in the time step to the level of the fit and of the motion's nonlinearity,
+//! while the quasi-steady Taylor limit of the same model stays off by tens of percent
+//! (docs/rom.md).
+
+mod common;
+
+use std::path::Path;
+
+use common::{aerosens, assert_bad_input, assert_success, run};
+
+const GRID: [&str; 2] = ["grid.ni=48", "grid.nj=16"];
+
+/// The replay's RMS error of Cl and Cm in percent of the CFD peak-to-peak.
+fn replay(model: &Path, history: &Path, out: &Path, kind: &str) -> [f64; 2] {
+    let output = aerosens(&[
+        "model",
+        "replay",
+        model.to_str().unwrap(),
+        "--history",
+        history.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--rom-kind",
+        kind,
+    ]);
+    assert_success(&output);
+    let text = std::fs::read_to_string(out.join("replay.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let pct = |c: &str| json["error"][c]["rms_pct"].as_f64().unwrap();
+    [pct("cl"), pct("cm")]
+}
+
+#[test]
+fn the_lag_model_flies_a_forced_pitching_run_to_the_cfd_time_step_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let frequency = dir.path().join("frequency");
+    let mut sets: Vec<String> = GRID.iter().map(|s| s.to_string()).collect();
+    sets.push("frequency_response.k=[0.005, 0.01, 0.02, 0.04, 0.08, 0.15, 0.3, 0.5]".into());
+    sets.push("output.plots=false".into());
+    assert_success(&run("scenarios/paper_frequency.toml", &frequency, &sets));
+    let model = dir.path().join("lag.toml");
+    assert_success(&aerosens(&[
+        "model",
+        "build",
+        frequency.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+        "--pivot",
+        "0.25,0",
+    ]));
+
+    let mut errors = Vec::new();
+    for steps in [32, 64, 128] {
+        let cfd = dir.path().join(format!("pitch_{steps}"));
+        let mut sets: Vec<String> = GRID.iter().map(|s| s.to_string()).collect();
+        sets.extend([
+            format!("time.steps_per_period={steps}"),
+            "time.periods=3".into(),
+            "sensitivities.enabled=false".into(),
+            "sensitivities.plunge_cross_check=false".into(),
+            "output.plots=false".into(),
+        ]);
+        assert_success(&run("scenarios/paper_k0814.toml", &cfd, &sets));
+        let history = cfd.join("history.csv");
+        let lag = replay(
+            &model,
+            &history,
+            &dir.path().join(format!("lag_{steps}")),
+            "lag",
+        );
+        let taylor = replay(
+            &model,
+            &history,
+            &dir.path().join(format!("tay_{steps}")),
+            "taylor",
+        );
+        errors.push((steps, lag, taylor));
+    }
+    eprintln!("steps, lag [Cl, Cm] %, Taylor [Cl, Cm] %: {errors:?}");
+    // Measured: Cl 2.35, 0.60, 0.19 %; Cm 1.70, 0.58, 0.49 %; the Taylor limit 48 % and 30 %.
+    let cl: Vec<f64> = errors.iter().map(|e| e.1[0]).collect();
+    assert!(
+        cl[0] / cl[1] > 3.0,
+        "Cl error falls at second order: {cl:?}"
+    );
+    let [cl_fine, cm_fine] = errors[2].1;
+    assert!(cl_fine < 0.5 && cm_fine < 1.0, "{:?}", errors[2]);
+    for (_, lag, taylor) in &errors {
+        assert!(taylor[0] > 10.0 * lag[0] && taylor[1] > 10.0 * lag[1].max(0.5));
+    }
+}
+
+#[test]
+fn a_replay_needs_a_history_with_the_motion_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let history = dir.path().join("history.csv");
+    std::fs::write(
+        &history,
+        "t,alpha_deg,cl,cd,cm\n0,5,0.7,0,0\n1,5,0.7,0,0\n2,5,0.7,0,0\n",
+    )
+    .unwrap();
+    let output = aerosens(&[
+        "model",
+        "replay",
+        "models/paper_k0814.toml",
+        "--history",
+        history.to_str().unwrap(),
+        "--out",
+        dir.path().join("out").to_str().unwrap(),
+    ]);
+    assert_bad_input(&output, &["history.csv", "alpha_dot"]);
+}
