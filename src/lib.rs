@@ -33,15 +33,19 @@
 //! - [`driver`]: runs a scenario and writes its results: [`driver::setup`] (grid,
 //!   discretisation, steady start, maneuver, model files: what every run, `check`, `fmu` and
 //!   the FMU build from), then the steady, unsteady (forced) and free-response drivers;
+//! - [`database`]: envelope databases (Mach x alpha x k sweeps) on the local cores or as a
+//!   Slurm job array, collected into a CSV table and plots;
 //! - [`checkpoint`]: restart files of unsteady runs;
 //! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary;
 //! - [`rom`]: the reduced-order model linear in the five parameters, and its model files;
-//! - [`export`]: derived models for other tools (the JSBSim aerodynamics section);
+//! - [`export`]: derived models for other tools (the JSBSim aerodynamics section of a model
+//!   file, and the JSBSim tables of a database);
 //! - [`fmi`]: the aerodynamic model as an FMI 2.0 Co-Simulation FMU (this crate's `cdylib`).
 
 pub mod aero_model;
 pub mod cfd_model;
 pub mod checkpoint;
+pub mod database;
 pub mod driver;
 pub mod dynamics;
 pub mod export;

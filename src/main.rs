@@ -5,14 +5,16 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use aerosens::database::{self, DatabaseError, LocalOptions};
 use aerosens::driver::{self, DriverError, RunOptions, setup};
 use aerosens::export::jsbsim::{self, WingGeometry};
+use aerosens::export::jsbsim_tables::{DatabaseTables, database_xml};
 use aerosens::fmi::package::{self, PackageError};
 use aerosens::geometry::plot3d::write_plot3d;
 use aerosens::geometry::quality::GridQuality;
 use aerosens::rom::{BuildOptions, FitSettings, FlutterSweep, ModelError, ModelFile};
 use aerosens::scenario::{EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Scenario, ScenarioError};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// Static and dynamic stability derivatives of an airfoil section from the Euler equations.
 #[derive(Parser)]
@@ -73,10 +75,21 @@ enum Command {
         #[command(subcommand)]
         action: ModelCommand,
     },
-    /// Write the `<aerodynamics>` section of a JSBSim aircraft from a model file.
+    /// Build an aerodynamic database over a flight envelope from a sweep file (see
+    /// docs/database.md), or collect one.
+    Database(DatabaseArgs),
+    /// Write the `<aerodynamics>` section of a JSBSim aircraft from a model file, or (with
+    /// --database) the tables in alpha and Mach of a database.
     ExportJsbsim {
         /// Model file (TOML).
-        model: PathBuf,
+        #[arg(required_unless_present = "database", conflicts_with = "database")]
+        model: Option<PathBuf>,
+        /// A database folder: write 2-D tables in alpha and Mach of its converged points.
+        #[arg(long, value_name = "DIR")]
+        database: Option<PathBuf>,
+        /// The reduced frequency of the database's rate derivatives [default: its lowest].
+        #[arg(long, value_name = "K", requires = "database")]
+        k: Option<f64>,
         /// Output XML file.
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
@@ -97,6 +110,57 @@ enum Command {
         /// Reduced-order model file for `fidelity = "rom"` (then the default fidelity).
         #[arg(long, value_name = "MODEL.toml")]
         model: Option<PathBuf>,
+    },
+}
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct DatabaseArgs {
+    #[command(subcommand)]
+    action: Option<DatabaseCommand>,
+    /// Sweep file (TOML): base scenario, axes, reduced frequencies.
+    #[arg(required = true)]
+    sweep: Option<PathBuf>,
+    /// Database folder (created, or resumed if it holds this sweep's database).
+    #[arg(long, value_name = "DIR", required = true)]
+    out: Option<PathBuf>,
+    /// Where the points run: on this machine's cores, or as a Slurm job array.
+    #[arg(long, value_enum, default_value_t = Executor::Local)]
+    executor: Executor,
+    /// Lines run at once by the local executor [default: cores / sweep.threads_per_point].
+    #[arg(long, value_name = "N")]
+    workers: Option<usize>,
+    /// Print no progress.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Executor {
+    /// All local cores.
+    Local,
+    /// A Slurm job array submitted with `sbatch`.
+    Slurm,
+}
+
+#[derive(Subcommand)]
+enum DatabaseCommand {
+    /// Merge the finished points into database.csv and the plots, and list the points that
+    /// did not converge, diverged or are missing.
+    Collect {
+        /// Database folder.
+        dir: PathBuf,
+        /// Submit again (with `sbatch`) only the array tasks that hold missing points.
+        #[arg(long)]
+        resubmit: bool,
+    },
+    /// Run one array task's points (what each Slurm task runs).
+    RunTask {
+        /// Database folder.
+        dir: PathBuf,
+        /// Array task index (`$SLURM_ARRAY_TASK_ID`).
+        #[arg(long, value_name = "I")]
+        task: usize,
     },
 }
 
@@ -179,6 +243,16 @@ impl From<ModelError> for Failure {
 
 impl From<DriverError> for Failure {
     fn from(error: DriverError) -> Self {
+        if error.is_input_error() {
+            Self::Input(error.to_string())
+        } else {
+            Self::Runtime(error.into())
+        }
+    }
+}
+
+impl From<DatabaseError> for Failure {
+    fn from(error: DatabaseError) -> Self {
         if error.is_input_error() {
             Self::Input(error.to_string())
         } else {
@@ -323,15 +397,30 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             Ok(())
         }
         Command::Model { action } => model_command(action),
+        Command::Database(args) => database_command(args),
         Command::ExportJsbsim {
             model,
+            database: database_dir,
+            k,
             out,
             chord_ft,
             span_ft,
         } => {
             let wing = WingGeometry::new(chord_ft, span_ft).map_err(Failure::Input)?;
-            let origin = model.display().to_string();
-            let xml = jsbsim::aerodynamics_xml(&ModelFile::load(&model)?, &origin, wing);
+            let xml = match (model, database_dir) {
+                (_, Some(dir)) => {
+                    let plan = database::Plan::load(&dir)?;
+                    let collection = database::Collection::read(&dir, &plan)?;
+                    let tables = DatabaseTables::new(&plan, &collection, k)
+                        .map_err(|e| Failure::Input(format!("{}: {e}", dir.display())))?;
+                    database_xml(&tables, &dir.display().to_string(), wing)
+                }
+                (Some(model), None) => {
+                    let origin = model.display().to_string();
+                    jsbsim::aerodynamics_xml(&ModelFile::load(&model)?, &origin, wing)
+                }
+                (None, None) => unreachable!("clap requires a model file or --database"),
+            };
             std::fs::write(&out, xml)?;
             writeln!(
                 io::stdout().lock(),
@@ -357,6 +446,74 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             let mut stdout = io::stdout().lock();
             writeln!(stdout, "FMU {} (guid {})", out.display(), packaged.guid)?;
             writeln!(stdout, "resources: {}", packaged.resources.join(", "))?;
+            Ok(())
+        }
+    }
+}
+
+fn database_command(args: DatabaseArgs) -> Result<(), Failure> {
+    let mut stdout = io::stdout().lock();
+    match args.action {
+        Some(DatabaseCommand::Collect { dir, resubmit }) => {
+            let (plan, collection) = database::collect(&dir)?;
+            writeln!(stdout, "{}", collection.report(&plan))?;
+            writeln!(
+                stdout,
+                "table in {}",
+                dir.join(database::collect::CSV_FILE).display()
+            )?;
+            let tasks = collection.missing_tasks(&plan);
+            if resubmit && !tasks.is_empty() {
+                let job = database::slurm::submit(&dir, &plan, Some(&tasks))?;
+                let list: Vec<String> = tasks.iter().map(usize::to_string).collect();
+                writeln!(
+                    stdout,
+                    "resubmitted array tasks {} as job {job}",
+                    list.join(",")
+                )?;
+            }
+            Ok(())
+        }
+        Some(DatabaseCommand::RunTask { dir, task }) => {
+            let points = database::run_task(&dir, task)?;
+            writeln!(stdout, "task {task}: {points} points in {}", dir.display())?;
+            Ok(())
+        }
+        None => {
+            let (Some(sweep), Some(dir)) = (args.sweep, args.out) else {
+                unreachable!("clap requires SWEEP and --out without a subcommand")
+            };
+            if args.executor == Executor::Slurm {
+                database::slurm::find_sbatch()?;
+            }
+            let (plan, resumed) = database::create(&sweep, &dir)?;
+            match args.executor {
+                Executor::Local => {
+                    let mut options = LocalOptions::all_cores(&plan, !args.quiet);
+                    options.workers = args.workers.unwrap_or(options.workers);
+                    let report = database::run_local(&dir, &plan, options)?;
+                    let (plan, collection) = database::collect(&dir)?;
+                    writeln!(
+                        stdout,
+                        "{} points run, {} complete before{}",
+                        report.run,
+                        report.skipped,
+                        if resumed { " (resumed)" } else { "" }
+                    )?;
+                    writeln!(stdout, "{}", collection.report(&plan))?;
+                    writeln!(stdout, "results in {}", dir.display())?;
+                }
+                Executor::Slurm => {
+                    let job = database::slurm::submit(&dir, &plan, None)?;
+                    writeln!(
+                        stdout,
+                        "submitted job {job}: {} array tasks for {} points; `aerosens database                          collect {}` when they are done",
+                        plan.task_count(),
+                        plan.points.len(),
+                        dir.display()
+                    )?;
+                }
+            }
             Ok(())
         }
     }

@@ -330,3 +330,95 @@ fn grid_command_writes_the_scenarios_grid() {
         &["missing.toml"],
     );
 }
+
+/// A sweep file for `aerosens database` over the steady scenario `base`, with `axes` (the
+/// `[[axis]]` tables) appended.
+fn sweep_file(dir: &Path, base: &Path, axes: &str) -> PathBuf {
+    write(
+        dir,
+        "sweep.toml",
+        &format!(
+            "[sweep]\nname = \"bad_sweep\"\nbase = \"{}\"\nk = [0.1]\n{axes}",
+            base.display()
+        ),
+    )
+}
+
+/// Database commands: an unknown key or an empty range in a sweep, a Slurm executor without
+/// `sbatch`, a collect or export of a folder that is not a database.
+#[test]
+fn bad_sweeps_and_database_folders_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = write(dir.path(), "steady.toml", STEADY);
+    let out = dir.path().join("db");
+    let cases: [(&str, &[&str]); 5] = [
+        (
+            "[[axis]]\nkey = \"flow.machh\"\nvalues = [0.3, 0.5]\n",
+            &["sweep.toml", "flow.machh", "unknown field `machh`"],
+        ),
+        (
+            "[[axis]]\nkey = \"flow.mach\"\nfrom = 0.7\nto = 0.3\nstep = 0.1\n",
+            &["sweep.toml", "flow.mach", "empty"],
+        ),
+        (
+            "[[axis]]\nkey = \"flow.alpha_deg\"\nvalues = []\n",
+            &["sweep.toml", "flow.alpha_deg", "at least one value"],
+        ),
+        (
+            "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5, 1.5]\n",
+            &["sweep.toml", "flow.mach", "1.5"],
+        ),
+        (
+            "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\nstepp = 1\n",
+            &["sweep.toml", "unknown field `stepp`"],
+        ),
+    ];
+    for (axes, names) in cases {
+        let sweep = sweep_file(dir.path(), &base, axes);
+        let output = aerosens(&["database", s(&sweep), "--out", s(&out), "--quiet"]);
+        assert_bad_input(&output, names);
+        assert!(!out.exists(), "nothing is written for a bad sweep");
+    }
+
+    // Slurm asked for where there is no `sbatch`.
+    let sweep = sweep_file(
+        dir.path(),
+        &base,
+        "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+    );
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .env("PATH", dir.path())
+        .args([
+            "database",
+            s(&sweep),
+            "--out",
+            s(&out),
+            "--executor",
+            "slurm",
+        ])
+        .output()
+        .unwrap();
+    assert_bad_input(&output, &["--executor slurm", "sbatch"]);
+
+    // A folder that is not a database.
+    let plain = dir.path().join("plain");
+    std::fs::create_dir_all(&plain).unwrap();
+    assert_bad_input(
+        &aerosens(&["database", "collect", s(&plain)]),
+        &["plain", "not a database folder", "database.json"],
+    );
+    assert_bad_input(
+        &aerosens(&[
+            "export-jsbsim",
+            "--database",
+            s(&plain),
+            "--out",
+            s(&dir.path().join("aero.xml")),
+            "--chord-ft",
+            "5",
+            "--span-ft",
+            "20",
+        ]),
+        &["plain", "not a database folder"],
+    );
+}

@@ -47,6 +47,11 @@ impl WingGeometry {
         Ok(Self { chord_ft, span_ft })
     }
 
+    /// Chord, feet.
+    pub fn chord_ft(&self) -> f64 {
+        self.chord_ft
+    }
+
     /// Wing area `S = c b`, square feet.
     pub fn area_sqft(&self) -> f64 {
         self.chord_ft * self.span_ft
@@ -55,7 +60,7 @@ impl WingGeometry {
 
 /// A number as XML text that reads back to the same `f64`: plain decimals for ordinary
 /// magnitudes, exponent form for very small or large ones.
-fn number(x: f64) -> String {
+pub(crate) fn number(x: f64) -> String {
     if x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
         format!("{x}")
     } else {
@@ -187,6 +192,15 @@ pub fn aerodynamics_xml(model: &ModelFile, origin: &str, wing: WingGeometry) -> 
             alphadot_ref = g_ref(Parameter::AlphaDot),
         );
     }
+    x += &axes_xml();
+    let _ = writeln!(x, "</aerodynamics>");
+    x
+}
+
+/// The axes LIFT, DRAG and PITCH: `aero/qbar-psf * metrics/Sw-sqft` times
+/// `aero/coefficient/CL_total`, `CD_total`, and `metrics/cbarw-ft * Cm_total`.
+pub(crate) fn axes_xml() -> String {
+    let mut out = String::new();
     let axes = [
         ("LIFT", "aero/force/L_total", "Lift, lbs", "CL", false),
         ("DRAG", "aero/force/D_total", "Drag, lbs", "CD", false),
@@ -205,7 +219,7 @@ pub fn aerodynamics_xml(model: &ModelFile, origin: &str, wing: WingGeometry) -> 
             ""
         };
         let _ = write!(
-            x,
+            out,
             r#"  <axis name="{axis}">
     <function name="{function}">
       <description>{description}</description>
@@ -219,6 +233,5 @@ pub fn aerodynamics_xml(model: &ModelFile, origin: &str, wing: WingGeometry) -> 
 "#
         );
     }
-    let _ = writeln!(x, "</aerodynamics>");
-    x
+    out
 }

@@ -1,0 +1,373 @@
+//! One point of a database: the steady flow (from the free stream, or from the converged flow
+//! of its continuation parent), then, if it converged, the frequency-domain derivatives at
+//! every k of the sweep. Its `summary.json` is written last and atomically, so a point whose
+//! summary exists is complete and a killed run leaves at most a partial `history.csv`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::DatabaseError;
+use super::plan::Plan;
+use crate::driver::frequency::{FrequencyAnalysis, FrequencyPoint, SteadyBase};
+use crate::driver::{build_discretisation, build_grid, steady_settings};
+use crate::flow::Discretisation;
+use crate::kinematics::Kinematics;
+use crate::time::{SolverError, SteadySolver};
+
+/// The result file of a point.
+pub const SUMMARY_FILE: &str = "summary.json";
+
+/// The converged flow of a point, the start of its continuation children.
+pub const STATE_FILE: &str = "state.bin";
+
+/// The steady derivatives `H(0)` of a converged point and its frequency-domain derivatives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointDerivatives {
+    /// `Cl_alpha`, per radian.
+    pub cl_alpha: f64,
+    /// `Cd_alpha`, per radian.
+    pub cd_alpha: f64,
+    /// `Cm_alpha`, per radian.
+    pub cm_alpha: f64,
+    /// Steady `Cl_q`, per `q c/(2V)`.
+    pub cl_q: f64,
+    /// Steady `Cd_q`, per `q c/(2V)`.
+    pub cd_q: f64,
+    /// Steady `Cm_q`, per `q c/(2V)`.
+    pub cm_q: f64,
+    /// One entry per k of the sweep, increasing: pitch and plunge in-phase and damping
+    /// derivatives and the derivatives separated at that k.
+    pub frequency: Vec<FrequencyPoint>,
+}
+
+/// What a point produced (`summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointResult {
+    /// Index in the plan.
+    pub index: usize,
+    /// Free-stream Mach number.
+    pub mach: f64,
+    /// Angle of attack, degrees.
+    pub alpha_deg: f64,
+    /// The point its steady flow started from, `None` for the free stream.
+    pub seeded_from: Option<usize>,
+    /// Why the steady iteration stopped on a non-physical state, if it did (then there are
+    /// no loads).
+    pub diverged: Option<String>,
+    /// Steady Cl (absent if diverged).
+    pub cl: Option<f64>,
+    /// Steady Cd.
+    pub cd: Option<f64>,
+    /// Steady Cm about the pivot.
+    pub cm: Option<f64>,
+    /// Orders of magnitude the density residual dropped from the first iteration.
+    pub residual_drop_orders: f64,
+    /// Steady iterations.
+    pub iterations: usize,
+    /// Whether the steady flow reached the scenario's residual drop; only then are the
+    /// derivatives computed.
+    pub converged: bool,
+    /// The derivatives of a converged point.
+    pub derivatives: Option<PointDerivatives>,
+    /// Wall-clock seconds of the steady flow.
+    pub steady_seconds: f64,
+    /// Wall-clock seconds of the whole point.
+    pub wall_seconds: f64,
+}
+
+impl PointResult {
+    /// The point's result, if it is complete.
+    pub fn load(point_dir: &Path) -> Result<Option<Self>, DatabaseError> {
+        let path = point_dir.join(SUMMARY_FILE);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => serde_json::from_str(&text).map(Some).map_err(|e| {
+                DatabaseError::Corrupt(format!(
+                    "{}: {e}; remove it to rerun the point",
+                    path.display()
+                ))
+            }),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(DatabaseError::io(&path, e)),
+        }
+    }
+}
+
+/// A converged flow, as written to [`STATE_FILE`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlowState {
+    /// The CFL number its last iteration was stable at: a point continued from it starts
+    /// there instead of at `solver.cfl` (measured: 11 to 12 iterations instead of 26 on the
+    /// coarse grid, docs/database.md).
+    pub cfl: f64,
+    /// The conservative state per cell.
+    pub state: Vec<[f64; 4]>,
+}
+
+/// Reads the converged flow a point left for its children.
+pub fn load_state(point_dir: &Path) -> Result<Option<FlowState>, DatabaseError> {
+    let path = point_dir.join(STATE_FILE);
+    match std::fs::read(&path) {
+        Ok(bytes) => postcard::from_bytes(&bytes).map(Some).map_err(|e| {
+            DatabaseError::Corrupt(format!(
+                "{}: {e}; remove the point's folder to rerun it",
+                path.display()
+            ))
+        }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(DatabaseError::io(&path, e)),
+    }
+}
+
+/// Runs point `index` of `plan` in its folder under `dir`, starting from `seed` (the
+/// parent's converged flow) if given; writes its state (if converged and some point continues
+/// from it) and then its summary. Returns the result and the converged flow.
+pub fn run_point(
+    plan: &Plan,
+    dir: &Path,
+    index: usize,
+    seed: Option<&FlowState>,
+) -> Result<(PointResult, Option<FlowState>), DatabaseError> {
+    let start = Instant::now();
+    let point_dir = plan.point_dir(dir, index);
+    std::fs::create_dir_all(&point_dir).map_err(|e| DatabaseError::io(&point_dir, e))?;
+    let scenario = plan.scenario(index)?;
+    let config = scenario
+        .frequency_response
+        .clone()
+        .expect("a database point has sweep.k as its [frequency_response]");
+    let grid = build_grid(&scenario)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(scenario.solver.threads)
+        .build()
+        .map_err(|e| DatabaseError::io(&point_dir, std::io::Error::other(e)))?;
+    let planned = &plan.points[index];
+    let mut result = PointResult {
+        index,
+        mach: planned.mach,
+        alpha_deg: planned.alpha_deg,
+        seeded_from: seed.and(planned.parent),
+        diverged: None,
+        cl: None,
+        cd: None,
+        cm: None,
+        residual_drop_orders: 0.0,
+        iterations: 0,
+        converged: false,
+        derivatives: None,
+        steady_seconds: 0.0,
+        wall_seconds: 0.0,
+    };
+    let state = pool.install(|| -> Result<Option<FlowState>, DatabaseError> {
+        let disc = build_discretisation(&scenario, &grid);
+        let disc_copy = disc.clone();
+        let kin = Kinematics::steady(scenario.flow.mach, scenario.flow.alpha_deg.to_radians());
+        let mut solver = SteadySolver::new(disc, kin, steady_settings(&scenario));
+        // A continued point measures its drop from the free-stream residual of its own
+        // conditions, as a cold start does, so that both stop at the same residual.
+        let reference = seed.map(|seed| {
+            let reference = free_stream_residual(solver.discretisation(), &kin);
+            solver.set_state(&seed.state);
+            solver.set_cfl(seed.cfl);
+            reference
+        });
+        let mut steady = converge(&mut solver, &point_dir, reference)?;
+        if steady.diverged.is_some() && seed.is_some() {
+            // The continued start failed where the free stream may not: start over cold.
+            solver = SteadySolver::new(disc_copy, kin, steady_settings(&scenario));
+            result.seeded_from = None;
+            steady = converge(&mut solver, &point_dir, None)?;
+        }
+        result.iterations = steady.iterations;
+        result.residual_drop_orders = steady.drop_orders;
+        if let Some(error) = steady.diverged {
+            result.diverged = Some(error);
+            return Ok(None);
+        }
+        let coefficients = solver.current_coefficients();
+        result.cl = Some(coefficients.cl);
+        result.cd = Some(coefficients.cd);
+        result.cm = Some(coefficients.cm);
+        result.converged = steady.converged;
+        result.steady_seconds = start.elapsed().as_secs_f64();
+        if !result.converged {
+            return Ok(None);
+        }
+        let base = SteadyBase {
+            iterations: steady.iterations,
+            drop_orders: steady.drop_orders,
+            converged: true,
+            solver,
+        };
+        let mut analysis = FrequencyAnalysis::new(&base, config.settings());
+        let mut frequency = Vec::with_capacity(plan.k.len());
+        for &k in &plan.k {
+            let t0 = Instant::now();
+            let (h, krylov_iterations, relative_defect) = analysis.at(&base, k, config.symbol());
+            frequency.push(FrequencyPoint {
+                k,
+                pitch: h.pitch(),
+                plunge: h.plunge(),
+                separated: h.separated(analysis.steady_alpha),
+                krylov_iterations,
+                relative_defect,
+                seconds: t0.elapsed().as_secs_f64(),
+            });
+        }
+        let (a, q) = (analysis.steady_alpha, analysis.steady_q);
+        result.derivatives = Some(PointDerivatives {
+            cl_alpha: a.cl,
+            cd_alpha: a.cd,
+            cm_alpha: a.cm,
+            cl_q: q.cl,
+            cd_q: q.cd,
+            cm_q: q.cm,
+            frequency,
+        });
+        Ok(Some(FlowState {
+            cfl: steady.cfl,
+            state: base.solver.state().to_vec(),
+        }))
+    })?;
+    let has_children = plan.points.iter().any(|p| p.parent == Some(index));
+    if let Some(state) = state.as_ref().filter(|_| has_children) {
+        let bytes = postcard::to_allocvec(state).expect("a flow state serializes");
+        super::write_atomically(&point_dir.join(STATE_FILE), &bytes)?;
+    }
+    result.wall_seconds = start.elapsed().as_secs_f64();
+    let text = serde_json::to_string_pretty(&result).expect("a point result serializes");
+    super::write_atomically(&point_dir.join(SUMMARY_FILE), text.as_bytes())?;
+    Ok((result, state))
+}
+
+/// Runs the points of one line in order, skipping those already complete (their flow, read
+/// back, starts their children). A parent that did not converge gives its children the free
+/// stream. `done` is told of every point, skipped or run.
+pub fn run_line(
+    plan: &Plan,
+    dir: &Path,
+    line: &[usize],
+    done: &(dyn Fn(&PointResult, bool) + Sync),
+) -> Result<(), DatabaseError> {
+    let mut states: Vec<(usize, FlowState)> = Vec::new();
+    for &index in line {
+        let seed = plan.points[index]
+            .parent
+            .and_then(|parent| states.iter().find(|(i, _)| *i == parent))
+            .map(|(_, state)| state);
+        let point_dir = plan.point_dir(dir, index);
+        let (result, state, skipped) = match PointResult::load(&point_dir)? {
+            Some(result) => {
+                let needed =
+                    result.converged && plan.points.iter().any(|p| p.parent == Some(index));
+                let state = if needed {
+                    load_state(&point_dir)?
+                } else {
+                    None
+                };
+                (result, state, true)
+            }
+            None => {
+                let (result, state) = run_point(plan, dir, index, seed)?;
+                (result, state, false)
+            }
+        };
+        if let Some(state) = state {
+            states.push((index, state));
+        }
+        done(&result, skipped);
+    }
+    Ok(())
+}
+
+/// How a point's steady iteration ended.
+struct SteadyOutcome {
+    iterations: usize,
+    cfl: f64,
+    drop_orders: f64,
+    converged: bool,
+    diverged: Option<String>,
+}
+
+/// One row of a point's `history.csv`.
+#[derive(Serialize)]
+struct HistoryRow {
+    iteration: usize,
+    res_density: f64,
+    drop_orders: f64,
+    cfl: f64,
+    krylov_iterations: usize,
+    cl: f64,
+    cd: f64,
+    cm: f64,
+}
+
+/// Iterates the steady flow until its density residual has dropped the scenario's orders
+/// below `reference` (without one, below the first iteration's: the solver's own measure)
+/// or the iteration limit, writing `history.csv` into `point_dir`.
+fn converge(
+    solver: &mut SteadySolver,
+    point_dir: &Path,
+    reference: Option<f64>,
+) -> Result<SteadyOutcome, DatabaseError> {
+    let path = point_dir.join("history.csv");
+    let csv_error = |e: csv::Error| DatabaseError::io(&path, std::io::Error::other(e));
+    let mut history = csv::Writer::from_path(&path).map_err(csv_error)?;
+    let settings = *solver.settings();
+    let mut outcome = SteadyOutcome {
+        iterations: 0,
+        cfl: 0.0,
+        drop_orders: 0.0,
+        converged: false,
+        diverged: None,
+    };
+    loop {
+        let report = match solver.iterate() {
+            Ok(report) => report,
+            Err(error @ SolverError::Diverged { iteration, .. }) => {
+                outcome.iterations = iteration;
+                outcome.diverged = Some(error.to_string());
+                break;
+            }
+        };
+        outcome.iterations = report.iteration;
+        outcome.cfl = report.cfl;
+        outcome.drop_orders =
+            reference.map_or(report.drop_orders, |r| (r / report.residual[0]).log10());
+        history
+            .serialize(HistoryRow {
+                iteration: report.iteration,
+                res_density: report.residual[0],
+                drop_orders: outcome.drop_orders,
+                cfl: report.cfl,
+                krylov_iterations: report.krylov_iterations,
+                cl: report.coefficients.cl,
+                cd: report.coefficients.cd,
+                cm: report.coefficients.cm,
+            })
+            .map_err(csv_error)?;
+        outcome.converged = outcome.drop_orders >= settings.residual_drop_orders;
+        if outcome.converged || report.iteration >= settings.max_iterations {
+            break;
+        }
+    }
+    history.flush().map_err(|e| DatabaseError::io(&path, e))?;
+    Ok(outcome)
+}
+
+/// RMS of the density residual per unit area of the free stream of `kin`: what a cold
+/// start's first iteration measures its drop from.
+fn free_stream_residual(disc: &Discretisation, kin: &Kinematics<f64>) -> f64 {
+    let state = disc.free_stream(kin);
+    let mut workspace = disc.workspace();
+    let mut res = vec![[0.0; 4]; state.len()];
+    disc.residual(&state, kin, &mut workspace, &mut res);
+    let area = &disc.metrics.area;
+    let sum: f64 = res
+        .iter()
+        .zip(area)
+        .map(|(r, a)| (r[0] / a) * (r[0] / a))
+        .sum();
+    (sum / res.len() as f64).sqrt()
+}

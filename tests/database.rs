@@ -1,0 +1,235 @@
+//! `aerosens database` on the local cores: a Mach x alpha sweep on the coarse grid writes one
+//! folder per point and `database.csv` with a row per point; the alpha continuation starts
+//! each point from its neighbour's converged flow; a sweep killed part-way and run again
+//! skips the complete points and ends with the table of an uninterrupted run, bit for bit.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+mod common;
+use common::{aerosens, assert_success};
+
+/// Columns that are wall-clock times, the only ones two runs of a sweep may differ in.
+const TIMINGS: [&str; 2] = ["steady_seconds", "wall_seconds"];
+
+/// A 2 Mach x 3 alpha sweep of the steady NACA 0012 scenario on the coarse grid, one k.
+pub fn small_sweep(dir: &Path, continuation: &str) -> PathBuf {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml");
+    let text = format!(
+        r#"[sweep]
+name = "small"
+base = "{}"
+k = [0.1]
+continuation = "{continuation}"
+
+[set]
+"grid.ni" = 48
+"grid.nj" = 16
+"grid.far_field_radius" = 20
+"output.vtk" = false
+"frequency_response.taylor" = false
+
+[[axis]]
+key = "flow.mach"
+values = [0.3, 0.5]
+
+[[axis]]
+key = "flow.alpha_deg"
+from = 0
+to = 4
+step = 2
+"#,
+        base.display()
+    );
+    let path = dir.join(format!("small_{continuation}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn database(sweep: &Path, out: &Path) -> std::process::Output {
+    aerosens(&[
+        "database",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ])
+}
+
+/// `database.csv` as header and rows of text, without the timing columns.
+pub fn table_without_timings(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::Reader::from_path(dir.join("database.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !TIMINGS.contains(&header[i].as_str()))
+        .collect();
+    let rows = reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            keep.iter().map(|&i| r[i].to_owned()).collect()
+        })
+        .collect();
+    (keep.iter().map(|&i| header[i].clone()).collect(), rows)
+}
+
+#[test]
+fn a_local_sweep_writes_every_point_and_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path(), "alpha");
+    let out = dir.path().join("db");
+    let output = database(&sweep, &out);
+    assert_success(&output);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains("6 points run, 0 complete before"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("6 converged"), "{stdout}");
+    for id in 0..6 {
+        assert!(out.join(format!("points/{id:04}/summary.json")).is_file());
+    }
+    for png in ["database_cl.png", "database_cm.png", "database_cm_q.png"] {
+        assert!(out.join(png).is_file(), "{png}");
+    }
+    let (header, rows) = table_without_timings(&out);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(rows.len(), 6);
+    for name in [
+        "cl",
+        "cm",
+        "cl_alpha",
+        "cm_q",
+        "k0.1_pitch_cm_damping",
+        "k0.1_cl_alphadot",
+        "k0.1_cm_q",
+        "residual_drop_orders",
+    ] {
+        for row in &rows {
+            let value: f64 = row[col(name)].parse().unwrap();
+            assert!(value.is_finite(), "{name}");
+        }
+    }
+    // First axis slowest; each Mach line starts at alpha = 0 from the free stream and continues
+    // upward from its neighbour.
+    let seeds: Vec<&str> = rows
+        .iter()
+        .map(|r| r[col("seeded_from")].as_str())
+        .collect();
+    assert_eq!(seeds, ["", "0000", "0001", "", "0003", "0004"]);
+    let machs: Vec<&str> = rows.iter().map(|r| r[col("mach")].as_str()).collect();
+    assert_eq!(machs, ["0.3", "0.3", "0.3", "0.5", "0.5", "0.5"]);
+    // Lift grows with alpha and with Mach (Prandtl-Glauert) on every line.
+    let cl: Vec<f64> = rows.iter().map(|r| r[col("cl")].parse().unwrap()).collect();
+    assert!(cl[1] < cl[2] && cl[4] < cl[5] && cl[2] < cl[5], "{cl:?}");
+    // Each point's summary is the row.
+    let summary = common::summary(&out.join("points/0004"));
+    assert_eq!(
+        summary["cl"].as_f64().unwrap(),
+        rows[4][col("cl")].parse::<f64>().unwrap()
+    );
+    assert_eq!(summary["seeded_from"].as_u64(), Some(3));
+}
+
+/// The continuation starts from the neighbour's flow: fewer steady iterations in all than
+/// from the free stream, to the same loads within the convergence tolerance.
+#[test]
+fn continuation_reaches_the_cold_start_loads_in_fewer_iterations() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut iterations = Vec::new();
+    let mut cls = Vec::new();
+    for continuation in ["alpha", "none"] {
+        let out = dir.path().join(continuation);
+        assert_success(&database(&small_sweep(dir.path(), continuation), &out));
+        let (header, rows) = table_without_timings(&out);
+        let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+        let total: usize = rows
+            .iter()
+            .map(|r| r[col("iterations")].parse::<usize>().unwrap())
+            .sum();
+        iterations.push(total);
+        cls.push(
+            rows.iter()
+                .map(|r| r[col("cl")].parse::<f64>().unwrap())
+                .collect::<Vec<_>>(),
+        );
+        let seeded = rows
+            .iter()
+            .filter(|r| !r[col("seeded_from")].is_empty())
+            .count();
+        assert_eq!(seeded, if continuation == "alpha" { 4 } else { 0 });
+    }
+    println!(
+        "steady iterations: continuation {}, cold {}",
+        iterations[0], iterations[1]
+    );
+    assert!(iterations[0] < iterations[1], "{iterations:?}");
+    for (a, b) in cls[0].iter().zip(&cls[1]) {
+        assert!((a - b).abs() < 1e-6, "{a} {b}");
+    }
+}
+
+/// A sweep killed while points are in flight loses only those: run again on the same folder,
+/// it skips the complete points and its table equals that of an uninterrupted run.
+#[test]
+fn a_killed_sweep_resumes_to_the_uninterrupted_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path(), "alpha");
+    let whole = dir.path().join("whole");
+    assert_success(&database(&sweep, &whole));
+
+    let killed = dir.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .args(["database", sweep.to_str().unwrap(), "--out"])
+        .arg(&killed)
+        .arg("--quiet")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let first = killed.join("points/0000/summary.json");
+    while !first.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before the kill"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let complete = (0..6)
+        .filter(|i| killed.join(format!("points/{i:04}/summary.json")).exists())
+        .count();
+    assert!(
+        (1..6).contains(&complete),
+        "{complete} points complete at the kill"
+    );
+
+    let resumed = database(&sweep, &killed);
+    assert_success(&resumed);
+    let stdout = String::from_utf8_lossy(&resumed.stdout);
+    assert!(
+        stdout.contains(&format!(
+            "{} points run, {complete} complete before (resumed)",
+            6 - complete
+        )),
+        "{stdout}"
+    );
+    assert_eq!(
+        table_without_timings(&whole),
+        table_without_timings(&killed)
+    );
+}
+
+/// A folder holding another database is refused rather than mixed.
+#[test]
+fn another_sweep_into_the_same_folder_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("db");
+    std::fs::create_dir_all(out.join("points")).unwrap();
+    let plan = small_sweep(dir.path(), "alpha");
+    // Plan the folder with one sweep (running a point is not needed to plan)...
+    std::fs::write(out.join("database.json"), "{}").unwrap();
+    let output = database(&plan, &out);
+    common::assert_bad_input(&output, &["database.json"]);
+}
