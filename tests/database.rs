@@ -221,14 +221,13 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_table() {
     );
 }
 
-/// A folder holding another database is refused rather than mixed.
+/// A folder whose plan is not a database plan is refused rather than overwritten.
 #[test]
-fn another_sweep_into_the_same_folder_is_refused() {
+fn a_folder_with_an_unreadable_plan_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("db");
     std::fs::create_dir_all(out.join("points")).unwrap();
     let plan = small_sweep(dir.path(), "alpha");
-    // Plan the folder with one sweep (running a point is not needed to plan)...
     std::fs::write(out.join("database.json"), "{}").unwrap();
     let output = database(&plan, &out);
     common::assert_bad_input(&output, &["database.json"]);

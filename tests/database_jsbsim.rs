@@ -234,10 +234,9 @@ fn jsbsim_tables_equal_the_database_and_interpolate_between() {
 }
 
 #[test]
-fn a_k_the_database_does_not_have_is_refused() {
+fn export_of_a_folder_that_is_not_a_database_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("db");
-    // A plan is enough to refuse a k: the check comes before any point is read.
     std::fs::create_dir_all(&db).unwrap();
     let output = export(&db, &dir.path().join("aero.xml"), "0.2");
     common::assert_bad_input(&output, &["database.json"]);
