@@ -9,5 +9,5 @@ pub use dual_time::{Bdf2, DualTimeSettings, Sensitivities, StepReport};
 pub use ssprk3::SspRk3;
 pub use steady::{
     ConvergeError, Convergence, IterationReport, PhysicalTime, Preconditioner, SolverError,
-    SteadySettings, SteadySolver, Stop,
+    StallWatch, SteadySettings, SteadySolver, Stop,
 };

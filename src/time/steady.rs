@@ -163,6 +163,53 @@ pub enum Stop {
     IterationLimit,
 }
 
+/// The stall rule of [`SteadySettings::stall_iterations`], told of one iteration at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StallWatch {
+    cfl_max: f64,
+    window: usize,
+    krylov_dimension: usize,
+    best: f64,
+    /// The iteration and best drop of the last progress; the CFL ramp counts as progress.
+    mark: (usize, f64),
+    krylov_capped: bool,
+}
+
+impl StallWatch {
+    /// A watch for an iteration with `settings`.
+    pub fn new(settings: &SteadySettings) -> Self {
+        Self {
+            cfl_max: settings.cfl_max,
+            window: settings.stall_iterations,
+            krylov_dimension: settings.krylov_dimension,
+            best: f64::NEG_INFINITY,
+            mark: (0, f64::NEG_INFINITY),
+            krylov_capped: true,
+        }
+    }
+
+    /// Takes the iteration `report` with its residual drop `drop_orders` (measured against
+    /// whatever reference the caller uses); returns [`Stop::Stalled`] once the iteration has
+    /// stalled.
+    pub fn observe(&mut self, report: &IterationReport, drop_orders: f64) -> Option<Stop> {
+        self.best = self.best.max(drop_orders);
+        if report.cfl < self.cfl_max || self.best >= self.mark.1 + STALL_PROGRESS_ORDERS {
+            self.mark = (report.iteration, self.best);
+            self.krylov_capped = true;
+        } else {
+            self.krylov_capped &=
+                self.krylov_dimension > 0 && report.krylov_iterations >= self.krylov_dimension;
+        }
+        (self.window > 0 && report.iteration - self.mark.0 >= self.window).then_some(
+            Stop::Stalled {
+                since: self.mark.0,
+                best_drop_orders: self.best,
+                krylov_capped: self.krylov_capped,
+            },
+        )
+    }
+}
+
 /// The end of a steady iteration: its last report and why it stopped.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Convergence {
@@ -393,31 +440,15 @@ impl SteadySolver {
         &mut self,
         mut observe: impl FnMut(&IterationReport) -> Result<(), E>,
     ) -> Result<Convergence, ConvergeError<E>> {
-        let mut best = f64::NEG_INFINITY;
-        // The iteration and best drop of the last progress; the CFL ramp counts as progress.
-        let mut mark = (0, f64::NEG_INFINITY);
-        let mut krylov_capped = true;
+        let mut watch = StallWatch::new(&self.settings);
         loop {
             let last = self.iterate().map_err(ConvergeError::Solver)?;
             observe(&last).map_err(ConvergeError::Observer)?;
-            best = best.max(last.drop_orders);
-            if last.cfl < self.settings.cfl_max || best >= mark.1 + STALL_PROGRESS_ORDERS {
-                mark = (last.iteration, best);
-                krylov_capped = true;
-            } else {
-                krylov_capped &= self.settings.krylov_dimension > 0
-                    && last.krylov_iterations >= self.settings.krylov_dimension;
-            }
+            let stalled = watch.observe(&last, last.drop_orders);
             let stop = if self.converged(&last) {
                 Stop::Converged
-            } else if self.settings.stall_iterations > 0
-                && last.iteration - mark.0 >= self.settings.stall_iterations
-            {
-                Stop::Stalled {
-                    since: mark.0,
-                    best_drop_orders: best,
-                    krylov_capped,
-                }
+            } else if let Some(stall) = stalled {
+                stall
             } else if last.iteration >= self.settings.max_iterations {
                 Stop::IterationLimit
             } else {
