@@ -368,3 +368,36 @@ fn rom_free_pitch_with_lag_states_decays_as_its_eigenvalues_predict() {
     );
     assert_bad_input(&refused, &["paper_k0814.toml", "missing `lag`"]);
 }
+
+/// The shipped lag model of the reference-grid frequency response flies the free-pitch rig at
+/// the frequency and damping of the coupled CFD of the same release on the same grid (measured
+/// once, 1508 s: omega = 0.06474, zeta = 0.0482; docs/results.md section 2.6), within 0.5 %
+/// and 3 %, where the reference run's Taylor model (free_pitch_rom.toml) over-damps by 13 %.
+#[test]
+fn the_reference_lag_model_flies_free_pitch_at_the_cfd_frequency_and_damping() {
+    const CFD: [f64; 2] = [0.06474, 0.0482];
+    let dir = tempfile::tempdir().unwrap();
+    let fly = |scenario: &str| {
+        let out = dir.path().join(scenario);
+        assert_success(&run(
+            &format!("scenarios/{scenario}.toml"),
+            &out,
+            ["output.plots=false"],
+        ));
+        let s = summary(&out);
+        let identified = mode(&s, 0);
+        let linear = mode(&s["linear_stability"], 0);
+        println!(
+            "{scenario} ({}): identified {identified:?}, eigenvalue {linear:?}",
+            s["rom_kind"]
+        );
+        [0, 1].map(|i| identified[i] / CFD[i] - 1.0)
+    };
+    let [omega, zeta] = fly("free_pitch_lag");
+    assert!(
+        omega.abs() < 0.005 && zeta.abs() < 0.03,
+        "{omega:+.4} {zeta:+.4}"
+    );
+    let [_, zeta_taylor] = fly("free_pitch_rom");
+    assert!(zeta_taylor > 0.1, "{zeta_taylor:+.4}");
+}
