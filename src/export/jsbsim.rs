@@ -23,6 +23,7 @@
 
 use std::fmt::Write;
 
+use crate::output::xml;
 use crate::rom::ModelFile;
 use crate::sensitivity::{Coefficient, Parameter};
 
@@ -86,9 +87,8 @@ pub fn aerodynamics_xml(model: &ModelFile, origin: &str, wing: WingGeometry) -> 
     let reference = model.reference_state();
     let mut x = String::new();
     let _ = writeln!(x, "<?xml version=\"1.0\"?>");
-    let _ = writeln!(
-        x,
-        "<!-- JSBSim aerodynamics from the aerosens model {origin}\n     \
+    let header = format!(
+        "JSBSim aerodynamics from the aerosens model {origin}\n     \
          (scenario {}, grid {} x {}, {}; aerosens {} commit {}, built {}).\n     \
          Valid for M = {}, alpha in [{}, {}] deg, pivot ({}, {}) chords.\n\n     \
          C = C_ref + C_alpha (alpha - alpha_ref) + C_q (q c/(2V) - q^_ref)\n         \
@@ -102,7 +102,7 @@ pub fn aerodynamics_xml(model: &ModelFile, origin: &str, wing: WingGeometry) -> 
          they were exported for:\n       \
          <wingarea unit=\"FT2\"> {} </wingarea>\n       \
          <wingspan unit=\"FT\"> {} </wingspan>\n       \
-         <chord unit=\"FT\"> {} </chord> -->",
+         <chord unit=\"FT\"> {} </chord>",
         p.scenario,
         p.ni,
         p.nj,
@@ -125,6 +125,7 @@ pub fn aerodynamics_xml(model: &ModelFile, origin: &str, wing: WingGeometry) -> 
         number(wing.span_ft),
         number(wing.chord_ft),
     );
+    let _ = writeln!(x, "<!-- {} -->", xml::comment(&header));
     if let Some(lag) = &model.lag {
         let states: usize = model.lag_model().map_or(0, |m| m.state_count());
         let _ = writeln!(

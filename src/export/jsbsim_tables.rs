@@ -21,6 +21,7 @@ use std::fmt::Write;
 
 use super::jsbsim::{WingGeometry, number};
 use crate::database::{Collection, Plan};
+use crate::output::xml;
 use crate::scenario::toml_float;
 
 /// The coefficients tabulated, with their JSBSim names.
@@ -191,9 +192,8 @@ pub fn database_xml(tables: &DatabaseTables, origin: &str, wing: WingGeometry) -
     let _ = writeln!(x, "<?xml version=\"1.0\"?>");
     let alphas: Vec<String> = tables.alphas_deg.iter().map(|a| a.to_string()).collect();
     let machs: Vec<String> = tables.machs.iter().map(|m| m.to_string()).collect();
-    let _ = writeln!(
-        x,
-        "<!-- JSBSim aerodynamics from the aerosens database `{}` in {origin}.\n     \
+    let header = format!(
+        "JSBSim aerodynamics from the aerosens database `{}` in {origin}.\n     \
          Tables in aero/alpha-rad (rows, alpha = {} deg) and velocities/mach (columns,\n     \
          M = {}); JSBSim interpolates bilinearly and holds the edge values outside.\n     \
          C_total = C_basic + C_q q c/(2V) + C_alphadot alpha_dot c/(2V), per rad and per\n     \
@@ -203,7 +203,7 @@ pub fn database_xml(tables: &DatabaseTables, origin: &str, wing: WingGeometry) -
          Cm is about the pivot, positive nose up: put the aircraft's AERORP at the pivot.\n     \
          The aircraft's metrics must be those of the wing the section was exported for:\n       \
          <wingarea unit=\"FT2\"> {} </wingarea>\n       \
-         <chord unit=\"FT\"> {} </chord> -->",
+         <chord unit=\"FT\"> {} </chord>",
         tables.name,
         alphas.join(", "),
         machs.join(", "),
@@ -216,6 +216,7 @@ pub fn database_xml(tables: &DatabaseTables, origin: &str, wing: WingGeometry) -
         number(wing.area_sqft()),
         number(wing.chord_ft()),
     );
+    let _ = writeln!(x, "<!-- {} -->", xml::comment(&header));
     let _ = writeln!(x, "<aerodynamics>");
     for (c, name) in COEFFICIENTS.iter().enumerate() {
         for (t, term) in TERMS.iter().enumerate() {

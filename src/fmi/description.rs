@@ -4,6 +4,7 @@
 use super::MODEL_IDENTIFIER;
 use super::resources::Resources;
 use super::variables::{Role, Setting, variables};
+use crate::output::xml::escape;
 
 /// The `<DefaultExperiment>` of the scenario's own run, where it has one.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,14 +13,6 @@ pub struct DefaultExperiment {
     pub step_size: f64,
     /// Its end time.
     pub stop_time: f64,
-}
-
-/// XML attribute text with `& < > "` escaped.
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// The model description of an FMU holding `resources`.
