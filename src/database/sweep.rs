@@ -467,12 +467,16 @@ fn axis_values(axis: &AxisTable) -> Result<Vec<toml::Value>, String> {
             if intervals >= MAX_POINTS {
                 return Err(format!("the range has more than {MAX_POINTS} values"));
             }
-            let quantum = 10f64.powi(step.log10().floor() as i32 - 12);
+            // Multiplying by the quantum 1e-13 is inexact (0.7 came out 0.7000000000000001);
+            // dividing by the exact integer 1e13 rounds correctly.
+            let decimals = 12 - step.log10().floor() as i32;
+            let scale = 10f64.powi(decimals.abs());
+            let snap = |x: f64| match decimals >= 0 {
+                true => (x * scale).round() / scale,
+                false => (x / scale).round() * scale,
+            };
             return Ok((0..=intervals)
-                .map(|i| {
-                    let x = from + i as f64 * step;
-                    toml::Value::Float((x / quantum).round() * quantum)
-                })
+                .map(|i| toml::Value::Float(snap(from + i as f64 * step)))
                 .collect());
         }
         (None, _) => {
