@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use aerosens::database::Sweep;
 use aerosens::scenario::{
     EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, HarmonicMotion,
     HistoryMotion, Location, MotionConfig, OGridSettings, RampMotion, Reconstruction, Scenario,
@@ -109,7 +110,18 @@ fn every_shipped_scenario_validates() {
     for entry in std::fs::read_dir(&folder).expect("scenarios/ exists") {
         let path = entry.expect("readable entry").path();
         if path.extension().is_some_and(|ext| ext == "toml") {
-            if let Err(error) = Scenario::from_file(&path) {
+            // A sweep file (a `[sweep]` table) validates every point's scenario.
+            let text = std::fs::read_to_string(&path).unwrap();
+            let table: toml::Table = text.parse().unwrap();
+            let result = match table.contains_key("sweep") {
+                true => Sweep::from_file(&path)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string()),
+                false => Scenario::from_file(&path)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string()),
+            };
+            if let Err(error) = result {
                 panic!("{error}");
             }
             count += 1;
