@@ -7,29 +7,17 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 mod common;
+use common::sweep::{coarse_sweep, table_without_timings};
 use common::{aerosens, assert_success};
 
-/// Columns that are wall-clock times, the only ones two runs of a sweep may differ in.
-const TIMINGS: [&str; 2] = ["steady_seconds", "wall_seconds"];
-
 /// A 2 Mach x 3 alpha sweep of the steady NACA 0012 scenario on the coarse grid, one k.
-pub fn small_sweep(dir: &Path, continuation: &str) -> PathBuf {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml");
-    let text = format!(
-        r#"[sweep]
-name = "small"
-base = "{}"
-k = [0.1]
-continuation = "{continuation}"
-
-[set]
-"grid.ni" = 48
-"grid.nj" = 16
-"grid.far_field_radius" = 20
-"output.vtk" = false
-"frequency_response.taylor" = false
-
-[[axis]]
+fn small_sweep(dir: &Path, continuation: &str) -> PathBuf {
+    coarse_sweep(
+        dir,
+        &format!("small_{continuation}.toml"),
+        "small",
+        &format!("k = [0.1]\ncontinuation = \"{continuation}\""),
+        r#"[[axis]]
 key = "flow.mach"
 values = [0.3, 0.5]
 
@@ -39,11 +27,7 @@ from = 0
 to = 4
 step = 2
 "#,
-        base.display()
-    );
-    let path = dir.join(format!("small_{continuation}.toml"));
-    std::fs::write(&path, text).unwrap();
-    path
+    )
 }
 
 fn database(sweep: &Path, out: &Path) -> std::process::Output {
@@ -54,23 +38,6 @@ fn database(sweep: &Path, out: &Path) -> std::process::Output {
         out.to_str().unwrap(),
         "--quiet",
     ])
-}
-
-/// `database.csv` as header and rows of text, without the timing columns.
-pub fn table_without_timings(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut reader = csv::Reader::from_path(dir.join("database.csv")).unwrap();
-    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !TIMINGS.contains(&header[i].as_str()))
-        .collect();
-    let rows = reader
-        .records()
-        .map(|r| {
-            let r = r.unwrap();
-            keep.iter().map(|&i| r[i].to_owned()).collect()
-        })
-        .collect();
-    (keep.iter().map(|&i| header[i].clone()).collect(), rows)
 }
 
 #[test]

@@ -10,6 +10,7 @@ use std::process::Command;
 
 mod common;
 use common::python::python;
+use common::sweep::{THREE_BY_THREE, coarse_sweep};
 use common::{aerosens, assert_success};
 
 const CHORD_FT: &str = "5";
@@ -18,32 +19,13 @@ const MACHS: [f64; 3] = [0.3, 0.45, 0.6];
 const ALPHAS: [f64; 3] = [0.0, 2.0, 4.0];
 
 fn build_database(dir: &Path) -> PathBuf {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml");
-    let sweep = dir.join("sweep.toml");
-    std::fs::write(
-        &sweep,
-        format!(
-            r#"[sweep]
-name = "jsbsim_small"
-base = "{}"
-k = [0.05, 0.1]
-[set]
-"grid.ni" = 48
-"grid.nj" = 16
-"grid.far_field_radius" = 20
-"output.vtk" = false
-"frequency_response.taylor" = false
-[[axis]]
-key = "flow.mach"
-values = [0.3, 0.45, 0.6]
-[[axis]]
-key = "flow.alpha_deg"
-values = [0, 2, 4]
-"#,
-            base.display()
-        ),
-    )
-    .unwrap();
+    let sweep = coarse_sweep(
+        dir,
+        "sweep.toml",
+        "jsbsim_small",
+        "k = [0.05, 0.1]",
+        THREE_BY_THREE,
+    );
     let out = dir.join("db");
     assert_success(&aerosens(&[
         "database",

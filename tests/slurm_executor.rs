@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 
 mod common;
 use common::assert_success;
+use common::sweep::{THREE_BY_THREE, coarse_sweep, table_without_timings};
 
 /// Longest wait for a job before the test gives up (a hang guard, not a measurement).
 const JOB_WAIT: Duration = Duration::from_secs(1800);
@@ -72,54 +73,19 @@ fn wait_for(conf: &Path, job: &str) {
 }
 
 fn sweep(dir: &Path) -> PathBuf {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml");
-    let text = format!(
-        r#"[sweep]
-name = "slurm_small"
-base = "{}"
-k = [0.1]
-
-[set]
-"grid.ni" = 48
-"grid.nj" = 16
-"grid.far_field_radius" = 20
-"output.vtk" = false
-"frequency_response.taylor" = false
-
-[[axis]]
-key = "flow.mach"
-values = [0.3, 0.45, 0.6]
-
-[[axis]]
-key = "flow.alpha_deg"
-values = [0, 2, 4]
-
+    let slurm = r#"
 [slurm]
 lines_per_task = 2
 time = "00:30:00"
 mem = "500M"
-"#,
-        base.display()
-    );
-    let path = dir.join("sweep.toml");
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
-fn table(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut reader = csv::Reader::from_path(dir.join("database.csv")).unwrap();
-    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !header[i].ends_with("_seconds"))
-        .collect();
-    let rows = reader
-        .records()
-        .map(|r| {
-            let r = r.unwrap();
-            keep.iter().map(|&i| r[i].to_owned()).collect()
-        })
-        .collect();
-    (keep.iter().map(|&i| header[i].clone()).collect(), rows)
+"#;
+    coarse_sweep(
+        dir,
+        "sweep.toml",
+        "slurm_small",
+        "k = [0.1]",
+        &format!("{THREE_BY_THREE}{slurm}"),
+    )
 }
 
 #[test]
@@ -165,8 +131,8 @@ fn a_slurm_job_array_gives_the_local_table_bit_for_bit() {
     let report = String::from_utf8_lossy(&collected.stdout);
     assert!(report.contains("9 points: 9 converged"), "{report}");
     assert_eq!(
-        table(&local),
-        table(&cluster),
+        table_without_timings(&local),
+        table_without_timings(&cluster),
         "Slurm and local tables differ"
     );
     // Each task wrote its log; the points of a line continue from one another there too.
@@ -191,5 +157,9 @@ fn a_slurm_job_array_gives_the_local_table_bit_for_bit() {
     );
     wait_for(&conf, &job_id(stdout.split("resubmitted").nth(1).unwrap()));
     assert_success(&aerosens(&conf, &["database", "collect", &s(&cluster)]));
-    assert_eq!(table(&local), table(&cluster), "after the resubmission");
+    assert_eq!(
+        table_without_timings(&local),
+        table_without_timings(&cluster),
+        "after the resubmission"
+    );
 }

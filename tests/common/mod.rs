@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 pub mod python;
+pub mod sweep;
 
 use std::collections::HashMap;
 use std::path::Path;
