@@ -6,10 +6,9 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 mod common;
-use common::python::python;
+use common::python::run_client;
 use common::sweep::{THREE_BY_THREE, coarse_sweep};
 use common::{aerosens, assert_success};
 
@@ -99,17 +98,9 @@ fn bilinear(
 }
 
 fn fly(xml: &Path, cases: &str) -> Vec<serde_json::Value> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/jsbsim_tables_check.py");
-    let output = Command::new(python())
-        .arg(script)
-        .args([xml.to_str().unwrap(), CHORD_FT, SPAN_FT, cases])
-        .output()
-        .expect("the client Python runs");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(
-        output.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&output.stderr)
+    let stdout = run_client(
+        "jsbsim_tables_check.py",
+        &[xml.to_str().unwrap(), CHORD_FT, SPAN_FT, cases],
     );
     stdout
         .lines()

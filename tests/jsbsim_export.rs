@@ -5,11 +5,10 @@
 //! CFD result) through the CLI.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 mod common;
 use common::aerosens;
-use common::python::python;
+use common::python::run_client;
 
 use aerosens::kinematics::Kinematics;
 use aerosens::rom::{ModelFile, Rom};
@@ -84,17 +83,9 @@ fn exported_section_uses_jsbsim_properties_and_states_its_limits() {
 fn jsbsim_coefficients_equal_the_reduced_order_model() {
     let dir = tempfile::tempdir().unwrap();
     let (model_path, xml) = export(dir.path());
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/jsbsim_check.py");
-    let output = Command::new(python())
-        .arg(script)
-        .args([xml.to_str().unwrap(), CHORD_FT, SPAN_FT])
-        .output()
-        .expect("the client Python runs");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(
-        output.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&output.stderr)
+    let stdout = run_client(
+        "jsbsim_check.py",
+        &[xml.to_str().unwrap(), CHORD_FT, SPAN_FT],
     );
     let rom = Rom::from_model_file(&ModelFile::load(&model_path).unwrap());
     let states: Vec<serde_json::Value> = stdout

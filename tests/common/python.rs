@@ -136,3 +136,23 @@ fn has_clients(python: &Path) -> Result<(), String> {
         Err(e) => Err(format!("{wanted} ({}: {e})", python.display())),
     }
 }
+
+/// Runs the client script `tests/python/SCRIPT` with `args` and returns what it printed,
+/// failing the test with both streams when it does not succeed.
+pub fn run_client(script: &str, args: &[&str]) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/python")
+        .join(script);
+    let output = Command::new(python())
+        .arg(path)
+        .args(args)
+        .output()
+        .expect("the client Python runs");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(
+        output.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    stdout
+}
