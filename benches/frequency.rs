@@ -1,7 +1,8 @@
 //! Cost of the frequency-domain tangents on the reference case (NACA 0012, 300 x 100,
 //! M = 0.5, alpha = 5 deg, `scenarios/paper_frequency.toml`), measured in one run: the steady
 //! flow, the k = 0 solve (the steady alpha and q tangents), one frequency with its four
-//! right-hand sides from a cold start (k = 0.0814, from the k = 0 solution), the 12-frequency
+//! right-hand sides from a cold start (k = 0.0814, from the k = 0 solution), the same with the
+//! line sweep alone as preconditioner (no multigrid coarse levels), the 12-frequency
 //! sweep of the scenario (each k from the one before), and the five steady Taylor tangents of
 //! the time-domain method, with the GMRES iterations of each solve against k and the ratios
 //! of the times.
@@ -12,7 +13,9 @@ use std::time::Instant;
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::scenario::Scenario;
 use aerosens::sensitivity::tangent::zero_tangents;
-use aerosens::sensitivity::{FrequencySolver, TangentSettings, TangentSolver, TimeSymbol};
+use aerosens::sensitivity::{
+    FrequencySettings, FrequencySolver, TangentSettings, TangentSolver, TimeSymbol,
+};
 use aerosens::time::SteadySolver;
 
 fn main() {
@@ -78,8 +81,37 @@ fn main() {
     let one_seconds = t0.elapsed().as_secs_f64();
     println!(
         "k = 0.0814 after k = 0, four right-hand sides: {one_seconds:.2} s, GMRES iterations {:?}, \
-         defect {:.1e}",
-        one.krylov_iterations, one.relative_defect
+         cycles {:?}, defect {:.1e}",
+        one.krylov_iterations, one.cycles, one.relative_defect
+    );
+
+    let mut single = FrequencySolver::new(
+        disc,
+        state,
+        &kin,
+        flow.time_term(),
+        FrequencySettings {
+            coarse_levels: 0,
+            ..settings
+        },
+    );
+    single.solve(disc, state, &kin, 0.0, TimeSymbol::Continuous);
+    let t0 = Instant::now();
+    let swept = single.solve(
+        disc,
+        state,
+        &kin,
+        2.0 * mach * 0.0814,
+        TimeSymbol::Continuous,
+    );
+    let single_seconds = t0.elapsed().as_secs_f64();
+    println!(
+        "the same with the line sweep alone as preconditioner (no coarse levels): \
+         {single_seconds:.2} s, GMRES iterations {:?}, cycles {:?}; the V-cycle is {:.2} times \
+         faster",
+        swept.krylov_iterations,
+        swept.cycles,
+        single_seconds / one_seconds
     );
 
     let mut ks = config.k.clone();

@@ -16,13 +16,16 @@
 //! and the far-field vortex included. The load tangents are `C_hat_g = dC/dU U_hat_g + dC/dp_g`,
 //! one dual evaluation of the force integral.
 //!
-//! The complex system is solved as the steady tangents are (`TangentSolver`), by
-//! pseudo-transient continuation: each correction solves `(A/dtau + s A + J) c = -defect` with
-//! the flow's last pseudo-time term, by complex restarted GMRES right-preconditioned by the
-//! line Gauss-Seidel sweep of the first-order block Jacobian shifted by `(1/dtau + s) area`
-//! (complex diagonal blocks, real off-diagonal ones). The preconditioner is built once per
-//! frequency and serves all four right-hand sides; each solve starts from the solution of the
-//! frequency before, so a sweep in k continues from one frequency to the next.
+//! The complex system is solved by restarted complex GMRES, each cycle on the exact defect
+//! `(s A + J) v + R_g` of the current solution, right-preconditioned by a multigrid V-cycle
+//! on the first-order block Jacobian shifted by `(1/dtau + s) area` (complex diagonal blocks,
+//! real off-diagonal ones; `1/dtau` is the flow's last pseudo-time term, which keeps the
+//! preconditioner's pivots well away from singular at `k = 0` but leaves the system solved
+//! exact). The preconditioner is built once per frequency and serves all four right-hand
+//! sides; each solve starts from the solution of the frequency before, so a sweep in k
+//! continues from one frequency to the next. Measured on 300 x 100 at k = 0.0814
+//! (docs/results.md): the single line sweep needed 420 to 480 GMRES iterations per
+//! right-hand side, the V-cycle 68 to 77.
 
 use nalgebra::{Complex, Const, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64};
@@ -90,10 +93,13 @@ pub struct FrequencySettings {
     pub tolerance: f64,
     /// Krylov vectors per GMRES cycle; default 60.
     pub krylov_dimension: usize,
-    /// Largest number of continuation corrections per equation; default 200.
+    /// Largest number of GMRES cycles (restarts) per equation; default 200.
     pub max_cycles: usize,
     /// The sweep that preconditions GMRES; default line by line.
     pub relaxation: Relaxation,
+    /// Coarse levels of the preconditioner's multigrid cycle, at most (0: one line sweep);
+    /// default 8, as many as the grid allows.
+    pub coarse_levels: usize,
 }
 
 impl Default for FrequencySettings {
@@ -103,6 +109,7 @@ impl Default for FrequencySettings {
             krylov_dimension: 60,
             max_cycles: 200,
             relaxation: Relaxation::Line,
+            coarse_levels: 8,
         }
     }
 }
@@ -119,7 +126,7 @@ pub struct HarmonicResponse {
     pub coefficients: ForceCoefficients<[C64; 4]>,
     /// GMRES iterations of each parameter's solve.
     pub krylov_iterations: [usize; 4],
-    /// Continuation corrections of each parameter's solve.
+    /// GMRES cycles of each parameter's solve.
     pub cycles: [usize; 4],
     /// Largest final defect relative to its forcing.
     pub relative_defect: f64,
@@ -211,7 +218,8 @@ impl FrequencySolver {
             forcing,
             pseudo_time: pseudo_time.to_vec(),
             solutions: std::array::from_fn(|_| zero.clone()),
-            jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation),
+            jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
+                .with_coarse_levels(settings.coarse_levels),
             gmres: Gmres::new(4 * n, settings.krylov_dimension),
             workspace: disc.workspace(),
             dual_state: vec![[Dual2::from(0.0); 4]; n],
@@ -293,9 +301,7 @@ impl FrequencySolver {
                 for (r, d) in self.rhs.iter_mut().zip(&self.defect) {
                     *r = d.map(|x| -x);
                 }
-                let target = (tolerance / relative).clamp(0.1, 0.5);
                 let Self {
-                    pseudo_time,
                     jacobian,
                     gmres,
                     workspace,
@@ -310,10 +316,9 @@ impl FrequencySolver {
                     disc.residual(dual_state, &constant, workspace, dual_res);
                     let out = out.as_chunks_mut::<4>().0;
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
-                        let diagonal = C64::new(pseudo_time[k], 0.0) + s * area[k];
                         *o = std::array::from_fn(|c| {
                             let [re, im] = parts(&dual_res[k][c]);
-                            diagonal * z[k][c] + C64::new(re, im)
+                            s * area[k] * z[k][c] + C64::new(re, im)
                         });
                     });
                 };
@@ -323,7 +328,7 @@ impl FrequencySolver {
                 let report = gmres.solve(
                     self.rhs.as_flattened(),
                     correction.as_flattened_mut(),
-                    target,
+                    tolerance / relative,
                     apply,
                     precondition,
                 );

@@ -64,6 +64,10 @@ pub struct TangentSettings {
     pub max_cycles: usize,
     /// The sweep of the block Jacobian that preconditions GMRES; default line by line.
     pub relaxation: Relaxation,
+    /// Coarse levels of the preconditioner's multigrid cycle for the steady tangents, at
+    /// most (0: one line sweep); default 8, as many as the grid allows. The time steps'
+    /// tangents, well conditioned by their physical-time term, always take the sweep alone.
+    pub coarse_levels: usize,
 }
 
 impl Default for TangentSettings {
@@ -74,6 +78,7 @@ impl Default for TangentSettings {
             krylov_dimension: 60,
             max_cycles: 50,
             relaxation: Relaxation::default(),
+            coarse_levels: 8,
         }
     }
 }
@@ -179,13 +184,7 @@ pub struct TangentSolver {
     /// The vector the preconditioner sweeps: `area z` for a vector `z` of a system scaled per
     /// unit area, `z` itself otherwise.
     area_weighted: Vec<[f64; 4]>,
-    /// The time term per unit area of the operator GMRES inverts: the physical-time
-    /// coefficient in a time step, the flow's pseudo-time term in a steady solve.
-    operator_time: Vec<f64>,
 }
-
-/// The forcing term of each correction of a steady solve (the flow's default).
-const STEADY_FORCING: f64 = 0.1;
 
 /// The order of the solves: each lagging tangent after the one it lags.
 const SOLVE_ORDER: [Parameter; 5] = [
@@ -207,13 +206,13 @@ impl TangentSolver {
             plain: disc.workspace(),
             dual_state: vec![zero; n],
             dual_res: vec![zero; n],
-            jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation),
+            jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
+                .with_coarse_levels(settings.coarse_levels),
             gmres: Gmres::new(4 * n, settings.krylov_dimension),
             defect: vec![[0.0; 4]; n],
             rhs: vec![[0.0; 4]; n],
             correction: vec![[0.0; 4]; n],
             area_weighted: vec![[0.0; 4]; n],
-            operator_time: vec![0.0; n],
         }
     }
 
@@ -230,9 +229,13 @@ impl TangentSolver {
     ///
     /// The five equations are solved one after the other, each lagging tangent after the one
     /// it lags (whose term is then known), by restarted GMRES with the exact
-    /// Jacobian-vector product (a one-direction dual evaluation) and the block Gauss-Seidel
-    /// sweep of the first-order Jacobian. Solving them stacked instead couples forcings of
-    /// very different sizes (`dR/dq_dot` grows with the far-field radius) and stalls GMRES.
+    /// Jacobian-vector product (a one-direction dual evaluation), preconditioned by the
+    /// block Gauss-Seidel sweep of the first-order Jacobian in a time step and by a
+    /// multigrid V-cycle of it in a steady solve (on 300 x 100, 700 GMRES iterations for the
+    /// five steady tangents against 2224 with the sweep; in a time step the physical-time
+    /// term leaves the coarse levels nothing to gain). Solving them stacked instead couples
+    /// forcings of very different sizes (`dR/dq_dot` grows with the far-field radius) and
+    /// stalls GMRES.
     ///
     /// [`SteadySolver::time_term`]: crate::time::SteadySolver::time_term
     pub fn solve(
@@ -253,18 +256,12 @@ impl TangentSolver {
         // 600 x 200 grid the alpha tangent then stalled at 0.9 of its forcing, while unscaled
         // it converges.
         let per_area = !steady;
-        for (o, (t, a)) in self
-            .operator_time
-            .iter_mut()
-            .zip(time_term.iter().zip(area))
-        {
-            *o = if steady { t / a } else { c_time };
-        }
         let tolerance = if time.is_some() {
             self.settings.tolerance
         } else {
             self.settings.steady_tolerance
         };
+        self.jacobian.use_coarse_levels(steady);
         self.jacobian.assemble(disc, state, kin, time_term);
         let plain_kin = constant_kinematics(kin);
         let mut report = TangentReport {
@@ -330,15 +327,7 @@ impl TangentSolver {
                 for (r, d) in self.rhs.iter_mut().zip(&self.defect) {
                     *r = d.map(|x| -x);
                 }
-                // A steady solve is a pseudo-transient continuation like the flow's: each
-                // correction solves `(area/dtau + dR/dU) c = -defect` with the flow's last
-                // pseudo-time term, to the flow's forcing term, which keeps the slow
-                // far-field modes of fine grids within reach of restarted GMRES.
-                let target = if steady {
-                    (tolerance / relative).clamp(STEADY_FORCING, 0.5)
-                } else {
-                    (tolerance / relative).min(0.5)
-                };
+                let target = (tolerance / relative).min(0.5);
                 let Self {
                     plain,
                     dual_state,
@@ -347,7 +336,6 @@ impl TangentSolver {
                     gmres,
                     correction,
                     area_weighted,
-                    operator_time,
                     ..
                 } = self;
                 let apply = |z: &[f64], out: &mut [f64]| {
@@ -357,7 +345,7 @@ impl TangentSolver {
                     let out = out.as_chunks_mut::<4>().0;
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
                         *o = std::array::from_fn(|c| {
-                            let d = area[k] * operator_time[k] * z[k][c] + dual_res[k][c].eps;
+                            let d = area[k] * c_time * z[k][c] + dual_res[k][c].eps;
                             if per_area { d / area[k] } else { d }
                         });
                     });

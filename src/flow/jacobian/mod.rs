@@ -24,6 +24,10 @@ use crate::flow::residual::{Discretisation, FrameTerms, InnerBoundary};
 use crate::kinematics::Kinematics;
 use crate::linalg::SystemScalar;
 
+mod multigrid;
+
+use multigrid::CoarseLevel;
+
 /// Conservative state seeded as directions `offset .. offset + 4` of an `N`-direction dual.
 fn seeded<const N: usize>(u: &[f64; 4], offset: usize) -> [DualSVec64<N>; 4] {
     std::array::from_fn(|c| DualSVec64::from_re(u[c]).derivative(offset + c))
@@ -40,6 +44,24 @@ fn rows<const N: usize>(f: &[DualSVec64<N>; 4]) -> [[f64; N]; 4] {
 /// A cell's four components as a vector, for the block products.
 fn v<S: SystemScalar>(a: &[S; 4]) -> Vector4<S> {
     Vector4::from_column_slice(a)
+}
+
+/// A real block as a block of the system's scalar.
+fn lift<S: SystemScalar>(m: &Matrix4<f64>) -> Matrix4<S> {
+    m.map(S::from_real)
+}
+
+/// `m x` of a real block and a vector of the system's scalar, without lifting the block: the
+/// face blocks are real also when the system is complex, so they are stored and multiplied
+/// as real, at half the memory traffic and a quarter of the products.
+#[inline]
+fn real_mul<S: SystemScalar>(m: &Matrix4<f64>, x: Vector4<S>) -> Vector4<S> {
+    Vector4::from_fn(|r, _| {
+        x[0].scale(m[(r, 0)])
+            + x[1].scale(m[(r, 1)])
+            + x[2].scale(m[(r, 2)])
+            + x[3].scale(m[(r, 3)])
+    })
 }
 
 fn block<S: SystemScalar, const N: usize>(rows: &[[f64; N]; 4], offset: usize) -> Matrix4<S> {
@@ -74,15 +96,19 @@ pub struct BlockJacobian<S = f64> {
     /// Line: `P_j^-1 U_j`, with `U_j` the block of the outer neighbour (`i nj + j`).
     pivot_upper: Vec<Matrix4<S>>,
     /// `[dF/dU_left, dF/dU_right]` of each i-face.
-    i_faces: Vec<[Matrix4<S>; 2]>,
+    i_faces: Vec<[Matrix4<f64>; 2]>,
     /// The same for each j-face (`ni (nj + 1)`; the boundary rows are not used).
-    j_faces: Vec<[Matrix4<S>; 2]>,
+    j_faces: Vec<[Matrix4<f64>; 2]>,
     /// `dR/dU` of the second cell row in the first, through the extrapolated wall pressure.
-    wall_north: Vec<Matrix4<S>>,
+    wall_north: Vec<Matrix4<f64>>,
     /// Line-ordered work space of the line sweep: the solution, and the coupling to the
     /// next line in the backward sweep.
     line_scratch: Vec<[S; 4]>,
     line_coupling: Vec<[S; 4]>,
+    /// The coarser levels of the multigrid cycle, if any.
+    coarse: Option<Box<CoarseLevel<S>>>,
+    /// Whether [`apply`](Self::apply) cycles through the coarse levels.
+    cycling: bool,
 }
 
 impl<S: SystemScalar> BlockJacobian<S> {
@@ -100,12 +126,29 @@ impl<S: SystemScalar> BlockJacobian<S> {
             diagonal: vec![zero; ni * nj],
             pivot_inverse: vec![zero; ni * nj],
             pivot_upper: vec![zero; lines],
-            i_faces: vec![[zero; 2]; ni * nj],
-            j_faces: vec![[zero; 2]; ni * (nj + 1)],
-            wall_north: vec![zero; ni],
+            i_faces: vec![[Matrix4::zeros(); 2]; ni * nj],
+            j_faces: vec![[Matrix4::zeros(); 2]; ni * (nj + 1)],
+            wall_north: vec![Matrix4::zeros(); ni],
             line_scratch: vec![[S::zero(); 4]; lines],
             line_coupling: vec![[S::zero(); 4]; lines],
+            coarse: None,
+            cycling: false,
         }
+    }
+
+    /// The same with up to `levels` coarser levels below it, each merging the cells of the
+    /// one above two by two ([`apply`](Self::apply) is then a multigrid V-cycle).
+    pub fn with_coarse_levels(mut self, levels: usize) -> Self {
+        self.coarse = CoarseLevel::hierarchy(self.ni, self.nj, levels, &self);
+        self.cycling = self.coarse.is_some();
+        self
+    }
+
+    /// Turns the coarse levels on or off for the next assemblies and applications (a
+    /// well-conditioned system, such as a time step's, is preconditioned as well by the
+    /// sweep alone, at a third of the cost).
+    pub fn use_coarse_levels(&mut self, on: bool) {
+        self.cycling = on && self.coarse.is_some();
     }
 
     /// Assembles the Jacobian of `disc` at `state` and `kin`, with `time_term[k] I` (the
@@ -126,7 +169,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
             let wl = gas.primitive(&seeded::<8>(ul, 0));
             let wr = gas.primitive(&seeded::<8>(ur, 4));
             let r = rows(&flux.flux(&gas, &wl, &wr, n));
-            [block(&r, 0), block(&r, 4)]
+            [block::<f64, 8>(&r, 0), block(&r, 4)]
         };
         self.i_faces
             .par_chunks_mut(ni)
@@ -151,7 +194,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
         let frame = FrameTerms::new(kin);
         let (i_faces, j_faces) = (&self.i_faces, &self.j_faces);
         let cl = disc.coefficients(state, kin).cl;
-        let wall_north: Vec<Matrix4<S>> = (0..ni)
+        let wall_north: Vec<Matrix4<f64>> = (0..ni)
             .map(|i| match disc.inner_boundary {
                 InnerBoundary::SlipWall => {
                     // R_k holds -F_wall(p_w), p_w = p0 + w (p0 - p1).
@@ -159,7 +202,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
                     let u1 = seeded::<4>(&state[ni + i], 0);
                     let p1 = gas.primitive(&u1)[3];
                     let f = slip_wall_flux(p1 * (-w), m.j_normal[i]);
-                    -block(&rows(&f), 0)
+                    -block::<f64, 4>(&rows(&f), 0)
                 }
                 InnerBoundary::FarField => Matrix4::zeros(),
             })
@@ -172,13 +215,14 @@ impl<S: SystemScalar> BlockJacobian<S> {
                     let k = j * ni + i;
                     let east = j * ni + (i + 1) % ni;
                     let mut a = Matrix4::identity() * time_term[k];
-                    a += i_faces[east][0] - i_faces[k][1];
+                    let mut faces = i_faces[east][0] - i_faces[k][1];
                     if j + 1 < nj {
-                        a += j_faces[k + ni][0];
+                        faces += j_faces[k + ni][0];
                     }
                     if j > 0 {
-                        a -= j_faces[k][1];
+                        faces -= j_faces[k][1];
                     }
+                    a += lift(&faces);
                     let u = seeded::<4>(&state[k], 0);
                     let w = gas.primitive(&u);
                     let c = m.centroid[k];
@@ -221,6 +265,12 @@ impl<S: SystemScalar> BlockJacobian<S> {
             });
         self.wall_north = wall_north;
         self.factor(time_term);
+        if self.cycling
+            && let Some(mut coarse) = self.coarse.take()
+        {
+            coarse.coarsen(self, time_term);
+            self.coarse = Some(coarse);
+        }
     }
 
     /// The inverse diagonal (point) or the block LU factors of every wall-normal line (line).
@@ -259,7 +309,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
                             let k = j * ni + i;
                             let mut pivot = diagonal[k];
                             if j > 0 {
-                                pivot += j_faces[k][0] * pivot_upper[j - 1];
+                                pivot += lift::<S>(&j_faces[k][0]) * pivot_upper[j - 1];
                             }
                             pivot_inverse[j] = invert(&pivot, k);
                             if j + 1 < nj {
@@ -267,7 +317,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
                                 if j == 0 {
                                     upper += wall_north[i];
                                 }
-                                pivot_upper[j] = pivot_inverse[j] * upper;
+                                pivot_upper[j] = pivot_inverse[j] * lift(&upper);
                             }
                         }
                     });
@@ -275,10 +325,24 @@ impl<S: SystemScalar> BlockJacobian<S> {
         }
     }
 
+    /// `x = M^-1 b`: the symmetric sweep, or with coarse levels one V-cycle of them.
+    pub fn apply(&mut self, b: &[[S; 4]], x: &mut [[S; 4]]) {
+        match self.coarse.take() {
+            Some(mut coarse) if self.cycling => {
+                coarse.cycle(self, b, x);
+                self.coarse = Some(coarse);
+            }
+            coarse => {
+                self.coarse = coarse;
+                self.sweep(b, x);
+            }
+        }
+    }
+
     /// `x = (D + U)^-1 D (D + L)^-1 b`: one symmetric block Gauss-Seidel sweep, point or
     /// line by line, split into one part of the grid per thread (the faces between parts are
     /// left out).
-    pub fn apply(&mut self, b: &[[S; 4]], x: &mut [[S; 4]]) {
+    fn sweep(&mut self, b: &[[S; 4]], x: &mut [[S; 4]]) {
         match self.relaxation {
             Relaxation::Point => self.apply_points(b, x),
             Relaxation::Line => self.apply_lines(b, x),
@@ -292,7 +356,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
         let rows_per_block = nj.div_ceil(blocks);
         x.par_chunks_mut(rows_per_block * ni)
             .enumerate()
-            .for_each(|(blk, x)| self.sweep(b, blk * rows_per_block, x));
+            .for_each(|(blk, x)| self.sweep_points(b, blk * rows_per_block, x));
     }
 
     /// The line sweep, one arc of wall-normal lines per thread. The arcs are turned by half
@@ -335,7 +399,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
         for (j, y) in line.iter_mut().enumerate() {
             let mut r = v(y);
             if j > 0 {
-                r += self.j_faces[j * ni + i][0] * below;
+                r += real_mul(&self.j_faces[j * ni + i][0], below);
             }
             below = pivot_inverse[j] * r;
             y.copy_from_slice(below.as_slice());
@@ -378,10 +442,10 @@ impl<S: SystemScalar> BlockJacobian<S> {
                 let k = j * ni + i;
                 *r = b[k];
                 if p > 0 {
-                    add(r, self.i_faces[k][0] * v(&done[(p - 1) * nj + j]));
+                    add(r, real_mul(&self.i_faces[k][0], v(&done[(p - 1) * nj + j])));
                 }
                 if closed && p + 1 == count && count > 1 {
-                    add(r, -(self.i_faces[j * ni + east][1] * v(&done[j])));
+                    add(r, -real_mul(&self.i_faces[j * ni + east][1], v(&done[j])));
                 }
             }
             self.solve_line(i, line);
@@ -397,11 +461,14 @@ impl<S: SystemScalar> BlockJacobian<S> {
                 if p + 1 < count {
                     add(
                         s,
-                        self.i_faces[j * ni + east][1] * v(&lines[(p + 1) * nj + j]),
+                        real_mul(&self.i_faces[j * ni + east][1], v(&lines[(p + 1) * nj + j])),
                     );
                 }
                 if closed && p == 0 && count > 1 {
-                    add(s, -(self.i_faces[k][0] * v(&lines[(count - 1) * nj + j])));
+                    add(
+                        s,
+                        -real_mul(&self.i_faces[k][0], v(&lines[(count - 1) * nj + j])),
+                    );
                 }
             }
             self.solve_line(i, upper);
@@ -413,7 +480,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
         }
     }
 
-    fn sweep(&self, b: &[[S; 4]], j0: usize, x: &mut [[S; 4]]) {
+    fn sweep_points(&self, b: &[[S; 4]], j0: usize, x: &mut [[S; 4]]) {
         let ni = self.ni;
         let rows = x.len() / ni;
         let base = j0 * ni;
@@ -427,13 +494,13 @@ impl<S: SystemScalar> BlockJacobian<S> {
                 let k = j * ni + i;
                 let mut r = v(&b[k]);
                 if i > 0 {
-                    r += self.i_faces[k][0] * v(&x[k - 1 - base]);
+                    r += real_mul(&self.i_faces[k][0], v(&x[k - 1 - base]));
                 }
                 if i == ni - 1 {
-                    r -= self.i_faces[j * ni][1] * v(&x[j * ni - base]);
+                    r -= real_mul(&self.i_faces[j * ni][1], v(&x[j * ni - base]));
                 }
                 if jl > 0 {
-                    r += self.j_faces[k][0] * v(&x[k - ni - base]);
+                    r += real_mul(&self.j_faces[k][0], v(&x[k - ni - base]));
                 }
                 store(&mut x[k - base], self.pivot_inverse[k] * r);
             }
@@ -445,17 +512,17 @@ impl<S: SystemScalar> BlockJacobian<S> {
                 let k = j * ni + i;
                 let mut s = Vector4::zeros();
                 if i + 1 < ni {
-                    s += self.i_faces[k + 1][1] * v(&x[k + 1 - base]);
+                    s += real_mul(&self.i_faces[k + 1][1], v(&x[k + 1 - base]));
                 }
                 if i == 0 {
-                    s -= self.i_faces[k][0] * v(&x[j * ni + ni - 1 - base]);
+                    s -= real_mul(&self.i_faces[k][0], v(&x[j * ni + ni - 1 - base]));
                 }
                 if jl + 1 < rows {
                     let mut north = self.j_faces[k + ni][1];
                     if j == 0 {
                         north += self.wall_north[i];
                     }
-                    s += north * v(&x[k + ni - base]);
+                    s += real_mul(&north, v(&x[k + ni - base]));
                 }
                 let y = v(&x[k - base]) - self.pivot_inverse[k] * s;
                 store(&mut x[k - base], y);
@@ -474,45 +541,31 @@ mod tests {
     use crate::geometry::ogrid::{OGridParams, generate};
     use num_dual::Dual64;
 
-    /// `out = A x` with the stored blocks (the inverse diagonal inverted back).
+    /// `out = A x` with the stored blocks.
     fn multiply(jac: &BlockJacobian, x: &[[f64; 4]]) -> Vec<[f64; 4]> {
-        let (ni, nj) = (jac.ni, jac.nj);
-        (0..ni * nj)
-            .map(|k| {
-                let (i, j) = (k % ni, k / ni);
-                let (west, east) = (j * ni + (i + ni - 1) % ni, j * ni + (i + 1) % ni);
-                let d = jac.diagonal[k];
-                let mut y = d * v(&x[k]);
-                y -= jac.i_faces[k][0] * v(&x[west]);
-                y += jac.i_faces[east][1] * v(&x[east]);
-                if j > 0 {
-                    y -= jac.j_faces[k][0] * v(&x[k - ni]);
-                }
-                if j + 1 < nj {
-                    let mut north = jac.j_faces[k + ni][1];
-                    if j == 0 {
-                        north += jac.wall_north[i];
-                    }
-                    y += north * v(&x[k + ni]);
-                }
-                [y[0], y[1], y[2], y[3]]
-            })
-            .collect()
+        let mut out = vec![[0.0; 4]; x.len()];
+        jac.multiply(x, &mut out);
+        out
     }
 
     /// A perturbed free stream on a small O-grid in a pitching and plunging frame, and a
     /// vector to multiply.
-    struct Fixture {
-        disc: Discretisation,
-        kin: Kinematics,
-        state: Vec<[f64; 4]>,
-        x: Vec<[f64; 4]>,
+    pub(super) struct Fixture {
+        pub(super) disc: Discretisation,
+        pub(super) kin: Kinematics,
+        pub(super) state: Vec<[f64; 4]>,
+        pub(super) x: Vec<[f64; 4]>,
     }
 
     fn fixture(nj: usize) -> Fixture {
+        fixture_of(16, nj)
+    }
+
+    /// The fixture on `ni x nj` cells.
+    pub(super) fn fixture_of(ni: usize, nj: usize) -> Fixture {
         let section = NacaSection::new(0.12, TrailingEdge::Sharp).unwrap();
         let params = OGridParams {
-            ni: 16,
+            ni,
             nj,
             far_field_radius: 5.0,
             wall_spacing: 0.02,
@@ -569,7 +622,7 @@ mod tests {
         jac
     }
 
-    fn largest_difference(a: &[[f64; 4]], b: &[[f64; 4]]) -> f64 {
+    pub(super) fn largest_difference(a: &[[f64; 4]], b: &[[f64; 4]]) -> f64 {
         a.as_flattened()
             .iter()
             .zip(b.as_flattened())
