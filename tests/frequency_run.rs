@@ -100,10 +100,72 @@ fn assert_bad_input(output: &Output, names: &[&str]) {
     }
 }
 
+/// The far-field vortex held at the steady lift (`far_field_lift = "steady"`, docs/design.md)
+/// makes the pitch damping far less dependent on where the far field is: on 64 x 24 cells at
+/// k = 0.0407 the Cl damping moves by 5.8 per radian from a far field at 20 chords to one at
+/// 100 with the vortex of the current lift, by 1.6 with the steady lift held (measured); at
+/// 100 chords, where the vortex is weak, both agree (0.3 %). The steady derivatives (k = 0)
+/// keep the vortex of the current lift, as steady flow has it, and are the same.
+#[test]
+fn holding_the_steady_lift_makes_the_damping_independent_of_the_far_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |radius: u32, lift: &str| {
+        let out = dir.path().join(format!("{lift}{radius}"));
+        let radius = format!("grid.far_field_radius={radius}");
+        let lift = format!("frequency_response.far_field_lift=\"{lift}\"");
+        let output = aerosens(&[
+            "run",
+            SCENARIO,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "grid.ni=64",
+            "--set",
+            "grid.nj=24",
+            "--set",
+            &radius,
+            "--set",
+            &lift,
+            "--set",
+            "frequency_response.k=[0.0407]",
+            "--set",
+            "frequency_response.taylor=false",
+        ]);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let damping = summary["frequency_response"][0]["pitch"]["cl_damping"]
+            .as_f64()
+            .unwrap();
+        (summary["cl_alpha"].as_f64().unwrap(), damping)
+    };
+    let (current_near, current_far) = (run(20, "current"), run(100, "current"));
+    let (held_near, held_far) = (run(20, "steady"), run(100, "steady"));
+    assert_eq!(current_near.0, held_near.0, "the steady Cl_alpha changed");
+    let current_shift = (current_near.1 - current_far.1).abs();
+    let held_shift = (held_near.1 - held_far.1).abs();
+    assert!(
+        held_shift < 0.5 * current_shift,
+        "Cl damping from 20 to 100 chords: current lift {current_shift:.3}, held {held_shift:.3}"
+    );
+    assert!(
+        (held_far.1 / current_far.1 - 1.0).abs() < 0.01,
+        "at 100 chords: current {}, held {}",
+        current_far.1,
+        held_far.1
+    );
+}
+
 /// Each bad `[frequency_response]` is refused by `check` with its key and what is allowed.
 #[test]
 fn bad_frequency_response_input_is_refused() {
-    let cases: [(&str, &[&str]); 7] = [
+    let cases: [(&str, &[&str]); 8] = [
         (
             "frequency_response.k=[]",
             &["frequency_response.k", "at least one"],
@@ -127,6 +189,10 @@ fn bad_frequency_response_input_is_refused() {
         (
             "frequency_response.tolerance=0",
             &["frequency_response.tolerance"],
+        ),
+        (
+            "frequency_response.far_field_lift=\"mean\"",
+            &["frequency_response.far_field_lift", "current", "steady"],
         ),
         (
             "motion={kind = \"pitch\", alpha0_deg = 5.0, alpha1_deg = 0.2, k = 0.08}",

@@ -159,7 +159,8 @@ fn random(seed: &mut u64) -> f64 {
 /// The dual part of the residual in a random direction of the state and all parameters
 /// equals a central difference of the `f64` residual in that direction, cell by cell: at the
 /// wall, in the interior and at the far field; with the slip wall or a far field inside, with
-/// and without the vortex correction, HLL and HLLC, and a frame that pitches, plunges and
+/// and without the vortex correction (of the current lift, or of a held one), HLL and HLLC,
+/// and a frame that pitches, plunges and
 /// accelerates (so the background correction of the rotating frame is differentiated too).
 #[test]
 fn dual_residual_is_the_derivative_of_the_residual() {
@@ -173,15 +174,18 @@ fn dual_residual_is_the_derivative_of_the_residual() {
         ..base
     };
     let mut seed = 7;
+    let held = Some(flow.current_coefficients().cl);
     let cases = [
-        (InnerBoundary::SlipWall, true, FluxScheme::Hll),
-        (InnerBoundary::SlipWall, false, FluxScheme::Hllc),
-        (InnerBoundary::FarField, false, FluxScheme::Hll),
+        (InnerBoundary::SlipWall, true, None, FluxScheme::Hll),
+        (InnerBoundary::SlipWall, true, held, FluxScheme::Hll),
+        (InnerBoundary::SlipWall, false, None, FluxScheme::Hllc),
+        (InnerBoundary::FarField, false, None, FluxScheme::Hll),
     ];
-    for (inner, vortex, flux) in cases {
+    for (inner, vortex, held_lift, flux) in cases {
         let mut disc = discretisation();
         disc.inner_boundary = inner;
         disc.vortex_correction = vortex;
+        disc.held_lift = held_lift;
         disc.flux = flux;
         let n = flow.state().len();
         let du: Vec<[f64; 4]> = (0..n)
@@ -252,7 +256,7 @@ fn dual_residual_is_the_derivative_of_the_residual() {
         }
         let relative = worst.map(|w| w / scale);
         eprintln!(
-            "{inner:?}, vortex {vortex}, {flux:?}: wall, interior, far-field rows {relative:?}"
+            "{inner:?}, vortex {vortex} (held lift {held_lift:?}), {flux:?}: wall, interior, far-field rows {relative:?}"
         );
         assert!(relative.iter().all(|r| *r < 1e-7), "{relative:?}");
     }

@@ -4,10 +4,10 @@
 //! are skipped, so a killed run resumes where it stopped.
 
 use std::path::Path;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 
 use super::DatabaseError;
 use super::plan::Plan;
@@ -78,21 +78,31 @@ pub fn run_local(
         ));
         bar.inc(1);
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.workers.max(1))
-        .build()
-        .map_err(|e| DatabaseError::io(dir, std::io::Error::other(e)))?;
+    // Plain threads, each taking the next line when its last is done. Not a rayon pool: a
+    // rayon worker waiting for a point in the point's own solver pool steals further lines
+    // meanwhile, so every line of a sweep ran at once (measured: 28 points on 2 cores).
     // A line that fails (a file that cannot be written) stops; the others go on, and the
     // first failure is reported at the end.
-    let failures: Vec<DatabaseError> = pool.install(|| {
-        plan.lines
-            .par_iter()
-            .with_max_len(1)
-            .filter_map(|line| run_line(plan, dir, line, &done).err())
-            .collect()
+    let next = AtomicUsize::new(0);
+    let failures = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..options.workers.max(1) {
+            scope.spawn(|| {
+                while let Some(line) = plan.lines.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    if let Err(error) = run_line(plan, dir, line, &done) {
+                        failures.lock().expect("no worker panicked").push(error);
+                    }
+                }
+            });
+        }
     });
     bar.finish_and_clear();
-    if let Some(error) = failures.into_iter().next() {
+    if let Some(error) = failures
+        .into_inner()
+        .expect("no worker panicked")
+        .into_iter()
+        .next()
+    {
         return Err(error);
     }
     Ok(LocalReport {

@@ -173,8 +173,10 @@ pub fn run_point(
             reference
         });
         let mut steady = converge(&mut solver, &point_dir, reference)?;
-        if steady.diverged.is_some() && seed.is_some() {
-            // The continued start failed where the free stream may not: start over cold.
+        if !steady.converged && seed.is_some() {
+            // The continued start failed where the free stream may not: start over cold. On
+            // 300 x 100 a start from the neighbour 2 deg away at its CFL stalled at 4.4 to
+            // 4.8 orders in every continued point of the reference sweep (docs/database.md).
             solver = SteadySolver::new(disc_copy, kin, steady_settings(&scenario));
             result.seeded_from = None;
             steady = converge(&mut solver, &point_dir, None)?;
@@ -200,7 +202,7 @@ pub fn run_point(
             converged: true,
             solver,
         };
-        let mut analysis = FrequencyAnalysis::new(&base, config.settings());
+        let mut analysis = FrequencyAnalysis::new(&base, config.settings(), config.far_field_lift);
         let mut frequency = Vec::with_capacity(plan.k.len());
         for &k in &plan.k {
             let t0 = Instant::now();

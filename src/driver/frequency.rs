@@ -20,7 +20,7 @@ use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
-use crate::scenario::{FrequencyResponseConfig, Scenario};
+use crate::scenario::{FarFieldLift, FrequencyResponseConfig, Scenario};
 use crate::sensitivity::frequency::C64;
 use crate::sensitivity::tangent::zero_tangents;
 use crate::sensitivity::{
@@ -88,6 +88,8 @@ pub struct FrequencySummary {
     pub cm_q: f64,
     /// The time symbol: `"exact"` or `"bdf2 N"` (N steps per period).
     pub time_symbol: String,
+    /// The lift of the far-field vortex at `k > 0`: `"current"` or `"steady"`.
+    pub far_field_lift: FarFieldLift,
     /// One entry per reduced frequency, in increasing k.
     pub frequency_response: Vec<FrequencyPoint>,
     /// With `taylor = true`: the five steady Taylor tangents of the time-domain method, as
@@ -152,6 +154,8 @@ pub struct SteadyBase {
 /// The frequency-domain solver about a steady base, with the steady derivatives `H(0)`.
 pub struct FrequencyAnalysis {
     solver: FrequencySolver,
+    /// With the far-field lift held: the discretisation holding it, for `k > 0`.
+    held: Option<Discretisation>,
     /// `C_hat_alpha` at k = 0: the steady alpha derivatives.
     pub steady_alpha: ForceCoefficients<f64>,
     /// The steady q derivatives per `q c/(2V)`.
@@ -160,18 +164,30 @@ pub struct FrequencyAnalysis {
 }
 
 impl FrequencyAnalysis {
-    /// Builds the solver about `base` and solves k = 0 (the steady alpha and q tangents).
-    pub fn new(base: &SteadyBase, settings: FrequencySettings) -> Self {
+    /// Builds the solver about `base` and solves k = 0 (the steady alpha and q tangents, with
+    /// the vortex of the current lift, as steady flow has it); with `lift` steady the solves
+    /// at `k > 0` hold the far-field vortex at the steady state's lift.
+    pub fn new(base: &SteadyBase, settings: FrequencySettings, lift: FarFieldLift) -> Self {
         let flow = &base.solver;
         let (disc, state, kin) = (flow.discretisation(), flow.state(), flow.kinematics());
         let mut solver = FrequencySolver::new(disc, state, kin, flow.time_term(), settings);
         let zero = solver.solve(disc, state, kin, 0.0, TimeSymbol::Continuous);
+        let held = match lift {
+            FarFieldLift::Current => None,
+            FarFieldLift::Steady => {
+                let mut held = disc.clone();
+                held.held_lift = Some(flow.current_coefficients().cl);
+                solver = FrequencySolver::new(&held, state, kin, flow.time_term(), settings);
+                Some(held)
+            }
+        };
         let re = |c: &[C64; 4], i: usize| c[i].re;
         let mach = kin.v;
         let q_scale = Parameter::Q.scale(mach);
         let c = &zero.coefficients;
         Self {
             solver,
+            held,
             steady_alpha: ForceCoefficients {
                 cl: re(&c.cl, 0),
                 cd: re(&c.cd, 0),
@@ -197,7 +213,7 @@ impl FrequencyAnalysis {
         let flow = &base.solver;
         let omega = 2.0 * self.mach * k;
         let response = self.solver.solve(
-            flow.discretisation(),
+            self.held.as_ref().unwrap_or(flow.discretisation()),
             flow.state(),
             flow.kinematics(),
             omega,
@@ -246,7 +262,7 @@ pub(super) fn run_frequency(
     let coefficients = base.solver.current_coefficients();
 
     let frequency_start = Instant::now();
-    let mut analysis = FrequencyAnalysis::new(&base, config.settings());
+    let mut analysis = FrequencyAnalysis::new(&base, config.settings(), config.far_field_lift);
     let mut ks = config.k.clone();
     ks.sort_by(f64::total_cmp);
     let symbol = config.symbol();
@@ -320,6 +336,7 @@ pub(super) fn run_frequency(
             TimeSymbol::Continuous => "exact".to_owned(),
             TimeSymbol::Bdf2 { steps_per_period } => format!("bdf2 {steps_per_period}"),
         },
+        far_field_lift: config.far_field_lift,
         frequency_response: points,
         taylor: taylor.map(|d| d.named().into_iter().collect()),
         steady_seconds,
@@ -549,7 +566,8 @@ pub fn harmonic_model(
     let t0 = Instant::now();
     std::fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, e))?;
     let base = steady_base(scenario, disc.clone(), law.alpha0_deg, out_dir, options)?;
-    let mut analysis = FrequencyAnalysis::new(&base, FrequencySettings::default());
+    let mut analysis =
+        FrequencyAnalysis::new(&base, FrequencySettings::default(), FarFieldLift::Current);
     let (transfer, krylov_iterations, relative_defect) =
         analysis.at(&base, law.k, TimeSymbol::Continuous);
     let point = FrequencyPoint {

@@ -57,6 +57,11 @@ pub struct Discretisation {
     pub reconstruction: Reconstruction,
     /// Far-field point-vortex correction on or off.
     pub vortex_correction: bool,
+    /// The lift whose point vortex the far field carries, if held fixed; `None`: the current
+    /// lift. Unsteady and linearised flow hold the steady state's (docs/design.md, far-field
+    /// vortex): the vorticity shed since the start is still inside the boundary and cancels
+    /// the change of bound circulation.
+    pub held_lift: Option<f64>,
     /// Moment reference point (pivot) and origin of the body frame, chords.
     pub pivot: [f64; 2],
     /// The boundary at `j = 0`.
@@ -129,6 +134,7 @@ impl Discretisation {
             flux,
             reconstruction,
             vortex_correction,
+            held_lift: None,
             pivot,
             inner_boundary: InnerBoundary::SlipWall,
             far_normal,
@@ -295,7 +301,7 @@ impl Discretisation {
         // Wall: pressure, forces, mirror ghosts.
         self.wall_pressures(&ws.prim[ni..3 * ni], &mut ws.wall_pressure);
         ws.coefficients = self.force_coefficients(&ws.wall_pressure, kin);
-        let cl = ws.coefficients.cl;
+        let cl = self.held_lift.map_or(ws.coefficients.cl, T::cst);
         for i in 0..ni {
             let interior = ws.prim[ni + i];
             ws.prim[i] = match inner_boundary {

@@ -36,10 +36,10 @@ pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use free_response::{AeroChoice, DynamicsConfig, FreeResponse, PlantBackend, RomKind};
 pub use ranges::toml_float;
 pub use schema::{
-    CaseConfig, FlowConfig, Flux, FrequencyResponseConfig, GeometryConfig, GridConfig,
-    HarmonicMotion, HistoryMotion, MotionConfig, NacaSection, OGridSettings, OutputConfig,
-    Preconditioner, RampMotion, Reconstruction, SensitivityConfig, SolverConfig, TimeConfig,
-    TimeScheme, TimeSpan, TrailingEdge, Unsteady,
+    CaseConfig, FarFieldLift, FlowConfig, Flux, FrequencyResponseConfig, GeometryConfig,
+    GridConfig, HarmonicMotion, HistoryMotion, MotionConfig, NacaSection, OGridSettings,
+    OutputConfig, Preconditioner, RampMotion, Reconstruction, SensitivityConfig, SolverConfig,
+    TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady,
 };
 
 /// The default scenario (`scenarios/paper_k0814_coarse.toml`): the reference forced pitching

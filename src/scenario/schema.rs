@@ -7,7 +7,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::sensitivity::TangentSettings;
 use crate::time::SteadySettings;
@@ -703,6 +703,22 @@ pub struct FrequencyResponseConfig {
     /// Taylor model's prediction beside the frequency response; default `true`.
     #[serde(default = "default_true")]
     pub taylor: bool,
+    /// The lift whose point vortex the far field carries at `k > 0`: `"current"` (default,
+    /// as the time-domain solver) or `"steady"`, held at the steady state's (docs/design.md,
+    /// far-field vortex correction; measured in docs/results.md section 1.12).
+    #[serde(default)]
+    pub far_field_lift: FarFieldLift,
+}
+
+/// `[frequency_response] far_field_lift`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FarFieldLift {
+    /// The vortex of the current lift, as in steady flow.
+    #[default]
+    Current,
+    /// The vortex of the steady state's lift, held through the motion.
+    Steady,
 }
 
 /// `[frequency_response] time_discrete`.

@@ -193,7 +193,9 @@ impl<S: SystemScalar> BlockJacobian<S> {
 
         let frame = FrameTerms::new(kin);
         let (i_faces, j_faces) = (&self.i_faces, &self.j_faces);
-        let cl = disc.coefficients(state, kin).cl;
+        let cl = disc
+            .held_lift
+            .unwrap_or_else(|| disc.coefficients(state, kin).cl);
         let wall_north: Vec<Matrix4<f64>> = (0..ni)
             .map(|i| match disc.inner_boundary {
                 InnerBoundary::SlipWall => {
