@@ -13,7 +13,6 @@ use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::kinematics::Kinematics;
 use aerosens::maneuver::{ForcedPitch, ForcedPlunge, Maneuver};
 use aerosens::output::cycles::cycle_statistics;
-use aerosens::scenario::Scenario;
 use aerosens::sensitivity::frequency::{C64, FrequencySettings, FrequencySolver, TimeSymbol};
 use aerosens::sensitivity::tangent::zero_tangents;
 use aerosens::sensitivity::{
@@ -22,29 +21,13 @@ use aerosens::sensitivity::{
 use aerosens::time::{Bdf2, DualTimeSettings, SteadySolver};
 
 mod common;
-use common::COARSE_GRID;
+use common::flow::{coarse_scenario as coarse, converged_steady};
 
-const STEADY_REFERENCE: &str = include_str!("../scenarios/naca0012_steady.toml");
 const MACH: f64 = 0.5;
-
-fn coarse() -> Scenario {
-    Scenario::from_toml_str_with_overrides(STEADY_REFERENCE, "naca0012_steady.toml", &COARSE_GRID)
-        .unwrap()
-}
 
 /// The steady flow at alpha = 2 deg, converged to round-off.
 fn steady() -> SteadySolver {
-    let scenario = coarse();
-    let disc = build_discretisation(&scenario, &build_grid(&scenario).unwrap());
-    let kin = Kinematics::steady(MACH, 2f64.to_radians());
-    let mut solver = SteadySolver::new(disc, kin, steady_settings(&scenario));
-    loop {
-        let report = solver.iterate().unwrap();
-        if report.drop_orders >= 13.0 {
-            return solver;
-        }
-        assert!(report.iteration < 800, "steady flow did not converge");
-    }
+    converged_steady(Kinematics::steady(MACH, 2f64.to_radians()))
 }
 
 fn tight() -> FrequencySettings {

@@ -3,29 +3,18 @@
 //! one line naming the file and the key).
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 mod common;
-use common::COARSE_GRID;
+use common::{COARSE_GRID, aerosens, assert_bad_input, assert_success, run, summary};
 
 const SCENARIO: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/scenarios/paper_frequency.toml"
 );
 
-fn aerosens(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aerosens"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
 fn run_coarse(out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec!["run", SCENARIO, "--quiet", "--out", out.to_str().unwrap()];
-    for set in COARSE_GRID.iter().chain(extra) {
-        args.extend(["--set", set]);
-    }
-    aerosens(&args)
+    run(SCENARIO, out, COARSE_GRID.iter().chain(extra))
 }
 
 /// A coarse frequency response writes its CSV, plot and summary; the summary holds the steady
@@ -41,11 +30,7 @@ fn frequency_response_run_writes_its_tables() {
             "frequency_response.taylor=false",
         ],
     );
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    assert_success(&output);
     for file in [
         "frequency_response.csv",
         "frequency_response.png",
@@ -54,9 +39,7 @@ fn frequency_response_run_writes_its_tables() {
     ] {
         assert!(dir.path().join(file).is_file(), "{file} missing");
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
-            .unwrap();
+    let summary = summary(dir.path());
     let points = summary["frequency_response"].as_array().unwrap();
     let ks: Vec<f64> = points.iter().map(|p| p["k"].as_f64().unwrap()).collect();
     assert_eq!(ks, [0.0407, 0.0814]);
@@ -87,19 +70,6 @@ fn frequency_response_run_writes_its_tables() {
     }
 }
 
-fn assert_bad_input(output: &Output, names: &[&str]) {
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
-    assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
-    assert!(
-        stderr.contains("paper_frequency.toml"),
-        "file not named: {stderr}"
-    );
-    for name in names {
-        assert!(stderr.contains(name), "`{name}` not named: {stderr}");
-    }
-}
-
 /// The far-field vortex held at the steady lift (`far_field_lift = "steady"`, docs/design.md)
 /// makes the pitch damping far less dependent on where the far field is: on 64 x 24 cells at
 /// k = 0.0407 the Cl damping moves by 5.8 per radian from a far field at 20 chords to one at
@@ -111,35 +81,20 @@ fn holding_the_steady_lift_makes_the_damping_independent_of_the_far_field() {
     let dir = tempfile::tempdir().unwrap();
     let run = |radius: u32, lift: &str| {
         let out = dir.path().join(format!("{lift}{radius}"));
-        let radius = format!("grid.far_field_radius={radius}");
-        let lift = format!("frequency_response.far_field_lift=\"{lift}\"");
-        let output = aerosens(&[
-            "run",
+        let output = run(
             SCENARIO,
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-            "--set",
-            "grid.ni=64",
-            "--set",
-            "grid.nj=24",
-            "--set",
-            &radius,
-            "--set",
-            &lift,
-            "--set",
-            "frequency_response.k=[0.0407]",
-            "--set",
-            "frequency_response.taylor=false",
-        ]);
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
+            &out,
+            [
+                "grid.ni=64".to_owned(),
+                "grid.nj=24".to_owned(),
+                format!("grid.far_field_radius={radius}"),
+                format!("frequency_response.far_field_lift=\"{lift}\""),
+                "frequency_response.k=[0.0407]".to_owned(),
+                "frequency_response.taylor=false".to_owned(),
+            ],
         );
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
+        assert_success(&output);
+        let summary = summary(&out);
         let damping = summary["frequency_response"][0]["pitch"]["cl_damping"]
             .as_f64()
             .unwrap();
@@ -201,6 +156,6 @@ fn bad_frequency_response_input_is_refused() {
     ];
     for (set, names) in cases {
         let output = aerosens(&["check", SCENARIO, "--set", set]);
-        assert_bad_input(&output, names);
+        assert_bad_input(&output, &[names, &["paper_frequency.toml"]].concat());
     }
 }

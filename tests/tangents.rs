@@ -14,38 +14,16 @@ use aerosens::kinematics::Kinematics;
 use aerosens::maneuver::{Maneuver, Ramp};
 use aerosens::scenario::Scenario;
 
-/// The steady reference case, `scenarios/naca0012_steady.toml`, the base of these runs.
-const STEADY_REFERENCE: &str = include_str!("../scenarios/naca0012_steady.toml");
 use aerosens::sensitivity::tangent::{Dual5, TangentFields, zero_tangents};
 use aerosens::sensitivity::{Parameter, TangentReport, TangentSettings, TangentSolver};
 use aerosens::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver};
 
 mod common;
-use common::COARSE_GRID;
-
-fn coarse() -> Scenario {
-    Scenario::from_toml_str_with_overrides(STEADY_REFERENCE, "naca0012_steady.toml", &COARSE_GRID)
-        .unwrap()
-}
+use common::flow::{STEADY_REFERENCE, coarse_scenario, converged_steady as steady};
 
 fn discretisation() -> Discretisation {
-    let scenario = coarse();
+    let scenario = coarse_scenario();
     build_discretisation(&scenario, &build_grid(&scenario).unwrap())
-}
-
-/// The steady flow of `kin`, converged to round-off.
-fn steady(kin: Kinematics) -> SteadySolver {
-    let mut solver = SteadySolver::new(discretisation(), kin, steady_settings(&coarse()));
-    loop {
-        let report = solver.iterate().unwrap();
-        if report.drop_orders >= 13.0 {
-            return solver;
-        }
-        assert!(
-            report.iteration < 800,
-            "steady flow did not converge: {report:?}"
-        );
-    }
 }
 
 /// Tangents converged far below the tolerances of the checks (the default, 1e-8, leaves the

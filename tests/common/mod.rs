@@ -3,6 +3,7 @@
 // Each test file is its own crate and uses a part of these helpers.
 #![allow(dead_code)]
 
+pub mod flow;
 pub mod python;
 pub mod sweep;
 
