@@ -24,8 +24,8 @@
 //! exact). The preconditioner is built once per frequency and serves all four right-hand
 //! sides; each solve starts from the solution of the frequency before, so a sweep in k
 //! continues from one frequency to the next. Measured on 300 x 100 at k = 0.0814
-//! (docs/results.md): the single line sweep needed 420 to 480 GMRES iterations per
-//! right-hand side, the V-cycle 68 to 77.
+//! (docs/results.md section 1.11): 73 to 82 GMRES iterations per right-hand side with the
+//! V-cycle, 333 to 393 with the single line sweep in the same run.
 
 use nalgebra::{Complex, Const, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64};
