@@ -57,10 +57,11 @@ pub struct Discretisation {
     pub reconstruction: Reconstruction,
     /// Far-field point-vortex correction on or off.
     pub vortex_correction: bool,
-    /// The lift whose point vortex the far field carries, if held fixed; `None`: the current
-    /// lift. Unsteady and linearised flow hold the steady state's (docs/design.md, far-field
-    /// vortex): the vorticity shed since the start is still inside the boundary and cancels
-    /// the change of bound circulation.
+    /// The lift whose point vortex the far field carries, if held fixed; `None` (the default,
+    /// every solver but the one below): the current lift. A frequency response with
+    /// `far_field_lift = "steady"` holds the steady state's for k > 0 (docs/design.md,
+    /// far-field vortex: the vorticity shed during a period is still inside the boundary and
+    /// cancels the change of bound circulation; measured in docs/results.md section 1.12).
     pub held_lift: Option<f64>,
     /// Moment reference point (pivot) and origin of the body frame, chords.
     pub pivot: [f64; 2],
