@@ -29,6 +29,21 @@ pub struct Kinematics<T = f64> {
     pub q_dot: T,
 }
 
+impl Kinematics {
+    /// The same kinematics in the scalar `T`, every parameter a constant (zero tangent).
+    pub fn lifted<T: Real>(&self) -> Kinematics<T> {
+        Kinematics {
+            v: self.v,
+            v_dot: self.v_dot,
+            alpha: T::cst(self.alpha),
+            alpha_dot: T::cst(self.alpha_dot),
+            alpha_ddot: T::cst(self.alpha_ddot),
+            q: T::cst(self.q),
+            q_dot: T::cst(self.q_dot),
+        }
+    }
+}
+
 impl<T: Real> Kinematics<T> {
     /// Steady flight at speed `v` and angle of attack `alpha`: all rates zero.
     pub fn steady(v: f64, alpha: T) -> Self {

@@ -19,7 +19,8 @@ pub struct KrylovReport {
     pub relative_residual: f64,
 }
 
-/// Scratch space of a GMRES solve of dimension `n` with at most `m` Krylov vectors.
+/// Scratch space of a GMRES solve of dimension `n` with at most `m` Krylov vectors, and the
+/// state of one cycle.
 #[derive(Debug, Clone)]
 pub struct Gmres<S = f64> {
     m: usize,
@@ -27,6 +28,17 @@ pub struct Gmres<S = f64> {
     preconditioned: Vec<S>,
     w: Vec<S>,
     h: Vec<Vec<S>>,
+    /// The rotated right-hand side `|b| Q^H e_1` of the least-squares problem.
+    g: Vec<S>,
+    /// The Givens rotations, `[c, s; -conj(s), c]`.
+    cs: Vec<f64>,
+    sn: Vec<S>,
+    /// `|b|`, the iterations of the cycle, its residual estimate relative to `|b|`, and the
+    /// tolerance it stops at.
+    beta: f64,
+    k: usize,
+    relative: f64,
+    tolerance: f64,
 }
 
 /// Vector entries per parallel chunk.
@@ -72,6 +84,13 @@ impl<S: SystemScalar> Gmres<S> {
             preconditioned: vec![S::zero(); n],
             w: vec![S::zero(); n],
             h: vec![vec![S::zero(); m]; m + 1],
+            g: vec![S::zero(); m + 1],
+            cs: vec![0.0; m],
+            sn: vec![S::zero(); m],
+            beta: 0.0,
+            k: 0,
+            relative: 0.0,
+            tolerance: 0.0,
         }
     }
 
@@ -86,79 +105,148 @@ impl<S: SystemScalar> Gmres<S> {
         mut apply: impl FnMut(&[S], &mut [S]),
         mut precondition: impl FnMut(&[S], &mut [S]),
     ) -> KrylovReport {
-        x.fill(S::zero());
-        let beta = norm(b);
-        if beta == 0.0 {
-            return KrylovReport {
-                iterations: 0,
-                relative_residual: 0.0,
-            };
-        }
-        for (v, bi) in self.basis[0].iter_mut().zip(b) {
-            *v = bi.unscale(beta);
-        }
-        let mut g = vec![S::zero(); self.m + 1];
-        g[0] = S::from_real(beta);
-        let mut cs = vec![0.0; self.m];
-        let mut sn = vec![S::zero(); self.m];
-        let mut k = 0;
-        let mut relative = 1.0;
-        while k < self.m && relative > tolerance {
-            precondition(&self.basis[k], &mut self.preconditioned);
-            apply(&self.preconditioned, &mut self.w);
-            // Modified Gram-Schmidt.
-            for i in 0..=k {
-                let hik = dot(&self.basis[i], &self.w);
-                self.h[i][k] = hik;
-                axpy(-hik, &self.basis[i], &mut self.w);
+        let [report] = solve_batch(
+            [self],
+            [b],
+            [x],
+            [tolerance],
+            |[(v, out)]| apply(v, out),
+            |[(v, out)]| precondition(v, out),
+        );
+        report
+    }
+
+    /// Starts a cycle on `A x = b`; whether it has anything to do.
+    fn start(&mut self, b: &[S], tolerance: f64) -> bool {
+        self.beta = norm(b);
+        self.k = 0;
+        self.relative = if self.beta == 0.0 { 0.0 } else { 1.0 };
+        self.tolerance = tolerance;
+        if self.beta > 0.0 {
+            for (v, bi) in self.basis[0].iter_mut().zip(b) {
+                *v = bi.unscale(self.beta);
             }
-            let hn = norm(&self.w);
-            self.h[k + 1][k] = S::from_real(hn);
-            if hn > 0.0 {
-                for (v, w) in self.basis[k + 1].iter_mut().zip(&self.w) {
-                    *v = w.unscale(hn);
-                }
-            }
-            // Givens rotations keep the Hessenberg matrix triangular: `[c, s; -conj(s), c]`
-            // with a real cosine `c`, which zeroes the real subdiagonal entry.
-            for i in 0..k {
-                let (a, b) = (self.h[i][k], self.h[i + 1][k]);
-                self.h[i][k] = a.scale(cs[i]) + sn[i] * b;
-                self.h[i + 1][k] = -sn[i].conjugate() * a + b.scale(cs[i]);
-            }
-            let (a, b) = (self.h[k][k], self.h[k + 1][k]);
-            let r = a.modulus().hypot(b.modulus());
-            // The phase of the diagonal entry, 1 where it vanishes.
-            let phase = if a.modulus() > 0.0 {
-                a.unscale(a.modulus())
-            } else {
-                S::one()
-            };
-            cs[k] = a.modulus() / r;
-            sn[k] = (phase * b.conjugate()).unscale(r);
-            self.h[k][k] = phase.scale(r);
-            self.h[k + 1][k] = S::zero();
-            g[k + 1] = -sn[k].conjugate() * g[k];
-            g[k] = g[k].scale(cs[k]);
-            relative = g[k + 1].modulus() / beta;
-            k += 1;
+            self.g.fill(S::zero());
+            self.g[0] = S::from_real(self.beta);
         }
-        // Back substitution for y, then x = M^-1 (V y).
+        self.active()
+    }
+
+    /// Whether the cycle goes on: not yet converged and Krylov vectors left.
+    fn active(&self) -> bool {
+        self.k < self.m && self.relative > self.tolerance
+    }
+
+    /// The newest Krylov vector and the space its preconditioned image goes to.
+    fn precondition_pair(&mut self) -> (&[S], &mut [S]) {
+        (&self.basis[self.k], &mut self.preconditioned)
+    }
+
+    /// The preconditioned vector and the space its image under `A` goes to.
+    fn apply_pair(&mut self) -> (&[S], &mut [S]) {
+        (&self.preconditioned, &mut self.w)
+    }
+
+    /// Adds `w = A M^-1 v_k` to the Krylov space: modified Gram-Schmidt, then the Givens
+    /// rotations that keep the Hessenberg matrix triangular, `[c, s; -conj(s), c]` with a real
+    /// cosine `c`, which zeroes the real subdiagonal entry.
+    fn extend(&mut self) {
+        let k = self.k;
+        for i in 0..=k {
+            let hik = dot(&self.basis[i], &self.w);
+            self.h[i][k] = hik;
+            axpy(-hik, &self.basis[i], &mut self.w);
+        }
+        let hn = norm(&self.w);
+        self.h[k + 1][k] = S::from_real(hn);
+        if hn > 0.0 {
+            for (v, w) in self.basis[k + 1].iter_mut().zip(&self.w) {
+                *v = w.unscale(hn);
+            }
+        }
+        for i in 0..k {
+            let (a, b) = (self.h[i][k], self.h[i + 1][k]);
+            self.h[i][k] = a.scale(self.cs[i]) + self.sn[i] * b;
+            self.h[i + 1][k] = -self.sn[i].conjugate() * a + b.scale(self.cs[i]);
+        }
+        let (a, b) = (self.h[k][k], self.h[k + 1][k]);
+        let r = a.modulus().hypot(b.modulus());
+        // The phase of the diagonal entry, 1 where it vanishes.
+        let phase = if a.modulus() > 0.0 {
+            a.unscale(a.modulus())
+        } else {
+            S::one()
+        };
+        self.cs[k] = a.modulus() / r;
+        self.sn[k] = (phase * b.conjugate()).unscale(r);
+        self.h[k][k] = phase.scale(r);
+        self.h[k + 1][k] = S::zero();
+        self.g[k + 1] = -self.sn[k].conjugate() * self.g[k];
+        self.g[k] = self.g[k].scale(self.cs[k]);
+        self.relative = self.g[k + 1].modulus() / self.beta;
+        self.k += 1;
+    }
+
+    /// Back substitution for `y`, then `V y` in the space the final preconditioning
+    /// hands to the preconditioner.
+    fn combine(&mut self) {
+        let k = self.k;
         let mut y = vec![S::zero(); k];
         for i in (0..k).rev() {
             let s = (i + 1..k).fold(S::zero(), |s, j| s + self.h[i][j] * y[j]);
-            y[i] = (g[i] - s) / self.h[i][i];
+            y[i] = (self.g[i] - s) / self.h[i][i];
         }
         self.w.fill(S::zero());
         for (i, yi) in y.iter().enumerate() {
             axpy(*yi, &self.basis[i], &mut self.w);
         }
-        precondition(&self.w, x);
+    }
+
+    fn report(&self) -> KrylovReport {
         KrylovReport {
-            iterations: k,
-            relative_residual: relative,
+            iterations: self.k,
+            relative_residual: self.relative,
         }
     }
+}
+
+/// Solves `B` systems `A_b x_b = b_b` at once, each from `x_b = 0` to its own relative
+/// `tolerance` with one cycle of its `solver`: every iteration preconditions and applies the
+/// newest Krylov vector of all systems still iterating in one call, so an operator and a
+/// preconditioner that are cheaper per vector in a batch (blocks read once for all) are
+/// called that way. `apply` and `precondition` receive `(v, out)` for every system (those
+/// that have stopped too; their `out` is not used) and compute `out = A v`, `out = M^-1 v`.
+pub fn solve_batch<S: SystemScalar, const B: usize>(
+    solvers: [&mut Gmres<S>; B],
+    b: [&[S]; B],
+    x: [&mut [S]; B],
+    tolerance: [f64; B],
+    mut apply: impl FnMut([(&[S], &mut [S]); B]),
+    mut precondition: impl FnMut([(&[S], &mut [S]); B]),
+) -> [KrylovReport; B] {
+    let mut solvers = solvers;
+    let mut running = false;
+    for (s, (b, t)) in solvers.iter_mut().zip(b.iter().zip(tolerance)) {
+        running |= s.start(b, t);
+    }
+    while running {
+        precondition(solvers.each_mut().map(|s| s.precondition_pair()));
+        apply(solvers.each_mut().map(|s| s.apply_pair()));
+        running = false;
+        for s in solvers.iter_mut().filter(|s| s.active()) {
+            s.extend();
+            running |= s.active();
+        }
+    }
+    for s in solvers.iter_mut() {
+        s.combine();
+    }
+    let mut x = x.into_iter();
+    precondition(solvers.each_ref().map(|s| {
+        let out = x.next().expect("one solution vector per system");
+        (&s.w[..], out)
+    }));
+    solvers.map(|s| s.report())
 }
 
 #[cfg(test)]
@@ -263,6 +351,79 @@ mod tests {
         for i in 0..n {
             let z = Complex::new(y[i], y[n + i]);
             assert!((z - x[i]).norm() < 1e-11, "row {i}: {z} against {}", x[i]);
+        }
+    }
+
+    /// Solved as a batch, each system of two (one of them converging in fewer iterations,
+    /// one with a zero right-hand side) gets what it gets solved alone.
+    #[test]
+    fn a_batch_solves_each_system_as_alone() {
+        let n = 30;
+        let operator = |shift: f64| {
+            move |v: &[f64], out: &mut [f64]| {
+                for i in 0..v.len() {
+                    let left = if i > 0 { v[i - 1] } else { 0.0 };
+                    let right = if i + 1 < v.len() { v[i + 1] } else { 0.0 };
+                    out[i] = (2.5 + shift) * v[i] - 1.0 * left + 0.3 * right;
+                }
+            }
+        };
+        let jacobi = |shift: f64| {
+            move |v: &[f64], out: &mut [f64]| {
+                for (o, x) in out.iter_mut().zip(v) {
+                    *o = x / (2.5 + shift);
+                }
+            }
+        };
+        let shifts = [0.0, 3.0, 1.0];
+        let rhs: [Vec<f64>; 3] = std::array::from_fn(|s| {
+            (0..n)
+                .map(|i| {
+                    if s == 2 {
+                        0.0
+                    } else {
+                        (i as f64 + s as f64).sin() + 0.5
+                    }
+                })
+                .collect()
+        });
+        let alone: Vec<(Vec<f64>, KrylovReport)> = (0..3)
+            .map(|s| {
+                let mut x = vec![0.0; n];
+                let report = Gmres::new(n, 20).solve(
+                    &rhs[s],
+                    &mut x,
+                    1e-10,
+                    operator(shifts[s]),
+                    jacobi(shifts[s]),
+                );
+                (x, report)
+            })
+            .collect();
+        let mut solvers: [Gmres; 3] = std::array::from_fn(|_| Gmres::new(n, 20));
+        let mut xs: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n]);
+        let [x0, x1, x2] = &mut xs;
+        let reports = solve_batch(
+            solvers.each_mut(),
+            [&rhs[0][..], &rhs[1][..], &rhs[2][..]],
+            [&mut x0[..], &mut x1[..], &mut x2[..]],
+            [1e-10; 3],
+            |pairs| {
+                for (s, (v, out)) in pairs.into_iter().enumerate() {
+                    operator(shifts[s])(v, out);
+                }
+            },
+            |pairs| {
+                for (s, (v, out)) in pairs.into_iter().enumerate() {
+                    jacobi(shifts[s])(v, out);
+                }
+            },
+        );
+        assert!(reports[1].iterations < reports[0].iterations, "{reports:?}");
+        assert_eq!(reports[2].iterations, 0);
+        for s in 0..3 {
+            assert_eq!(reports[s], alone[s].1, "system {s}");
+            assert_eq!(xs[s], alone[s].0, "system {s}");
         }
     }
 }

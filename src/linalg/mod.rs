@@ -3,7 +3,7 @@
 
 pub mod gmres;
 
-pub use gmres::{Gmres, KrylovReport};
+pub use gmres::{Gmres, KrylovReport, solve_batch};
 
 use nalgebra::{Complex, ComplexField};
 

@@ -10,31 +10,31 @@
 //! ```
 //!
 //! for the four parameters that enter the residual, alpha, alpha_dot, q and q_dot
-//! (`alpha_ddot` enters it nowhere). `J v` and `R_g` are dual parts of the one generic
-//! residual (a two-direction dual carries the real and imaginary parts of `v` through one
-//! evaluation), so the linearisation is exact, limiter, wall and far-field states, frame terms
-//! and the far-field vortex included. The load tangents are `C_hat_g = dC/dU U_hat_g + dC/dp_g`,
-//! one dual evaluation of the force integral.
+//! (`alpha_ddot` enters it nowhere). `R_g` is the dual part of the one generic residual and
+//! `J` is assembled once from it ([`ExactJacobian`], by colouring), so the linearisation is
+//! exact, limiter, wall and far-field states, frame terms and the far-field vortex included.
+//! The load tangents are `C_hat_g = dC/dU U_hat_g + dC/dp_g`, one dual evaluation of the force
+//! integral.
 //!
-//! The complex system is solved by restarted complex GMRES, each cycle on the exact defect
+//! The complex systems are solved by restarted complex GMRES, each cycle on the exact defect
 //! `(s A + J) v + R_g` of the current solution, right-preconditioned by a multigrid V-cycle
 //! on the first-order block Jacobian shifted by `(1/dtau + s) area` (complex diagonal blocks,
 //! real off-diagonal ones; `1/dtau` is the flow's last pseudo-time term, which keeps the
 //! preconditioner's pivots well away from singular at `k = 0` but leaves the system solved
-//! exact). The preconditioner is built once per frequency and serves all four right-hand
-//! sides; each solve starts from the solution of the frequency before, so a sweep in k
-//! continues from one frequency to the next. Measured on 300 x 100 at k = 0.0814
-//! (docs/results.md section 1.11): 73 to 82 GMRES iterations per right-hand side with the
-//! V-cycle, 333 to 393 with the single line sweep in the same run.
+//! exact). The preconditioner is built once per frequency; the four equations run in
+//! lockstep, their newest Krylov vectors preconditioned together in one V-cycle, each
+//! stopping at its own tolerance. Each solve starts from the solution of the frequency
+//! before. Measured on 300 x 100 at k = 0.0814 (docs/results.md section 1.13): 73 to 82
+//! GMRES iterations per right-hand side, 6.6 s for the four.
 
 use nalgebra::{Complex, Const, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64};
 use rayon::prelude::*;
 
-use crate::flow::jacobian::{BlockJacobian, Relaxation};
-use crate::flow::residual::{Discretisation, Workspace};
+use crate::flow::jacobian::{BlockJacobian, Cell, ExactJacobian, Relaxation};
+use crate::flow::residual::Discretisation;
 use crate::kinematics::Kinematics;
-use crate::linalg::Gmres;
+use crate::linalg::{Gmres, solve_batch};
 use crate::loads::ForceCoefficients;
 use crate::sensitivity::derivatives::Parameter;
 use crate::sensitivity::tangent::{kinematics_with, one_parameter_kinematics, seed_one};
@@ -42,7 +42,7 @@ use crate::sensitivity::tangent::{kinematics_with, one_parameter_kinematics, see
 /// A complex number.
 pub type C64 = Complex<f64>;
 
-/// The dual of the Jacobian-vector products: the real and imaginary parts of a complex vector.
+/// The dual of the load tangents: the real and imaginary parts of a complex field.
 type Dual2 = DualSVec64<2>;
 
 /// The parameters that force the linearised flow, in the order of [`HarmonicResponse`]'s
@@ -176,14 +176,17 @@ pub struct FrequencySolver {
     pseudo_time: Vec<f64>,
     /// The last solution `U_hat_g` of each equation.
     solutions: [Vec<[C64; 4]>; 4],
+    /// `J`, assembled once about the steady state.
+    exact: ExactJacobian,
+    /// The preconditioner, assembled per frequency.
     jacobian: BlockJacobian<C64>,
-    gmres: Gmres<C64>,
-    workspace: Workspace<Dual2>,
-    dual_state: Vec<[Dual2; 4]>,
-    dual_res: Vec<[Dual2; 4]>,
-    defect: Vec<[C64; 4]>,
-    rhs: Vec<[C64; 4]>,
-    correction: Vec<[C64; 4]>,
+    gmres: [Gmres<C64>; 4],
+    /// Each equation's right-hand side (the negative defect) and correction of a cycle.
+    rhs: [Vec<[C64; 4]>; 4],
+    correction: [Vec<[C64; 4]>; 4],
+    /// The four vectors of a preconditioning, cell by cell, and their images.
+    batch_in: Vec<Cell<C64, 4>>,
+    batch_out: Vec<Cell<C64, 4>>,
     shift: Vec<C64>,
 }
 
@@ -218,15 +221,14 @@ impl FrequencySolver {
             forcing,
             pseudo_time: pseudo_time.to_vec(),
             solutions: std::array::from_fn(|_| zero.clone()),
+            exact: ExactJacobian::new(disc, state, kin),
             jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
                 .with_coarse_levels(settings.coarse_levels),
-            gmres: Gmres::new(4 * n, settings.krylov_dimension),
-            workspace: disc.workspace(),
-            dual_state: vec![[Dual2::from(0.0); 4]; n],
-            dual_res: vec![[Dual2::from(0.0); 4]; n],
-            defect: zero.clone(),
-            rhs: zero.clone(),
-            correction: zero,
+            gmres: std::array::from_fn(|_| Gmres::new(4 * n, settings.krylov_dimension)),
+            rhs: std::array::from_fn(|_| zero.clone()),
+            correction: std::array::from_fn(|_| zero.clone()),
+            batch_in: vec![[[C64::new(0.0, 0.0); 4]; 4]; n],
+            batch_out: vec![[[C64::new(0.0, 0.0); 4]; 4]; n],
             shift: vec![C64::new(0.0, 0.0); n],
         }
     }
@@ -258,7 +260,6 @@ impl FrequencySolver {
             *shift = C64::new(*t, 0.0) + s * *a;
         }
         self.jacobian.assemble(disc, state, kin, &self.shift);
-        let constant = kinematics_with(kin, |_, x| Dual2::from(x));
         let tolerance = self.settings.tolerance;
         let mut response = HarmonicResponse {
             omega,
@@ -268,79 +269,106 @@ impl FrequencySolver {
             cycles: [0; 4],
             relative_defect: 0.0,
         };
-        for index in 0..FORCED.len() {
-            let forcing = &self.forcing[index];
-            let reference = forcing
-                .iter()
+        let reference = self.forcing.each_ref().map(|f| {
+            f.iter()
                 .flatten()
                 .map(|x| x * x)
                 .sum::<f64>()
                 .sqrt()
-                .max(f64::MIN_POSITIVE);
-            let mut v = std::mem::take(&mut self.solutions[index]);
-            loop {
-                // defect = (s A + J) v + R_g
-                seed_complex(state, &v, &mut self.dual_state);
-                disc.residual(
-                    &self.dual_state,
-                    &constant,
-                    &mut self.workspace,
-                    &mut self.dual_res,
+                .max(f64::MIN_POSITIVE)
+        });
+        let mut converged = [false; 4];
+        loop {
+            // rhs = -((s A + J) v + R_g), zero for the equations already solved.
+            let mut relative = [0.0; 4];
+            for index in 0..FORCED.len() {
+                if converged[index] {
+                    self.rhs[index].fill([C64::new(0.0, 0.0); 4]);
+                    continue;
+                }
+                let (v, forcing, rhs) = (
+                    &self.solutions[index],
+                    &self.forcing[index],
+                    &mut self.rhs[index],
                 );
-                self.defect.par_iter_mut().enumerate().for_each(|(k, d)| {
-                    *d = std::array::from_fn(|c| {
-                        let [re, im] = parts(&self.dual_res[k][c]);
-                        s * area[k] * v[k][c] + C64::new(re + forcing[k][c], im)
-                    })
+                self.exact.multiply(v, rhs);
+                rhs.par_iter_mut().enumerate().for_each(|(k, d)| {
+                    for c in 0..4 {
+                        d[c] = -(d[c] + s * area[k] * v[k][c] + forcing[k][c]);
+                    }
                 });
-                let relative = norm(&self.defect) / reference;
-                if relative <= tolerance || response.cycles[index] >= self.settings.max_cycles {
-                    response.relative_defect = response.relative_defect.max(relative);
-                    break;
+                relative[index] = norm(rhs) / reference[index];
+                if relative[index] <= tolerance
+                    || response.cycles[index] >= self.settings.max_cycles
+                {
+                    converged[index] = true;
+                    response.relative_defect = response.relative_defect.max(relative[index]);
+                    rhs.fill([C64::new(0.0, 0.0); 4]);
                 }
-                for (r, d) in self.rhs.iter_mut().zip(&self.defect) {
-                    *r = d.map(|x| -x);
-                }
-                let Self {
-                    jacobian,
-                    gmres,
-                    workspace,
-                    dual_state,
-                    dual_res,
-                    correction,
-                    ..
-                } = self;
-                let apply = |z: &[C64], out: &mut [C64]| {
-                    let z = z.as_chunks::<4>().0;
-                    seed_complex(state, z, dual_state);
-                    disc.residual(dual_state, &constant, workspace, dual_res);
-                    let out = out.as_chunks_mut::<4>().0;
+            }
+            if converged.iter().all(|c| *c) {
+                break;
+            }
+            let Self {
+                exact,
+                jacobian,
+                gmres,
+                rhs,
+                correction,
+                batch_in,
+                batch_out,
+                ..
+            } = self;
+            let apply = |pairs: [(&[C64], &mut [C64]); 4]| {
+                for (z, out) in pairs {
+                    let (z, out) = (z.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
+                    exact.multiply(z, out);
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
-                        *o = std::array::from_fn(|c| {
-                            let [re, im] = parts(&dual_res[k][c]);
-                            s * area[k] * z[k][c] + C64::new(re, im)
-                        });
+                        for c in 0..4 {
+                            o[c] += s * area[k] * z[k][c];
+                        }
                     });
-                };
-                let precondition = |z: &[C64], out: &mut [C64]| {
-                    jacobian.apply(z.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
-                };
-                let report = gmres.solve(
-                    self.rhs.as_flattened(),
-                    correction.as_flattened_mut(),
-                    tolerance / relative,
-                    apply,
-                    precondition,
-                );
+                }
+            };
+            let precondition = |pairs: [(&[C64], &mut [C64]); 4]| {
+                let [a, b, c, d] = pairs;
+                let (inputs, outputs) = ([a.0, b.0, c.0, d.0], [a.1, b.1, c.1, d.1]);
+                batch_in.par_iter_mut().enumerate().for_each(|(k, cell)| {
+                    for (b, z) in inputs.iter().enumerate() {
+                        cell[b].copy_from_slice(&z[4 * k..4 * k + 4]);
+                    }
+                });
+                jacobian.apply_batch(batch_in, batch_out);
+                for (b, out) in outputs.into_iter().enumerate() {
+                    out.par_chunks_mut(4)
+                        .zip(batch_out.par_iter())
+                        .for_each(|(o, cell)| o.copy_from_slice(&cell[b]));
+                }
+            };
+            let [c0, c1, c2, c3] = correction;
+            let reports = solve_batch(
+                gmres.each_mut(),
+                rhs.each_ref().map(|r| r.as_flattened()),
+                [c0, c1, c2, c3].map(|c| c.as_flattened_mut()),
+                relative.map(|r| if r > 0.0 { tolerance / r } else { 1.0 }),
+                apply,
+                precondition,
+            );
+            for index in 0..FORCED.len() {
+                if converged[index] {
+                    continue;
+                }
                 response.cycles[index] += 1;
-                response.krylov_iterations[index] += report.iterations;
-                for (x, d) in v.iter_mut().zip(correction.iter()) {
+                response.krylov_iterations[index] += reports[index].iterations;
+                for (x, d) in self.solutions[index]
+                    .iter_mut()
+                    .zip(&self.correction[index])
+                {
                     for c in 0..4 {
                         x[c] += d[c];
                     }
                 }
             }
-            self.solutions[index] = v;
         }
         response.coefficients = self.load_tangents(disc, state, kin);
         response

@@ -25,7 +25,7 @@ use nalgebra::{Const, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64};
 use rayon::prelude::*;
 
-use crate::flow::jacobian::{BlockJacobian, Relaxation};
+use crate::flow::jacobian::{BlockJacobian, ExactJacobian, Relaxation};
 use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
 use crate::linalg::Gmres;
@@ -229,7 +229,8 @@ impl TangentSolver {
     ///
     /// The five equations are solved one after the other, each lagging tangent after the one
     /// it lags (whose term is then known), by restarted GMRES with the exact
-    /// Jacobian-vector product (a one-direction dual evaluation), preconditioned by the
+    /// Jacobian-vector product (a one-direction dual evaluation in a time step, the
+    /// assembled [`ExactJacobian`] in a steady solve), preconditioned by the
     /// block Gauss-Seidel sweep of the first-order Jacobian in a time step and by a
     /// multigrid V-cycle of it in a steady solve (on 300 x 100, 700 GMRES iterations for the
     /// five steady tangents against 2224 with the sweep; in a time step the physical-time
@@ -264,6 +265,10 @@ impl TangentSolver {
         self.jacobian.use_coarse_levels(steady);
         self.jacobian.assemble(disc, state, kin, time_term);
         let plain_kin = constant_kinematics(kin);
+        // A steady solve makes hundreds of products with one Jacobian: assembled, each costs
+        // a sixth of a dual evaluation; a time step makes a few dozen, fewer than assembling
+        // it would cost.
+        let exact = steady.then(|| ExactJacobian::new(disc, state, kin));
         let mut report = TangentReport {
             cycles: 0,
             krylov_iterations: 0,
@@ -340,14 +345,22 @@ impl TangentSolver {
                 } = self;
                 let apply = |z: &[f64], out: &mut [f64]| {
                     let z = z.as_chunks::<4>().0;
-                    seed_one(state, z, dual_state);
-                    disc.residual(dual_state, &plain_kin, plain, dual_res);
                     let out = out.as_chunks_mut::<4>().0;
+                    match &exact {
+                        Some(jacobian) => jacobian.multiply(z, out),
+                        None => {
+                            seed_one(state, z, dual_state);
+                            disc.residual(dual_state, &plain_kin, plain, dual_res);
+                            out.par_iter_mut()
+                                .zip(dual_res.par_iter())
+                                .for_each(|(o, r)| *o = r.map(|x| x.eps));
+                        }
+                    }
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
-                        *o = std::array::from_fn(|c| {
-                            let d = area[k] * c_time * z[k][c] + dual_res[k][c].eps;
-                            if per_area { d / area[k] } else { d }
-                        });
+                        for c in 0..4 {
+                            let d = area[k] * c_time * z[k][c] + o[c];
+                            o[c] = if per_area { d / area[k] } else { d };
+                        }
                     });
                 };
                 let precondition = |z: &[f64], out: &mut [f64]| {

@@ -24,8 +24,10 @@ use crate::flow::residual::{Discretisation, FrameTerms, InnerBoundary};
 use crate::kinematics::Kinematics;
 use crate::linalg::SystemScalar;
 
+mod exact;
 mod multigrid;
 
+pub use exact::ExactJacobian;
 use multigrid::CoarseLevel;
 
 /// Conservative state seeded as directions `offset .. offset + 4` of an `N`-direction dual.
@@ -64,6 +66,63 @@ fn real_mul<S: SystemScalar>(m: &Matrix4<f64>, x: Vector4<S>) -> Vector4<S> {
     })
 }
 
+/// The four components of each of `B` vectors at one cell: the unknowns of a sweep over a
+/// batch of right-hand sides.
+pub type Cell<S, const B: usize> = [[S; 4]; B];
+
+/// [`real_mul`] of each vector of a cell.
+#[inline]
+fn real_mul_cell<S: SystemScalar, const B: usize>(m: &Matrix4<f64>, x: &Cell<S, B>) -> Cell<S, B> {
+    std::array::from_fn(|b| {
+        let x = &x[b];
+        std::array::from_fn(|r| {
+            x[0].scale(m[(r, 0)])
+                + x[1].scale(m[(r, 1)])
+                + x[2].scale(m[(r, 2)])
+                + x[3].scale(m[(r, 3)])
+        })
+    })
+}
+
+/// `m x` of each vector of a cell.
+#[inline]
+fn mul_cell<S: SystemScalar, const B: usize>(m: &Matrix4<S>, x: &Cell<S, B>) -> Cell<S, B> {
+    std::array::from_fn(|b| {
+        let x = &x[b];
+        std::array::from_fn(|r| {
+            m[(r, 0)] * x[0] + m[(r, 1)] * x[1] + m[(r, 2)] * x[2] + m[(r, 3)] * x[3]
+        })
+    })
+}
+
+#[inline]
+fn add<S: SystemScalar, const B: usize>(x: &mut Cell<S, B>, y: &Cell<S, B>) {
+    for (x, y) in x.iter_mut().zip(y) {
+        for c in 0..4 {
+            x[c] += y[c];
+        }
+    }
+}
+
+#[inline]
+fn subtract<S: SystemScalar, const B: usize>(x: &mut Cell<S, B>, y: &Cell<S, B>) {
+    for (x, y) in x.iter_mut().zip(y) {
+        for c in 0..4 {
+            x[c] -= y[c];
+        }
+    }
+}
+
+/// `count` cells of `B` vectors in the flat work space `v`, grown on its first use with
+/// this batch size.
+fn cells<S: SystemScalar, const B: usize>(v: &mut Vec<S>, count: usize) -> &mut [Cell<S, B>] {
+    let len = 4 * B * count;
+    if v.len() < len {
+        v.resize(len, S::zero());
+    }
+    v[..len].as_chunks_mut::<4>().0.as_chunks_mut::<B>().0
+}
+
 fn block<S: SystemScalar, const N: usize>(rows: &[[f64; N]; 4], offset: usize) -> Matrix4<S> {
     Matrix4::from_fn(|r, c| S::from_real(rows[r][offset + c]))
 }
@@ -79,6 +138,16 @@ pub enum Relaxation {
     /// the Krylov iteration, is inverted directly.
     #[default]
     Line,
+}
+
+/// The lines one thread sweeps: positions `p0 ..` of the order turned by `shift`
+/// (`i = (p + shift) mod ni`); `closed` couples its first and last line (one arc around the
+/// whole body).
+#[derive(Debug, Clone, Copy)]
+struct Arc {
+    p0: usize,
+    shift: usize,
+    closed: bool,
 }
 
 /// The first-order block Jacobian `area/dt + dR/dU` of a state, factored for its
@@ -103,8 +172,8 @@ pub struct BlockJacobian<S = f64> {
     wall_north: Vec<Matrix4<f64>>,
     /// Line-ordered work space of the line sweep: the solution, and the coupling to the
     /// next line in the backward sweep.
-    line_scratch: Vec<[S; 4]>,
-    line_coupling: Vec<[S; 4]>,
+    line_scratch: Vec<S>,
+    line_coupling: Vec<S>,
     /// The coarser levels of the multigrid cycle, if any.
     coarse: Option<Box<CoarseLevel<S>>>,
     /// Whether [`apply`](Self::apply) cycles through the coarse levels.
@@ -129,8 +198,8 @@ impl<S: SystemScalar> BlockJacobian<S> {
             i_faces: vec![[Matrix4::zeros(); 2]; ni * nj],
             j_faces: vec![[Matrix4::zeros(); 2]; ni * (nj + 1)],
             wall_north: vec![Matrix4::zeros(); ni],
-            line_scratch: vec![[S::zero(); 4]; lines],
-            line_coupling: vec![[S::zero(); 4]; lines],
+            line_scratch: Vec::with_capacity(4 * lines),
+            line_coupling: Vec::with_capacity(4 * lines),
             coarse: None,
             cycling: false,
         }
@@ -329,6 +398,12 @@ impl<S: SystemScalar> BlockJacobian<S> {
 
     /// `x = M^-1 b`: the symmetric sweep, or with coarse levels one V-cycle of them.
     pub fn apply(&mut self, b: &[[S; 4]], x: &mut [[S; 4]]) {
+        self.apply_batch::<1>(b.as_chunks().0, x.as_chunks_mut().0);
+    }
+
+    /// `x = M^-1 b` for a batch of `B` vectors at once, held cell by cell: each block is read
+    /// once for all of them, which is most of the cost of a sweep.
+    pub fn apply_batch<const B: usize>(&mut self, b: &[Cell<S, B>], x: &mut [Cell<S, B>]) {
         match self.coarse.take() {
             Some(mut coarse) if self.cycling => {
                 coarse.cycle(self, b, x);
@@ -344,7 +419,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
     /// `x = (D + U)^-1 D (D + L)^-1 b`: one symmetric block Gauss-Seidel sweep, point or
     /// line by line, split into one part of the grid per thread (the faces between parts are
     /// left out).
-    fn sweep(&mut self, b: &[[S; 4]], x: &mut [[S; 4]]) {
+    fn sweep<const B: usize>(&mut self, b: &[Cell<S, B>], x: &mut [Cell<S, B>]) {
         match self.relaxation {
             Relaxation::Point => self.apply_points(b, x),
             Relaxation::Line => self.apply_lines(b, x),
@@ -352,7 +427,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
     }
 
     /// The point sweep, one block of grid rows per thread.
-    fn apply_points(&self, b: &[[S; 4]], x: &mut [[S; 4]]) {
+    fn apply_points<const B: usize>(&self, b: &[Cell<S, B>], x: &mut [Cell<S, B>]) {
         let (ni, nj) = (self.ni, self.nj);
         let blocks = rayon::current_num_threads().clamp(1, (nj / 4).max(1));
         let rows_per_block = nj.div_ceil(blocks);
@@ -364,7 +439,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
     /// The line sweep, one arc of wall-normal lines per thread. The arcs are turned by half
     /// an arc so that none ends at the wake cut (`i = 0`), where the grid lines meet behind
     /// the trailing edge.
-    fn apply_lines(&mut self, b: &[[S; 4]], x: &mut [[S; 4]]) {
+    fn apply_lines<const B: usize>(&mut self, b: &[Cell<S, B>], x: &mut [Cell<S, B>]) {
         let (ni, nj) = (self.ni, self.nj);
         let arcs = rayon::current_num_threads().clamp(1, (ni / 8).max(1));
         let per_arc = ni.div_ceil(arcs);
@@ -372,16 +447,23 @@ impl<S: SystemScalar> BlockJacobian<S> {
         let mut scratch = std::mem::take(&mut self.line_scratch);
         let mut coupling = std::mem::take(&mut self.line_coupling);
         let this = &*self;
-        scratch
+        let lines = cells::<S, B>(&mut scratch, ni * nj);
+        cells::<S, B>(&mut coupling, ni * nj)
             .par_chunks_mut(per_arc * nj)
-            .zip(coupling.par_chunks_mut(per_arc * nj))
+            .zip(lines.par_chunks_mut(per_arc * nj))
             .enumerate()
-            .for_each(|(arc, (lines, upper))| {
-                this.sweep_lines(b, arc * per_arc, shift, arcs == 1, lines, &mut upper[..nj]);
+            .for_each(|(arc, (upper, lines))| {
+                let arc = Arc {
+                    p0: arc * per_arc,
+                    shift,
+                    closed: arcs == 1,
+                };
+                this.sweep_lines(b, arc, lines, &mut upper[..nj]);
             });
+        let lines = &*lines;
         x.par_chunks_mut(ni).enumerate().for_each(|(j, row)| {
             for (i, x) in row.iter_mut().enumerate() {
-                *x = scratch[((i + ni - shift) % ni) * nj + j];
+                *x = lines[((i + ni - shift) % ni) * nj + j];
             }
         });
         self.line_scratch = scratch;
@@ -390,49 +472,40 @@ impl<S: SystemScalar> BlockJacobian<S> {
 
     /// Solves one line's block-tridiagonal system in place: `line` holds the right-hand
     /// side on entry and the solution on exit.
-    fn solve_line(&self, i: usize, line: &mut [[S; 4]]) {
+    fn solve_line<const B: usize>(&self, i: usize, line: &mut [Cell<S, B>]) {
         let (ni, nj) = (self.ni, self.nj);
         let factors = i * nj..(i + 1) * nj;
         let (pivot_inverse, pivot_upper) = (
             &self.pivot_inverse[factors.clone()],
             &self.pivot_upper[factors],
         );
-        let mut below = Vector4::zeros();
+        let mut below = [[S::zero(); 4]; B];
         for (j, y) in line.iter_mut().enumerate() {
-            let mut r = v(y);
             if j > 0 {
-                r += real_mul(&self.j_faces[j * ni + i][0], below);
+                add(y, &real_mul_cell(&self.j_faces[j * ni + i][0], &below));
             }
-            below = pivot_inverse[j] * r;
-            y.copy_from_slice(below.as_slice());
+            below = mul_cell(&pivot_inverse[j], y);
+            *y = below;
         }
         for j in (0..nj - 1).rev() {
-            let y = v(&line[j]) - pivot_upper[j] * v(&line[j + 1]);
-            line[j].copy_from_slice(y.as_slice());
+            let above = mul_cell(&pivot_upper[j], &line[j + 1]);
+            subtract(&mut line[j], &above);
         }
     }
 
-    /// Forward and backward line sweeps over the lines at positions `p0 ..` of the turned
-    /// order (`i = (p + shift) mod ni`), held line by line in `lines`. `closed` couples the
-    /// first and last line of the arc (one arc around the whole body); `upper` is one line
-    /// of work space.
-    fn sweep_lines(
+    /// Forward and backward line sweeps over the lines of an arc, held line by line in
+    /// `lines`; `upper` is one line of work space.
+    fn sweep_lines<const B: usize>(
         &self,
-        b: &[[S; 4]],
-        p0: usize,
-        shift: usize,
-        closed: bool,
-        lines: &mut [[S; 4]],
-        upper: &mut [[S; 4]],
+        b: &[Cell<S, B>],
+        arc: Arc,
+        lines: &mut [Cell<S, B>],
+        upper: &mut [Cell<S, B>],
     ) {
         let (ni, nj) = (self.ni, self.nj);
+        let Arc { p0, shift, closed } = arc;
         let count = lines.len() / nj;
         let line_of = |p: usize| (p0 + p + shift) % ni;
-        let add = |x: &mut [S; 4], y: Vector4<S>| {
-            for c in 0..4 {
-                x[c] += y[c];
-            }
-        };
         // (D + L) y = b: the lower neighbours are the west line, and for a closed arc the
         // east neighbour of the last line.
         for p in 0..count {
@@ -444,10 +517,13 @@ impl<S: SystemScalar> BlockJacobian<S> {
                 let k = j * ni + i;
                 *r = b[k];
                 if p > 0 {
-                    add(r, real_mul(&self.i_faces[k][0], v(&done[(p - 1) * nj + j])));
+                    add(
+                        r,
+                        &real_mul_cell(&self.i_faces[k][0], &done[(p - 1) * nj + j]),
+                    );
                 }
                 if closed && p + 1 == count && count > 1 {
-                    add(r, -real_mul(&self.i_faces[j * ni + east][1], v(&done[j])));
+                    subtract(r, &real_mul_cell(&self.i_faces[j * ni + east][1], &done[j]));
                 }
             }
             self.solve_line(i, line);
@@ -459,52 +535,52 @@ impl<S: SystemScalar> BlockJacobian<S> {
             let east = (i + 1) % ni;
             for (j, s) in upper.iter_mut().enumerate() {
                 let k = j * ni + i;
-                *s = [S::zero(); 4];
+                *s = [[S::zero(); 4]; B];
                 if p + 1 < count {
-                    add(
-                        s,
-                        real_mul(&self.i_faces[j * ni + east][1], v(&lines[(p + 1) * nj + j])),
-                    );
+                    let x = &lines[(p + 1) * nj + j];
+                    add(s, &real_mul_cell(&self.i_faces[j * ni + east][1], x));
                 }
                 if closed && p == 0 && count > 1 {
-                    add(
-                        s,
-                        -real_mul(&self.i_faces[k][0], v(&lines[(count - 1) * nj + j])),
-                    );
+                    let x = &lines[(count - 1) * nj + j];
+                    subtract(s, &real_mul_cell(&self.i_faces[k][0], x));
                 }
             }
             self.solve_line(i, upper);
             for (x, z) in lines[p * nj..(p + 1) * nj].iter_mut().zip(upper.iter()) {
-                for c in 0..4 {
-                    x[c] -= z[c];
-                }
+                subtract(x, z);
             }
         }
     }
 
-    fn sweep_points(&self, b: &[[S; 4]], j0: usize, x: &mut [[S; 4]]) {
+    fn sweep_points<const B: usize>(&self, b: &[Cell<S, B>], j0: usize, x: &mut [Cell<S, B>]) {
         let ni = self.ni;
         let rows = x.len() / ni;
         let base = j0 * ni;
-        let store = |x: &mut [S; 4], y: Vector4<S>| {
-            x.copy_from_slice(y.as_slice());
-        };
         // Lower neighbours: west (i > 0), the periodic east neighbour of i = ni - 1, south.
         for jl in 0..rows {
             let j = j0 + jl;
             for i in 0..ni {
                 let k = j * ni + i;
-                let mut r = v(&b[k]);
+                let mut r = b[k];
                 if i > 0 {
-                    r += real_mul(&self.i_faces[k][0], v(&x[k - 1 - base]));
+                    add(
+                        &mut r,
+                        &real_mul_cell(&self.i_faces[k][0], &x[k - 1 - base]),
+                    );
                 }
                 if i == ni - 1 {
-                    r -= real_mul(&self.i_faces[j * ni][1], v(&x[j * ni - base]));
+                    subtract(
+                        &mut r,
+                        &real_mul_cell(&self.i_faces[j * ni][1], &x[j * ni - base]),
+                    );
                 }
                 if jl > 0 {
-                    r += real_mul(&self.j_faces[k][0], v(&x[k - ni - base]));
+                    add(
+                        &mut r,
+                        &real_mul_cell(&self.j_faces[k][0], &x[k - ni - base]),
+                    );
                 }
-                store(&mut x[k - base], self.pivot_inverse[k] * r);
+                x[k - base] = mul_cell(&self.pivot_inverse[k], &r);
             }
         }
         // Upper neighbours: east (i < ni - 1), the periodic west neighbour of i = 0, north.
@@ -512,22 +588,26 @@ impl<S: SystemScalar> BlockJacobian<S> {
             let j = j0 + jl;
             for i in (0..ni).rev() {
                 let k = j * ni + i;
-                let mut s = Vector4::zeros();
+                let mut s = [[S::zero(); 4]; B];
                 if i + 1 < ni {
-                    s += real_mul(&self.i_faces[k + 1][1], v(&x[k + 1 - base]));
+                    add(
+                        &mut s,
+                        &real_mul_cell(&self.i_faces[k + 1][1], &x[k + 1 - base]),
+                    );
                 }
                 if i == 0 {
-                    s -= real_mul(&self.i_faces[k][0], v(&x[j * ni + ni - 1 - base]));
+                    let west = &x[j * ni + ni - 1 - base];
+                    subtract(&mut s, &real_mul_cell(&self.i_faces[k][0], west));
                 }
                 if jl + 1 < rows {
                     let mut north = self.j_faces[k + ni][1];
                     if j == 0 {
                         north += self.wall_north[i];
                     }
-                    s += real_mul(&north, v(&x[k + ni - base]));
+                    add(&mut s, &real_mul_cell(&north, &x[k + ni - base]));
                 }
-                let y = v(&x[k - base]) - self.pivot_inverse[k] * s;
-                store(&mut x[k - base], y);
+                let correction = mul_cell(&self.pivot_inverse[k], &s);
+                subtract(&mut x[k - base], &correction);
             }
         }
     }

@@ -16,7 +16,7 @@
 use nalgebra::Matrix4;
 use rayon::prelude::*;
 
-use super::{BlockJacobian, lift, real_mul, v};
+use super::{BlockJacobian, Cell, add, cells, lift, mul_cell, real_mul_cell, subtract};
 use crate::linalg::SystemScalar;
 
 /// The next coarser level of a [`BlockJacobian`] and the scratch space of the cycle through
@@ -26,12 +26,12 @@ pub(super) struct CoarseLevel<S> {
     jacobian: BlockJacobian<S>,
     /// `area/dt` summed over the merged cells: the fallback of a singular pivot.
     time_term: Vec<S>,
-    /// Fine-level residual and correction.
-    residual: Vec<[S; 4]>,
-    correction: Vec<[S; 4]>,
+    /// Fine-level residual and correction, flat ([`cells`] of a batch).
+    residual: Vec<S>,
+    correction: Vec<S>,
     /// Coarse-level right-hand side and solution.
-    rhs: Vec<[S; 4]>,
-    solution: Vec<[S; 4]>,
+    rhs: Vec<S>,
+    solution: Vec<S>,
 }
 
 /// The smallest coarse level: below this the sweep alone is cheap and exact enough.
@@ -56,10 +56,10 @@ impl<S: SystemScalar> CoarseLevel<S> {
         Some(Box::new(Self {
             jacobian,
             time_term: vec![S::zero(); nic * njc],
-            residual: vec![[S::zero(); 4]; ni * nj],
-            correction: vec![[S::zero(); 4]; ni * nj],
-            rhs: vec![[S::zero(); 4]; nic * njc],
-            solution: vec![[S::zero(); 4]; nic * njc],
+            residual: Vec::new(),
+            correction: Vec::new(),
+            rhs: Vec::new(),
+            solution: Vec::new(),
         }))
     }
 
@@ -151,84 +151,90 @@ impl<S: SystemScalar> CoarseLevel<S> {
         }
     }
 
-    /// One V-cycle on `fine`: sweep, correct from this level, sweep again.
-    pub(super) fn cycle(&mut self, fine: &mut BlockJacobian<S>, b: &[[S; 4]], x: &mut [[S; 4]]) {
-        let (ni, nic) = (fine.ni, self.jacobian.ni);
+    /// One V-cycle on `fine` for a batch of `B` vectors: sweep, correct from this level,
+    /// sweep again.
+    pub(super) fn cycle<const B: usize>(
+        &mut self,
+        fine: &mut BlockJacobian<S>,
+        b: &[Cell<S, B>],
+        x: &mut [Cell<S, B>],
+    ) {
+        let (ni, nj) = (fine.ni, fine.nj);
+        let (nic, njc) = (self.jacobian.ni, self.jacobian.nj);
+        let residual = cells::<S, B>(&mut self.residual, ni * nj);
+        let correction = cells::<S, B>(&mut self.correction, ni * nj);
+        let rhs = cells::<S, B>(&mut self.rhs, nic * njc);
+        let solution = cells::<S, B>(&mut self.solution, nic * njc);
         fine.sweep(b, x);
-        defect(fine, b, x, &mut self.residual);
-        let residual = &self.residual;
-        self.rhs
-            .par_chunks_mut(nic)
-            .enumerate()
-            .for_each(|(jc, row)| {
-                for (ic, r) in row.iter_mut().enumerate() {
-                    *r = [S::zero(); 4];
-                    for j in 2 * jc..(2 * jc + 2).min(fine.nj) {
-                        for i in 2 * ic..(2 * ic + 2).min(ni) {
-                            for c in 0..4 {
-                                r[c] += residual[j * ni + i][c];
-                            }
-                        }
+        defect(fine, b, x, residual);
+        let fine_residual = &*residual;
+        rhs.par_chunks_mut(nic).enumerate().for_each(|(jc, row)| {
+            for (ic, r) in row.iter_mut().enumerate() {
+                *r = [[S::zero(); 4]; B];
+                for j in 2 * jc..(2 * jc + 2).min(nj) {
+                    for i in 2 * ic..(2 * ic + 2).min(ni) {
+                        add(r, &fine_residual[j * ni + i]);
                     }
-                }
-            });
-        self.jacobian.apply(&self.rhs, &mut self.solution);
-        let solution = &self.solution;
-        x.par_chunks_mut(ni).enumerate().for_each(|(j, row)| {
-            for (i, x) in row.iter_mut().enumerate() {
-                let e = solution[(j / 2) * nic + i / 2];
-                for c in 0..4 {
-                    x[c] += e[c];
                 }
             }
         });
-        defect(fine, b, x, &mut self.residual);
-        fine.sweep(&self.residual, &mut self.correction);
-        for (x, e) in x.iter_mut().zip(&self.correction) {
-            for c in 0..4 {
-                x[c] += e[c];
+        self.jacobian.apply_batch(rhs, solution);
+        let coarse = &*solution;
+        x.par_chunks_mut(ni).enumerate().for_each(|(j, row)| {
+            for (i, x) in row.iter_mut().enumerate() {
+                add(x, &coarse[(j / 2) * nic + i / 2]);
             }
+        });
+        defect(fine, b, x, residual);
+        fine.sweep(residual, correction);
+        for (x, e) in x.iter_mut().zip(correction.iter()) {
+            add(x, e);
         }
     }
 }
 
 /// `r = b - P x`.
-fn defect<S: SystemScalar>(
+fn defect<S: SystemScalar, const B: usize>(
     jacobian: &BlockJacobian<S>,
-    b: &[[S; 4]],
-    x: &[[S; 4]],
-    r: &mut [[S; 4]],
+    b: &[Cell<S, B>],
+    x: &[Cell<S, B>],
+    r: &mut [Cell<S, B>],
 ) {
-    jacobian.multiply(x, r);
+    jacobian.multiply_batch(x, r);
     r.par_iter_mut().zip(b.par_iter()).for_each(|(r, b)| {
-        for c in 0..4 {
-            r[c] = b[c] - r[c];
-        }
+        let mut d = *b;
+        subtract(&mut d, r);
+        *r = d;
     });
 }
 
 impl<S: SystemScalar> BlockJacobian<S> {
     /// `out = P x`, the product with the assembled first-order Jacobian.
     pub fn multiply(&self, x: &[[S; 4]], out: &mut [[S; 4]]) {
+        self.multiply_batch::<1>(x.as_chunks().0, out.as_chunks_mut().0);
+    }
+
+    /// `out = P x` for a batch of vectors.
+    fn multiply_batch<const B: usize>(&self, x: &[Cell<S, B>], out: &mut [Cell<S, B>]) {
         let (ni, nj) = (self.ni, self.nj);
         out.par_chunks_mut(ni).enumerate().for_each(|(j, row)| {
             for (i, o) in row.iter_mut().enumerate() {
                 let k = j * ni + i;
                 let (west, east) = (j * ni + (i + ni - 1) % ni, j * ni + (i + 1) % ni);
-                let mut y = self.diagonal[k] * v(&x[k]);
-                y -= real_mul(&self.i_faces[k][0], v(&x[west]));
-                y += real_mul(&self.i_faces[east][1], v(&x[east]));
+                let mut y = mul_cell(&self.diagonal[k], &x[k]);
+                subtract(&mut y, &real_mul_cell(&self.i_faces[k][0], &x[west]));
+                add(&mut y, &real_mul_cell(&self.i_faces[east][1], &x[east]));
                 if j > 0 {
-                    y -= real_mul(&self.j_faces[k][0], v(&x[k - ni]));
+                    subtract(&mut y, &real_mul_cell(&self.j_faces[k][0], &x[k - ni]));
                 }
                 if j + 1 < nj {
                     let mut north = self.j_faces[k + ni][1];
                     if j == 0 {
                         north += self.wall_north[i];
                     }
-                    y += real_mul(&north, v(&x[k + ni]));
+                    add(&mut y, &real_mul_cell(&north, &x[k + ni]));
                 }
-                o.copy_from_slice(y.as_slice());
+                *o = y;
             }
         });
     }
@@ -305,7 +311,7 @@ mod tests {
             let mut x = vec![[S::zero(); 4]; b.len()];
             jac.apply(&b, &mut x);
             let mut r = vec![[S::zero(); 4]; b.len()];
-            defect(&jac, &b, &x, &mut r);
+            defect::<S, 1>(&jac, b.as_chunks().0, x.as_chunks().0, r.as_chunks_mut().0);
             let norm = |a: &[[S; 4]]| {
                 a.iter()
                     .flatten()
@@ -327,6 +333,39 @@ mod tests {
                 cycle < 0.5 * sweep,
                 "{name}: cycle {cycle:e}, sweep {sweep:e}"
             );
+        }
+    }
+
+    /// A batch of vectors goes through the cycle, point or line, as each of them alone.
+    #[test]
+    fn a_batch_is_preconditioned_as_its_vectors_one_by_one() {
+        let (ni, nj) = (32, 24);
+        let f = fixture_of(ni, nj);
+        let time_term = vec![Complex::new(1e-3, 0.05); ni * nj];
+        for relaxation in [Relaxation::Line, Relaxation::Point] {
+            let mut jac = BlockJacobian::new(ni, nj, relaxation).with_coarse_levels(4);
+            jac.assemble(&f.disc, &f.state, &f.kin, &time_term);
+            let vectors: [Vec<[Complex<f64>; 4]>; 3] = std::array::from_fn(|b| {
+                f.x.iter()
+                    .enumerate()
+                    .map(|(k, x)| x.map(|x| Complex::new(x, ((b + 1) * k) as f64 * 0.01)))
+                    .collect()
+            });
+            let batch: Vec<[[Complex<f64>; 4]; 3]> = (0..ni * nj)
+                .map(|k| std::array::from_fn(|b| vectors[b][k]))
+                .collect();
+            let mut swept = batch.clone();
+            jac.apply_batch(&batch, &mut swept);
+            for (b, vector) in vectors.iter().enumerate() {
+                let mut alone = vector.clone();
+                jac.apply(vector, &mut alone);
+                for k in 0..ni * nj {
+                    for c in 0..4 {
+                        let d = (swept[k][b][c] - alone[k][c]).norm();
+                        assert!(d <= 1e-14 * (1.0 + alone[k][c].norm()), "{relaxation:?}");
+                    }
+                }
+            }
         }
     }
 }
