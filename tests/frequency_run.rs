@@ -159,3 +159,84 @@ fn bad_frequency_response_input_is_refused() {
         assert_bad_input(&output, &[names, &["paper_frequency.toml"]].concat());
     }
 }
+
+/// `time_domain` marks forced runs of the time-domain solver beside the frequency response:
+/// each run's summary holds the first harmonic of its last cycle as in-phase and damping
+/// derivatives, and the frequency run lists them. With the BDF2 symbol of the runs' step
+/// (32 per period) and a small amplitude, the frequency-domain derivatives are the
+/// small-amplitude limit of those runs' periodic state: on 48 x 16 at k = 0.0814 and
+/// 0.01 deg the two agree to 3e-5 (measured; the largest, the pitch Cl damping, -8.23417
+/// against -8.23394), what three periods leave of the start-up transient. A file that is not
+/// there, or the summary of a run that is not a forced harmonic one, is refused.
+#[test]
+fn time_domain_points_are_the_first_harmonics_of_forced_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let forced = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper_k0814_coarse.toml"
+    );
+    let runs = ["pitch", "plunge"].map(|kind| {
+        let out = dir.path().join(kind);
+        let sets: Vec<String> = COARSE_GRID
+            .iter()
+            .map(|s| s.to_string())
+            .chain([
+                format!("motion.kind=\"{kind}\""),
+                "motion.alpha1_deg=0.01".to_owned(),
+                "sensitivities.enabled=false".to_owned(),
+                "sensitivities.plunge_cross_check=false".to_owned(),
+                "time.periods=3".to_owned(),
+            ])
+            .collect();
+        assert_success(&run(forced, &out, &sets));
+        out
+    });
+    let out = dir.path().join("frequency");
+    let output = run_coarse(
+        &out,
+        &[
+            "frequency_response.k=[0.0814]",
+            "frequency_response.taylor=false",
+            "frequency_response.time_discrete={steps_per_period = 32}",
+            &format!(
+                "frequency_response.time_domain=[{:?}, {:?}]",
+                runs[0].display().to_string(),
+                runs[1].join("summary.json").display().to_string()
+            ),
+        ],
+    );
+    assert_success(&output);
+    let summary = summary(&out);
+    let points = summary["time_domain"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    let frequency = &summary["frequency_response"][0];
+    for (point, kind) in points.iter().zip(["pitch", "plunge"]) {
+        assert_eq!(point["motion"], kind);
+        assert_eq!(point["k"], 0.0814);
+        for key in ["cl_in_phase", "cl_damping", "cm_in_phase", "cm_damping"] {
+            let (measured, predicted) = (
+                point[key].as_f64().unwrap(),
+                frequency[kind][key].as_f64().unwrap(),
+            );
+            assert!(
+                (measured - predicted).abs() < 1e-4 * predicted.abs(),
+                "{kind} {key}: time domain {measured}, frequency domain {predicted}"
+            );
+        }
+    }
+    assert!(out.join("frequency_response.png").is_file());
+    for (run, names) in [
+        (dir.path().join("missing"), ["missing", "cannot read"]),
+        (out.join("summary.json"), ["summary.json", "first_harmonic"]),
+    ] {
+        let set = format!(
+            "frequency_response.time_domain=[{:?}]",
+            run.display().to_string()
+        );
+        let output = run_coarse(&dir.path().join("refused"), &[&set]);
+        assert_bad_input(
+            &output,
+            &[&names[..], &["frequency_response.time_domain"]].concat(),
+        );
+    }
+}

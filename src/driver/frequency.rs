@@ -5,7 +5,7 @@
 //! steady tangents. Writes `frequency_response.csv`, `frequency_response.png`,
 //! `summary.json` and the steady run's `history.csv`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -24,8 +24,9 @@ use crate::scenario::{FarFieldLift, FrequencyResponseConfig, Scenario};
 use crate::sensitivity::frequency::C64;
 use crate::sensitivity::tangent::zero_tangents;
 use crate::sensitivity::{
-    Coefficient, FrequencySettings, FrequencySolver, MotionDerivatives, Parameter,
-    SeparatedDerivatives, StabilityDerivatives, TangentSolver, TimeSymbol, TransferFunctions,
+    Coefficient, FrequencySettings, FrequencySolver, HarmonicKind, MotionDerivatives, Parameter,
+    SeparatedDerivatives, StabilityDerivatives, TangentSolver, TimeDomainPoint, TimeSymbol,
+    TransferFunctions,
 };
 use crate::time::SteadySolver;
 
@@ -96,6 +97,9 @@ pub struct FrequencySummary {
     /// `cl_alpha`, ..., `cm_qdot`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub taylor: Option<std::collections::BTreeMap<String, f64>>,
+    /// The first harmonics of the time-domain runs of `[frequency_response] time_domain`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub time_domain: Vec<TimeDomainPoint>,
     /// Wall-clock seconds of the steady flow.
     pub steady_seconds: f64,
     /// Wall-clock seconds of the frequency-domain solves, the k = 0 solve included.
@@ -256,6 +260,7 @@ pub(super) fn run_frequency(
     options: &RunOptions,
 ) -> Result<FrequencySummary, DriverError> {
     let start = Instant::now();
+    let time_domain = time_domain_points(&config.time_domain)?;
     let disc = build_discretisation(scenario, grid);
     let base = steady_base(scenario, disc, scenario.flow.alpha_deg, out_dir, options)?;
     let steady_seconds = start.elapsed().as_secs_f64();
@@ -311,6 +316,7 @@ pub(super) fn run_frequency(
             &out_dir.join("frequency_response.png"),
             &points,
             taylor.as_ref(),
+            &time_domain,
         )?;
     }
     let (a, q) = (analysis.steady_alpha, analysis.steady_q);
@@ -339,12 +345,39 @@ pub(super) fn run_frequency(
         far_field_lift: config.far_field_lift,
         frequency_response: points,
         taylor: taylor.map(|d| d.named().into_iter().collect()),
+        time_domain,
         steady_seconds,
         frequency_seconds,
         wall_seconds: start.elapsed().as_secs_f64(),
     };
     write_json(&out_dir.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// The first harmonics of the forced runs `[frequency_response] time_domain` names, each by
+/// its output folder or its `summary.json`.
+fn time_domain_points(runs: &[PathBuf]) -> Result<Vec<TimeDomainPoint>, DriverError> {
+    runs.iter()
+        .map(|run| {
+            let path = if run.is_dir() {
+                run.join("summary.json")
+            } else {
+                run.clone()
+            };
+            let bad = |message: String| DriverError::TimeDomainRun {
+                path: path.clone(),
+                message,
+            };
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| bad(format!("cannot read it: {e}")))?;
+            let summary: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| bad(format!("not the summary.json of a run: {e}")))?;
+            let point = summary.get("first_harmonic").ok_or_else(|| {
+                bad("no first_harmonic: give a forced pitch or plunge run of aerosens".to_owned())
+            })?;
+            serde_json::from_value(point.clone()).map_err(|e| bad(format!("first_harmonic: {e}")))
+        })
+        .collect()
 }
 
 /// The coefficients in the order of the CSV columns.
@@ -436,15 +469,18 @@ fn plot(
     path: &Path,
     points: &[FrequencyPoint],
     taylor: Option<&StabilityDerivatives>,
+    time_domain: &[TimeDomainPoint],
 ) -> Result<(), OutputError> {
     type Read = fn(&MotionDerivatives) -> f64;
-    let panels: [(&str, Coefficient, bool, Read, Read); 4] = [
+    type Measured = fn(&TimeDomainPoint) -> f64;
+    let panels: [(&str, Coefficient, bool, Read, Read, Measured); 4] = [
         (
             "Cl in-phase",
             Coefficient::Cl,
             false,
             |m| m.cl_in_phase,
             |m| m.cl_in_phase,
+            |p| p.cl_in_phase,
         ),
         (
             "Cl damping",
@@ -452,6 +488,7 @@ fn plot(
             true,
             |m| m.cl_damping,
             |m| m.cl_damping,
+            |p| p.cl_damping,
         ),
         (
             "Cm in-phase",
@@ -459,6 +496,7 @@ fn plot(
             false,
             |m| m.cm_in_phase,
             |m| m.cm_in_phase,
+            |p| p.cm_in_phase,
         ),
         (
             "Cm damping",
@@ -466,12 +504,13 @@ fn plot(
             true,
             |m| m.cm_damping,
             |m| m.cm_damping,
+            |p| p.cm_damping,
         ),
     ];
     let x = |k: f64| k.log10();
     let charts: Vec<Chart> = panels
         .iter()
-        .map(|(title, c, damping, pitch, plunge)| {
+        .map(|(title, c, damping, pitch, plunge, measured)| {
             let mut series = vec![
                 Series::new(
                     "pitch, frequency domain",
@@ -504,6 +543,19 @@ fn plot(
                             .collect(),
                         SeriesStyle::Line,
                     ));
+                }
+            }
+            for (label, kind) in [
+                ("pitch, time-domain CFD", HarmonicKind::Pitch),
+                ("plunge, time-domain CFD", HarmonicKind::Plunge),
+            ] {
+                let marked: Vec<(f64, f64)> = time_domain
+                    .iter()
+                    .filter(|p| p.motion == kind)
+                    .map(|p| (x(p.k), measured(p)))
+                    .collect();
+                if !marked.is_empty() {
+                    series.push(Series::new(label, marked, SeriesStyle::Markers));
                 }
             }
             Chart {

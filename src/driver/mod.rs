@@ -268,6 +268,14 @@ pub enum DriverError {
         /// What to change.
         message: String,
     },
+    /// A run named by `[frequency_response] time_domain` is unusable (bad input).
+    #[error("{}: frequency_response.time_domain: {message}", path.display())]
+    TimeDomainRun {
+        /// The file read.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// The rigid-body model file is unusable (bad input).
     #[error(transparent)]
     Model(crate::dynamics::ModelError),
@@ -317,6 +325,7 @@ impl DriverError {
                 | DriverError::Motion { .. }
                 | DriverError::Resume { .. }
                 | DriverError::OutputFolder { .. }
+                | DriverError::TimeDomainRun { .. }
                 | DriverError::Model(_)
                 | DriverError::RomModel(_)
                 | DriverError::DynamicsInput { .. }

@@ -30,7 +30,7 @@ use crate::output::cycles::{CycleChange, CycleStats, cycle_changes, cycle_statis
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::scenario::{MotionConfig, Scenario, TimeScheme, TimeSpan, Unsteady};
 use crate::sensitivity::tangent::TangentFields;
-use crate::sensitivity::{TangentReport, TangentSolver};
+use crate::sensitivity::{HarmonicKind, TangentReport, TangentSolver, TimeDomainPoint};
 use crate::time::{Bdf2, DualTimeSettings, Sensitivities, SolverError, SspRk3, SteadySolver};
 
 /// CFL number of the explicit scheme's sub-steps.
@@ -93,6 +93,11 @@ pub struct UnsteadySummary {
     /// The same for Cd (`cd_mean`, ...).
     #[serde(skip)]
     pub cd_cycle: Option<CycleSummary>,
+    /// A forced pitch or plunge: the first harmonics of Cl and Cm of the last complete cycle
+    /// as in-phase and damping derivatives, the point `[frequency_response] time_domain`
+    /// marks beside the frequency-domain curves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_harmonic: Option<TimeDomainPoint>,
     /// Every complete cycle of Cl.
     pub cl_cycles: Vec<CycleStats>,
     /// Every complete cycle of Cm.
@@ -671,6 +676,23 @@ fn summarise(
     let (cl_cycles, cl_cycle_changes, cl_cycle) = analyse(rows.iter().map(|r| r.cl).collect());
     let (cm_cycles, cm_cycle_changes, cm_cycle) = analyse(rows.iter().map(|r| r.cm).collect());
     let (_, _, cd_cycle) = analyse(rows.iter().map(|r| r.cd).collect());
+    let first_harmonic = scenario.unsteady.as_ref().and_then(|u| {
+        let (kind, h) = match &u.motion {
+            MotionConfig::Pitch(h) => (HarmonicKind::Pitch, h),
+            MotionConfig::Plunge(h) => (HarmonicKind::Plunge, h),
+            MotionConfig::Ramp(_) | MotionConfig::History(_) => return None,
+        };
+        let (cl, cm) = (cl_cycle.as_ref()?, cm_cycle.as_ref()?);
+        (h.alpha1_deg != 0.0).then(|| {
+            TimeDomainPoint::new(
+                kind,
+                h.k,
+                h.alpha1_deg,
+                (cl.amplitude, cl.phase_deg),
+                (cm.amplitude, cm.phase_deg),
+            )
+        })
+    });
     let stepped: Vec<&StepRow> = rows.iter().filter(|r| r.step > 0).collect();
     let mean_inner = if stepped.is_empty() {
         0.0
@@ -700,6 +722,7 @@ fn summarise(
         min_inner_drop_orders: if min_drop.is_finite() { min_drop } else { 0.0 },
         wall_seconds: start.elapsed().as_secs_f64(),
         cl_cycle,
+        first_harmonic,
         cm_cycle,
         cd_cycle,
         cl_cycles,

@@ -163,8 +163,9 @@ impl ScenarioFile {
 }
 
 impl Scenario {
-    /// Reads and validates the scenario file at `path`. A relative `grid.file`, `motion.file`
-    /// or `dynamics.model` is resolved against the folder holding `path`.
+    /// Reads and validates the scenario file at `path`. A relative `grid.file`, `motion.file`,
+    /// `dynamics.model` or `frequency_response.time_domain` entry is resolved against the
+    /// folder holding `path`.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         Self::from_file_with_overrides::<&str>(path, &[])
     }
@@ -194,6 +195,11 @@ impl Scenario {
             }) = &mut scenario.unsteady
             {
                 history.file = folder.join(&history.file);
+            }
+            if let Some(frequency) = &mut scenario.frequency_response {
+                for run in &mut frequency.time_domain {
+                    *run = folder.join(&*run);
+                }
             }
             if let Some(free) = &mut scenario.free_response {
                 free.dynamics.model = folder.join(&free.dynamics.model);

@@ -708,6 +708,12 @@ pub struct FrequencyResponseConfig {
     /// far-field vortex correction; measured in docs/results.md section 1.12).
     #[serde(default)]
     pub far_field_lift: FarFieldLift,
+    /// Forced pitch or plunge runs of the time-domain solver whose first harmonics are marked
+    /// in `frequency_response.png` and listed in `summary.json`: each its output folder or its
+    /// `summary.json`, a relative path resolved against the scenario file's folder. Default:
+    /// none.
+    #[serde(default)]
+    pub time_domain: Vec<std::path::PathBuf>,
 }
 
 /// `[frequency_response] far_field_lift`.

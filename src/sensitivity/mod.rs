@@ -13,4 +13,6 @@ pub use derivatives::{
 };
 pub use frequency::{FrequencySettings, FrequencySolver, HarmonicResponse, TimeSymbol};
 pub use tangent::{TangentReport, TangentSettings, TangentSolver, TangentTime};
-pub use transfer::{MotionDerivatives, SeparatedDerivatives, TransferFunctions};
+pub use transfer::{
+    HarmonicKind, MotionDerivatives, SeparatedDerivatives, TimeDomainPoint, TransferFunctions,
+};

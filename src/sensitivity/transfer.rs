@@ -23,6 +23,63 @@ use crate::loads::ForceCoefficients;
 use crate::sensitivity::derivatives::Coefficient;
 use crate::sensitivity::frequency::{C64, HarmonicResponse};
 
+/// A forced harmonic motion of the time-domain solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HarmonicKind {
+    /// Pitching about the pivot, `q = alpha_dot`.
+    Pitch,
+    /// Plunging, `q = 0`.
+    Plunge,
+}
+
+/// The first harmonic of a forced run of the time-domain solver, as in-phase and damping
+/// derivatives (the same definitions as [`MotionDerivatives`], from the last complete cycle):
+/// the time-domain points of a frequency-response plot.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TimeDomainPoint {
+    /// The motion.
+    pub motion: HarmonicKind,
+    /// Reduced frequency.
+    pub k: f64,
+    /// Amplitude of the motion, degrees.
+    pub alpha1_deg: f64,
+    /// `Re H` of Cl, per radian.
+    pub cl_in_phase: f64,
+    /// `Im H / k` of Cl.
+    pub cl_damping: f64,
+    /// `Re H` of Cm, per radian.
+    pub cm_in_phase: f64,
+    /// `Im H / k` of Cm.
+    pub cm_damping: f64,
+}
+
+impl TimeDomainPoint {
+    /// The point of a motion `alpha1 sin(w t)` whose Cl and Cm have the first harmonics
+    /// `amplitude sin(w t + phase)`, given as `(amplitude, phase_deg)`.
+    pub fn new(
+        motion: HarmonicKind,
+        k: f64,
+        alpha1_deg: f64,
+        cl: (f64, f64),
+        cm: (f64, f64),
+    ) -> Self {
+        let h = |(amplitude, phase_deg): (f64, f64)| {
+            C64::from_polar(amplitude / alpha1_deg.to_radians(), phase_deg.to_radians())
+        };
+        let (hl, hm) = (h(cl), h(cm));
+        Self {
+            motion,
+            k,
+            alpha1_deg,
+            cl_in_phase: hl.re,
+            cl_damping: hl.im / k,
+            cm_in_phase: hm.re,
+            cm_damping: hm.im / k,
+        }
+    }
+}
+
 /// The transfer functions of Cl, Cd and Cm at one reduced frequency.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransferFunctions {
