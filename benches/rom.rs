@@ -1,18 +1,20 @@
 //! The reduced-order model against the CFD for the same free response (issue 7): the rig of
 //! `models/free_pitch_rig.toml` released 1 deg above rest, 4 wind-off periods of 32 steps, flown
 //! once with the CFD on the coarse grid (48 x 16, flow only, so that it runs in seconds) and
-//! once with the reduced-order model of `models/paper_k0814.toml`, both through the same driver
-//! (`driver::run`, history and summary written, no plots). Prints both wall times and their
-//! ratio, measured in this run, and the coupled loop of the model alone (no output). Run with
-//! `cargo bench --bench rom`.
+//! and with the two reduced-order models, the quasi-steady Taylor model of
+//! `models/paper_k0814.toml` and the lag model of `models/naca0012_m05_a5_lag.toml`, all through
+//! the same driver (`driver::run`, history and summary written, no plots). Prints the wall
+//! times and their ratios, measured in this run, and the coupled loop of each model alone (no
+//! output). Run with `cargo bench --bench rom`.
 
 use std::path::Path;
 use std::time::Instant;
 
+use aerosens::aero_model::AeroModel;
 use aerosens::driver::{RunOptions, run};
 use aerosens::dynamics::motion::SectionMotion;
 use aerosens::dynamics::{Backend, Coupling, CouplingSettings, RigidBodyModel, SectionState};
-use aerosens::rom::{ModelFile, Rom};
+use aerosens::rom::{ModelFile, ReducedModel};
 use aerosens::scenario::Scenario;
 
 #[path = "../tests/common/mod.rs"]
@@ -55,37 +57,46 @@ fn main() {
         &dir.path().join("cfd"),
     );
     println!("CFD (48 x 16):           {cfd:9.4} s  {cfd_line}");
-    // The model runs are short: the best of several, so that one slow start does not count.
-    let rom = (0..20)
-        .map(|i| {
-            timed(
-                "scenarios/free_pitch_rom.toml",
-                &TIME,
-                &dir.path().join(format!("rom{i}")),
-            )
-        })
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .expect("runs");
-    println!("reduced-order model:     {:9.6} s  {}", rom.0, rom.1);
-    println!(
-        "speed-up of the reduced-order model over the CFD, same free response: {:.3e}",
-        cfd / rom.0
-    );
-    let loop_only = (0..20).map(|_| rom_loop()).fold(f64::INFINITY, f64::min);
-    println!(
-        "the model's coupled loop alone (128 steps, no output): {loop_only:.3e} s, {:.3e} times \
-         faster than the CFD run",
-        cfd / loop_only
-    );
+    for (name, scenario, model) in [
+        (
+            "Taylor model",
+            "scenarios/free_pitch_rom.toml",
+            "models/paper_k0814.toml",
+        ),
+        (
+            "lag model",
+            "scenarios/free_pitch_lag.toml",
+            "models/naca0012_m05_a5_lag.toml",
+        ),
+    ] {
+        // The model runs are short: the best of several, so that one slow start does not
+        // count.
+        let rom = (0..20)
+            .map(|i| timed(scenario, &TIME, &dir.path().join(format!("{name}{i}"))))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("runs");
+        println!("{name:<24} {:9.6} s  {}", rom.0, rom.1);
+        println!(
+            "  speed-up over the CFD, same free response: {:.3e}",
+            cfd / rom.0
+        );
+        let loop_only = (0..20)
+            .map(|_| rom_loop(model))
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "  the model's coupled loop alone (128 steps, no output): {loop_only:.3e} s, {:.3e} \
+             times faster than the CFD run",
+            cfd / loop_only
+        );
+    }
 }
 
-/// Wall time of the 128 coupled steps of the same release with the model, no output.
-fn rom_loop() -> f64 {
+/// Wall time of the 128 coupled steps of the same release with the model file `model` (its
+/// lag model where it has one), no output.
+fn rom_loop(model: &str) -> f64 {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let rig = RigidBodyModel::from_file(&root.join("models/free_pitch_rig.toml")).expect("rig");
-    let rom = Rom::from_model_file(
-        &ModelFile::load(root.join("models/paper_k0814.toml")).expect("model"),
-    );
+    let file = ModelFile::load(root.join(model)).expect("model");
     let v = 0.5;
     let section = rig.section(v);
     let release = SectionState {
@@ -99,7 +110,8 @@ fn rom_loop() -> f64 {
     .kinematics(v);
     let dt = 2.0 * std::f64::consts::PI / section.wind_off_frequencies()[0] / 32.0;
     let t0 = Instant::now();
-    let c0 = rom.coefficients(&start).expect("loads");
+    let mut rom = ReducedModel::from_model_file(&file, None, &start, model).expect("model");
+    let c0 = rom.step(&start, 0.0).expect("loads").coefficients;
     let mut coupling = Coupling::new(
         Backend::Ode.plant(section, release),
         rom,

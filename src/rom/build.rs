@@ -488,8 +488,14 @@ impl ModelFile {
                 for s in samples {
                     band = [band[0].min(s.k), band[1].max(s.k)];
                 }
+                // No `a2` for q (the kinematics carry no second rate of q), nor for the lift's
+                // alpha: in a plunge alpha = -h_dot/V, so a lift in alpha_ddot would act on the
+                // plunge jerk and make the plunge equation third order. Fitted, the reference
+                // grid's a2 (-0.76) put a real root at s = +683 on the typical section of
+                // scenarios/pitch_plunge_rom.toml. Thin-airfoil theory has no such term either
+                // (its apparent-mass lift in plunge goes with h_ddot, an alpha_dot term).
                 let settings = FitSettings {
-                    quadratic: u == LagInput::Alpha,
+                    quadratic: u == LagInput::Alpha && c != Coefficient::Cl,
                     ..*fit
                 };
                 let a0 = summary.steady_derivative(c, u);
