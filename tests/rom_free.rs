@@ -79,7 +79,7 @@ fn rom_typical_section_modes_are_the_linear_eigenvalues() {
             "model = \"../models/pitch_plunge_section.toml\"",
             "model = \"section.toml\"",
         )
-        .replace("../models/thin_airfoil_m05.toml", "model.toml");
+        .replace("../models/naca0012_m05_a0_lag.toml", "model.toml");
     std::fs::copy(
         "models/thin_airfoil_m05.toml",
         dir.path().join("model.toml"),
@@ -255,7 +255,7 @@ fn stability_command_reports_the_linear_analysis() {
     let scenario = std::fs::read_to_string("scenarios/pitch_plunge_rom.toml")
         .unwrap()
         .replace("../models/pitch_plunge_section.toml", "section.toml")
-        .replace("../models/thin_airfoil_m05.toml", "paper.toml");
+        .replace("../models/naca0012_m05_a0_lag.toml", "paper.toml");
     let path = dir.path().join("scenario.toml");
     std::fs::write(&path, scenario).unwrap();
     let output = stability(&[path.to_str().unwrap()]);
