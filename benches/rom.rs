@@ -5,7 +5,8 @@
 //! `models/paper_k0814.toml` and the lag model of `models/naca0012_m05_a5_lag.toml`, all through
 //! the same driver (`driver::run`, history and summary written, no plots). Prints the wall
 //! times and their ratios, measured in this run, and the coupled loop of each model alone (no
-//! output). Run with `cargo bench --bench rom`.
+//! output). Run with `cargo bench --bench rom`; `cargo bench --bench rom -- 300 100` flies the
+//! CFD on the reference grid instead (both threads), the grid the models were fitted on.
 
 use std::path::Path;
 use std::time::Instant;
@@ -45,18 +46,27 @@ fn timed(scenario: &str, overrides: &[&str], out: &Path) -> (f64, String) {
 
 fn main() {
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let cfd_overrides: Vec<&str> = COARSE_GRID
-        .iter()
-        .chain(&COARSE_EXTRA)
-        .chain(&TIME)
-        .copied()
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
         .collect();
+    // `-- NI NJ`: the CFD on that grid with both threads (the scenario's far field and
+    // spacings), instead of the coarse grid on one.
+    let grid: Vec<String> = match (args.first(), args.get(1)) {
+        (Some(ni), Some(nj)) => vec![format!("grid.ni={ni}"), format!("grid.nj={nj}")],
+        _ => COARSE_GRID
+            .iter()
+            .chain(&COARSE_EXTRA)
+            .map(|s| s.to_string())
+            .collect(),
+    };
+    let cfd_overrides: Vec<&str> = grid.iter().map(String::as_str).chain(TIME).collect();
     let (cfd, cfd_line) = timed(
         "scenarios/free_pitch.toml",
         &cfd_overrides,
         &dir.path().join("cfd"),
     );
-    println!("CFD (48 x 16):           {cfd:9.4} s  {cfd_line}");
+    println!("CFD ({}):  {cfd:9.4} s  {cfd_line}", grid[..2].join(", "));
     for (name, scenario, model) in [
         (
             "Taylor model",
