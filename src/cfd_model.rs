@@ -1,7 +1,7 @@
 //! The CFD behind the [`AeroModel`] interface: BDF2 dual time stepping of the Euler equations
 //! in the body frame ([`Bdf2`]), started from a converged steady flow.
 
-use crate::aero_model::{AeroLoads, AeroModel};
+use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::kinematics::Kinematics;
 use crate::sensitivity::tangent::TangentFields;
 use crate::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver, StepReport};
@@ -85,7 +85,7 @@ impl CfdModel {
 }
 
 impl AeroModel for CfdModel {
-    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<AeroLoads, AeroError> {
         let before = self.time_levels();
         let report = self.bdf2.step(kin, dt)?;
         self.before_last_step = Some(before);
@@ -97,9 +97,9 @@ impl AeroModel for CfdModel {
     }
 
     /// Restores the two time levels from before the last step ([`CfdModel::restore`]).
-    fn undo_step(&mut self) -> anyhow::Result<()> {
+    fn undo_step(&mut self) -> Result<(), AeroError> {
         let Some(levels) = self.before_last_step.take() else {
-            anyhow::bail!("no step to undo");
+            return Err(AeroError::NoStepToUndo("the CFD"));
         };
         self.restore(levels);
         Ok(())

@@ -8,7 +8,7 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
-use aerosens::aero_model::{AeroLoads, AeroModel};
+use aerosens::aero_model::{AeroError, AeroLoads, AeroModel};
 use aerosens::dynamics::identification::fit_damped_modes;
 use aerosens::dynamics::{
     Backend, Coupling, CouplingSettings, RigidBodyModel, Section, SectionLoads, SectionState,
@@ -358,7 +358,7 @@ struct QuasiSteadyMoment {
 }
 
 impl AeroModel for QuasiSteadyMoment {
-    fn step(&mut self, kin: &Kinematics, _dt: f64) -> anyhow::Result<AeroLoads> {
+    fn step(&mut self, kin: &Kinematics, _dt: f64) -> Result<AeroLoads, AeroError> {
         Ok(AeroLoads {
             coefficients: ForceCoefficients {
                 cl: 0.0,
@@ -369,7 +369,7 @@ impl AeroModel for QuasiSteadyMoment {
         })
     }
 
-    fn undo_step(&mut self) -> anyhow::Result<()> {
+    fn undo_step(&mut self) -> Result<(), AeroError> {
         Ok(())
     }
 }

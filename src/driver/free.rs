@@ -20,7 +20,7 @@ use super::derivatives::{DerivativeRow, DerivativeWriter};
 use super::setup::{self, SteadyStart, load_observer, load_section, release_step_plan};
 use super::stability::{FLUTTER_SWEEP, flutter_of, mean_of_last_period};
 use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_json};
-use crate::aero_model::{AeroLoads, AeroModel};
+use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::cfd_model::CfdModel;
 use crate::dynamics::identification::{FittedMode, fit_damped_modes};
 use crate::dynamics::{Backend, CoupledStep, Coupling, CouplingSettings, Section, SectionState};
@@ -264,7 +264,7 @@ impl FreeAero {
 }
 
 impl AeroModel for FreeAero {
-    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<AeroLoads, AeroError> {
         match self {
             Self::Cfd(cfd) => cfd.step(kin, dt),
             Self::Monitored(m) => m.step(kin, dt),
@@ -273,7 +273,7 @@ impl AeroModel for FreeAero {
         }
     }
 
-    fn undo_step(&mut self) -> anyhow::Result<()> {
+    fn undo_step(&mut self) -> Result<(), AeroError> {
         match self {
             Self::Cfd(cfd) => cfd.undo_step(),
             Self::Monitored(m) => m.undo_step(),

@@ -12,7 +12,7 @@
 //! kinematics come from the equations of motion under the loads at that instant, and the third
 //! derivative of the plunge (only in `alpha_ddot`) from the change of `h_ddot` over the step.
 
-use crate::aero_model::AeroModel;
+use crate::aero_model::{AeroError, AeroModel};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 
@@ -69,8 +69,8 @@ pub enum CouplingError {
     #[error(transparent)]
     Plant(#[from] PlantError),
     /// The aerodynamic model could not be advanced.
-    #[error("the aerodynamic step failed: {0:#}")]
-    Aero(anyhow::Error),
+    #[error("the aerodynamic step failed: {0}")]
+    Aero(AeroError),
 }
 
 /// A plant and an aerodynamic model advanced together.

@@ -9,7 +9,7 @@
 //! inputs); held inputs give those rates zero. A derivative holds for the next communication
 //! step only, and setting an input clears its derivative.
 
-use crate::aero_model::{AeroLoads, AeroModel};
+use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::cfd_model::{CfdModel, TimeLevels};
 use crate::driver::setup;
 use crate::dynamics::SectionState;
@@ -31,6 +31,12 @@ pub struct FmuError(pub String);
 impl From<anyhow::Error> for FmuError {
     fn from(error: anyhow::Error) -> Self {
         Self(format!("{error:#}"))
+    }
+}
+
+impl From<AeroError> for FmuError {
+    fn from(error: AeroError) -> Self {
+        Self(error.to_string())
     }
 }
 

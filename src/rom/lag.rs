@@ -30,7 +30,8 @@ use serde::{Deserialize, Serialize};
 
 use super::ReferenceState;
 use super::fit::RationalFunction;
-use crate::aero_model::{AeroLoads, AeroModel};
+use super::positive_speed;
+use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
@@ -206,19 +207,19 @@ impl LagRom {
 
     /// Replaces the states (an FMU state restored); it must be one of this model (the same
     /// number of states per function), else an error.
-    pub fn set_state(&mut self, state: LagState) -> anyhow::Result<()> {
+    pub fn set_state(&mut self, state: LagState) -> Result<(), AeroError> {
         let fits = state
             .states
             .iter()
             .flatten()
             .zip(self.model.functions.iter().flatten());
         for (x, f) in fits {
-            anyhow::ensure!(
-                x.len() == f.poles.len(),
-                "the lag states saved ({}) do not match the model's roots ({})",
-                x.len(),
-                f.poles.len()
-            );
+            if x.len() != f.poles.len() {
+                return Err(AeroError::StateMismatch {
+                    saved: x.len(),
+                    roots: f.poles.len(),
+                });
+            }
         }
         self.state = state;
         self.before_last_step = None;
@@ -246,16 +247,13 @@ impl LagRom {
     }
 
     /// Advances the states by `dt` to the instant of the kinematics `kin` (module docs).
-    fn advance(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<()> {
-        anyhow::ensure!(
-            kin.v.is_finite() && kin.v > 0.0,
-            "the reduced-order model needs a positive, finite speed, got V = {}",
-            kin.v
-        );
-        anyhow::ensure!(
-            dt.is_finite() && dt >= 0.0,
-            "the lag model's step must be finite and >= 0, got dt = {dt}"
-        );
+    fn advance(&mut self, kin: &Kinematics, dt: f64) -> Result<(), AeroError> {
+        positive_speed(kin)?;
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(AeroError::Input(format!(
+                "the lag model's step must be finite and >= 0, got dt = {dt}"
+            )));
+        }
         let start = self.state.inputs;
         let end = Inputs::of(kin, &self.model.reference);
         let ds = (start.v + end.v) * dt;
@@ -278,7 +276,7 @@ impl LagRom {
 impl AeroModel for LagRom {
     /// Advances the lag states over `dt` to the instant of `kin` and returns the loads there,
     /// with the model's quasi-steady derivatives ([`LagModel::quasi_steady_derivatives`]).
-    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<AeroLoads, AeroError> {
         let before = self.state.clone();
         self.advance(kin, dt)?;
         self.before_last_step = Some(before);
@@ -289,9 +287,9 @@ impl AeroModel for LagRom {
     }
 
     /// Back to the states before the last step (one level).
-    fn undo_step(&mut self) -> anyhow::Result<()> {
+    fn undo_step(&mut self) -> Result<(), AeroError> {
         let Some(before) = self.before_last_step.take() else {
-            anyhow::bail!("no step of the lag model to undo");
+            return Err(AeroError::NoStepToUndo("the lag model"));
         };
         self.state = before;
         Ok(())

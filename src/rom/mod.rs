@@ -37,7 +37,7 @@ pub use stability::{
     linear_stability_lag,
 };
 
-use crate::aero_model::{AeroLoads, AeroModel};
+use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::dynamics::Section;
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
@@ -99,12 +99,8 @@ impl Rom {
 
     /// `C = C_ref + sum_g C_g (g^ - g^_ref)` for Cl, Cd and Cm at the kinematics `kin`; the
     /// speed `kin.v` must be positive and finite (it makes the rates non-dimensional).
-    pub fn coefficients(&self, kin: &Kinematics) -> anyhow::Result<ForceCoefficients<f64>> {
-        anyhow::ensure!(
-            kin.v.is_finite() && kin.v > 0.0,
-            "the reduced-order model needs a positive, finite speed, got V = {}",
-            kin.v
-        );
+    pub fn coefficients(&self, kin: &Kinematics) -> Result<ForceCoefficients<f64>, AeroError> {
+        positive_speed(kin)?;
         let g = non_dimensional_parameters(kin);
         let linear = |c: Coefficient, c_ref: f64| {
             Parameter::ALL.iter().fold(c_ref, |sum, &p| {
@@ -125,7 +121,7 @@ impl AeroModel for Rom {
     /// The loads at `kin` ([`Rom::coefficients`]) and the model's own derivatives. The model is
     /// algebraic, it has no state to advance: `dt` is ignored, and the loads depend on the
     /// kinematics of this instant only.
-    fn step(&mut self, kin: &Kinematics, _dt: f64) -> anyhow::Result<AeroLoads> {
+    fn step(&mut self, kin: &Kinematics, _dt: f64) -> Result<AeroLoads, AeroError> {
         Ok(AeroLoads {
             coefficients: self.coefficients(kin)?,
             derivatives: Some(self.derivatives),
@@ -133,8 +129,21 @@ impl AeroModel for Rom {
     }
 
     /// Nothing to undo: the next step depends on its own kinematics only.
-    fn undo_step(&mut self) -> anyhow::Result<()> {
+    fn undo_step(&mut self) -> Result<(), AeroError> {
         Ok(())
+    }
+}
+
+/// The speed a reduced-order model needs to make the rates non-dimensional: positive and
+/// finite.
+fn positive_speed(kin: &Kinematics) -> Result<(), AeroError> {
+    if kin.v.is_finite() && kin.v > 0.0 {
+        Ok(())
+    } else {
+        Err(AeroError::Input(format!(
+            "the reduced-order model needs a positive, finite speed, got V = {}",
+            kin.v
+        )))
     }
 }
 
@@ -197,14 +206,14 @@ impl ReducedModel {
 }
 
 impl AeroModel for ReducedModel {
-    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<AeroLoads, AeroError> {
         match self {
             Self::Taylor(rom) => rom.step(kin, dt),
             Self::Lag(lag) => lag.step(kin, dt),
         }
     }
 
-    fn undo_step(&mut self) -> anyhow::Result<()> {
+    fn undo_step(&mut self) -> Result<(), AeroError> {
         match self {
             Self::Taylor(rom) => rom.undo_step(),
             Self::Lag(lag) => lag.undo_step(),

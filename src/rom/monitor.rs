@@ -23,7 +23,7 @@
 use serde::Serialize;
 
 use super::{LagRom, ReferenceState, Rom};
-use crate::aero_model::{AeroLoads, AeroModel};
+use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::sensitivity::{StabilityDerivatives, non_dimensional_parameters};
@@ -180,7 +180,7 @@ impl RomMonitor {
     }
 
     /// The model's loads at `kin` (before the CFD computes them).
-    pub fn predict(&self, kin: &Kinematics) -> anyhow::Result<ForceCoefficients<f64>> {
+    pub fn predict(&self, kin: &Kinematics) -> Result<ForceCoefficients<f64>, AeroError> {
         self.rom.coefficients(kin)
     }
 
@@ -257,14 +257,11 @@ impl<A: AeroModel> Monitored<A> {
 impl<A: AeroModel> AeroModel for Monitored<A> {
     /// Predicts the loads at `kin`, advances the inner model, records the difference and
     /// updates the model with the new derivatives. The inner model's loads are returned.
-    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<AeroLoads, AeroError> {
         let predicted = self.monitor.predict(kin)?;
         let loads = self.inner.step(kin, dt)?;
         let Some(derivatives) = &loads.derivatives else {
-            anyhow::bail!(
-                "the reduced-order monitor needs the live derivatives: this aerodynamic model \
-                 returned none (turn the sensitivities on)"
-            );
+            return Err(AeroError::NoDerivatives);
         };
         self.before_last_step = Some(self.monitor);
         self.last = Some(
@@ -274,9 +271,9 @@ impl<A: AeroModel> AeroModel for Monitored<A> {
         Ok(loads)
     }
 
-    fn undo_step(&mut self) -> anyhow::Result<()> {
+    fn undo_step(&mut self) -> Result<(), AeroError> {
         let Some(monitor) = self.before_last_step.take() else {
-            anyhow::bail!("no step to undo");
+            return Err(AeroError::NoStepToUndo("the monitored model"));
         };
         self.inner.undo_step()?;
         self.monitor = monitor;
@@ -333,7 +330,7 @@ impl<A: AeroModel> Observed<A> {
 impl<A: AeroModel> AeroModel for Observed<A> {
     /// Steps the observer and the inner model with the same kinematics and records the
     /// difference; the inner model's loads are returned.
-    fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+    fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<AeroLoads, AeroError> {
         let predicted = self.observer.step(kin, dt)?.coefficients;
         let loads = match self.inner.step(kin, dt) {
             Ok(loads) => loads,
@@ -352,9 +349,9 @@ impl<A: AeroModel> AeroModel for Observed<A> {
         Ok(loads)
     }
 
-    fn undo_step(&mut self) -> anyhow::Result<()> {
+    fn undo_step(&mut self) -> Result<(), AeroError> {
         let Some(statistics) = self.before_last_step.take() else {
-            anyhow::bail!("no step to undo");
+            return Err(AeroError::NoStepToUndo("the monitored model"));
         };
         self.inner.undo_step()?;
         self.observer.undo_step()?;
@@ -379,14 +376,14 @@ mod tests {
     }
 
     impl AeroModel for LinearAero {
-        fn step(&mut self, kin: &Kinematics, dt: f64) -> anyhow::Result<AeroLoads> {
+        fn step(&mut self, kin: &Kinematics, dt: f64) -> Result<AeroLoads, AeroError> {
             self.t += dt;
             let mut loads = self.rom.step(kin, dt)?;
             loads.coefficients.cm += self.extra * self.t;
             Ok(loads)
         }
 
-        fn undo_step(&mut self) -> anyhow::Result<()> {
+        fn undo_step(&mut self) -> Result<(), AeroError> {
             Ok(())
         }
     }
@@ -488,7 +485,7 @@ mod tests {
     fn a_model_without_derivatives_is_an_error() {
         struct NoDerivatives;
         impl AeroModel for NoDerivatives {
-            fn step(&mut self, _: &Kinematics, _: f64) -> anyhow::Result<AeroLoads> {
+            fn step(&mut self, _: &Kinematics, _: f64) -> Result<AeroLoads, AeroError> {
                 Ok(AeroLoads {
                     coefficients: ForceCoefficients::default(),
                     derivatives: None,

@@ -35,6 +35,7 @@
 //! times the fastest structural or lag rate being the infinite eigenvalues of the algebraic
 //! rows. No iteration on the frequency (no p-k method).
 
+use crate::aero_model::AeroError;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -72,8 +73,8 @@ pub struct LinearStability {
 #[derive(Debug, thiserror::Error)]
 pub enum StabilityError {
     /// The model's loads at the equilibrium could not be evaluated.
-    #[error("the reduced-order model cannot be evaluated at the equilibrium: {0:#}")]
-    Model(anyhow::Error),
+    #[error("the reduced-order model cannot be evaluated at the equilibrium: {0}")]
+    Model(AeroError),
     /// The aerodynamic stiffness cancels the spring: no equilibrium.
     #[error("no equilibrium: the aerodynamic stiffness q_inf Cm_alpha = {0} cancels the spring")]
     NoEquilibrium(f64),
