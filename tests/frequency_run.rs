@@ -167,7 +167,8 @@ fn bad_frequency_response_input_is_refused() {
 /// small-amplitude limit of those runs' periodic state: on 48 x 16 at k = 0.0814 and
 /// 0.01 deg the two agree to 3e-5 (measured; the largest, the pitch Cl damping, -8.23417
 /// against -8.23394), what three periods leave of the start-up transient. A file that is not
-/// there, or the summary of a run that is not a forced harmonic one, is refused.
+/// there, or the summary of a run that is not a forced harmonic one, is refused by `run` and
+/// by `check`.
 #[test]
 fn time_domain_points_are_the_first_harmonics_of_forced_runs() {
     let dir = tempfile::tempdir().unwrap();
@@ -233,10 +234,8 @@ fn time_domain_points_are_the_first_harmonics_of_forced_runs() {
             "frequency_response.time_domain=[{:?}]",
             run.display().to_string()
         );
-        let output = run_coarse(&dir.path().join("refused"), &[&set]);
-        assert_bad_input(
-            &output,
-            &[&names[..], &["frequency_response.time_domain"]].concat(),
-        );
+        let names = [&names[..], &["frequency_response.time_domain"]].concat();
+        assert_bad_input(&run_coarse(&dir.path().join("refused"), &[&set]), &names);
+        assert_bad_input(&aerosens(&["check", SCENARIO, "--set", &set]), &names);
     }
 }

@@ -5,11 +5,12 @@
 //! steady tangents. Writes `frequency_response.csv`, `frequency_response.png`,
 //! `summary.json` and the steady run's `history.csv`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::setup;
 use super::{
     DriverError, RunOptions, build_discretisation, converge_steady, csv_error, io_error,
     progress_bar, steady_settings, write_json,
@@ -260,7 +261,7 @@ pub(super) fn run_frequency(
     options: &RunOptions,
 ) -> Result<FrequencySummary, DriverError> {
     let start = Instant::now();
-    let time_domain = time_domain_points(&config.time_domain)?;
+    let time_domain = setup::time_domain_points(&config.time_domain)?;
     let disc = build_discretisation(scenario, grid);
     let base = steady_base(scenario, disc, scenario.flow.alpha_deg, out_dir, options)?;
     let steady_seconds = start.elapsed().as_secs_f64();
@@ -352,32 +353,6 @@ pub(super) fn run_frequency(
     };
     write_json(&out_dir.join("summary.json"), &summary)?;
     Ok(summary)
-}
-
-/// The first harmonics of the forced runs `[frequency_response] time_domain` names, each by
-/// its output folder or its `summary.json`.
-fn time_domain_points(runs: &[PathBuf]) -> Result<Vec<TimeDomainPoint>, DriverError> {
-    runs.iter()
-        .map(|run| {
-            let path = if run.is_dir() {
-                run.join("summary.json")
-            } else {
-                run.clone()
-            };
-            let bad = |message: String| DriverError::TimeDomainRun {
-                path: path.clone(),
-                message,
-            };
-            let text =
-                std::fs::read_to_string(&path).map_err(|e| bad(format!("cannot read it: {e}")))?;
-            let summary: serde_json::Value = serde_json::from_str(&text)
-                .map_err(|e| bad(format!("not the summary.json of a run: {e}")))?;
-            let point = summary.get("first_harmonic").ok_or_else(|| {
-                bad("no first_harmonic: give a forced pitch or plunge run of aerosens".to_owned())
-            })?;
-            serde_json::from_value(point.clone()).map_err(|e| bad(format!("first_harmonic: {e}")))
-        })
-        .collect()
 }
 
 /// The coefficients in the order of the CSV columns.

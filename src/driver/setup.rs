@@ -7,7 +7,7 @@
 
 use std::f64::consts::PI;
 use std::io;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use indicatif::ProgressBar;
 use serde::Serialize;
@@ -29,7 +29,7 @@ use crate::rom::{LagRom, ModelError, ModelFile, ReducedModel};
 use crate::scenario::{
     self, AeroChoice, FreeResponse, GridConfig, MotionConfig, Scenario, TimeSpan, Unsteady,
 };
-use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver};
+use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver, TimeDomainPoint};
 use crate::time::{
     Convergence, DualTimeSettings, IterationReport, Sensitivities, SolverError, SteadySettings,
     SteadySolver,
@@ -39,8 +39,8 @@ use super::DriverError;
 use super::derivatives;
 
 /// Reads and checks every file `scenario` refers to, as a run does before it starts: the
-/// grid (read, or generated), the motion history, the rigid-body model and the reduced-order
-/// model file. Returns the grid, or `None` for a free response flown with a reduced-order
+/// grid (read, or generated), the motion history, the rigid-body model, the reduced-order
+/// model file and the time-domain runs of a frequency response. Returns the grid, or `None` for a free response flown with a reduced-order
 /// model alone, which needs none.
 pub fn read_inputs(scenario: &Scenario) -> Result<Option<Grid>, DriverError> {
     if let Some(free) = &scenario.free_response {
@@ -53,7 +53,36 @@ pub fn read_inputs(scenario: &Scenario) -> Result<Option<Grid>, DriverError> {
     if let Some(unsteady) = &scenario.unsteady {
         build_maneuver(scenario, unsteady)?;
     }
+    if let Some(frequency) = &scenario.frequency_response {
+        time_domain_points(&frequency.time_domain)?;
+    }
     build_grid(scenario).map(Some)
+}
+
+/// The first harmonics of the forced runs `[frequency_response] time_domain` names, each by
+/// its output folder or its `summary.json`.
+pub fn time_domain_points(runs: &[PathBuf]) -> Result<Vec<TimeDomainPoint>, DriverError> {
+    runs.iter()
+        .map(|run| {
+            let path = if run.is_dir() {
+                run.join("summary.json")
+            } else {
+                run.clone()
+            };
+            let bad = |message: String| DriverError::TimeDomainRun {
+                path: path.clone(),
+                message,
+            };
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| bad(format!("cannot read it: {e}")))?;
+            let summary: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| bad(format!("not the summary.json of a run: {e}")))?;
+            let point = summary.get("first_harmonic").ok_or_else(|| {
+                bad("no first_harmonic: give a forced pitch or plunge run of aerosens".to_owned())
+            })?;
+            serde_json::from_value(point.clone()).map_err(|e| bad(format!("first_harmonic: {e}")))
+        })
+        .collect()
 }
 
 /// The checkpoint a resumed run continues from, checked against the scenario and the grid.
