@@ -6,8 +6,10 @@
 //! With a TOLERANCE, the steps are also run with that tolerance for the time steps' tangents,
 //! and the derivatives after the last step are compared with those at the default: what the
 //! cheaper tolerance costs in accuracy, measured in the same run.
-//! Run with `cargo bench --bench sensitivities [-- STEPS STEPS_PER_PERIOD TOLERANCE]`
-//! (default 8 128, no comparison).
+//! Run with `cargo bench --bench sensitivities [-- STEPS STEPS_PER_PERIOD TOLERANCE
+//! KEY=VALUE ...]` (default 8 128, no comparison; each `KEY=VALUE` overrides the scenario,
+//! such as `grid.ni=600 grid.nj=200`). Prints the peak resident memory per cell, after the
+//! steady flow and at the end.
 
 use std::time::Instant;
 
@@ -20,16 +22,17 @@ use aerosens::sensitivity::{TangentSettings, TangentSolver};
 use aerosens::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver};
 
 fn main() {
-    let args: Vec<String> = std::env::args()
+    let (overrides, args): (Vec<String>, Vec<String>) = std::env::args()
         .skip(1)
         .filter(|a| a != "--bench")
-        .collect();
+        .partition(|a| a.contains('='));
     let steps = args.first().and_then(|a| a.parse().ok()).unwrap_or(8);
     let per_period = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(128);
     let settings = TangentSettings::default();
     let compared: Option<f64> = args.get(2).and_then(|a| a.parse().ok());
-    let scenario = Scenario::from_file(
+    let scenario = Scenario::from_file_with_overrides(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml"),
+        &overrides,
     )
     .expect("the reference scenario is valid");
     let grid = build_grid(&scenario).expect("default grid");
@@ -50,6 +53,7 @@ fn main() {
         }
     }
     let steady_seconds = t0.elapsed().as_secs_f64();
+    let flow_memory = peak_resident_bytes();
     let t0 = Instant::now();
     let disc = steady.discretisation();
     let mut fields = zero_tangents(steady.state().len());
@@ -113,6 +117,21 @@ fn main() {
         }
     }
     let flow = seconds[0];
+    let cells = (grid.ni * grid.nj) as f64;
+    if let (Some(flow_memory), Some(all)) = (flow_memory, peak_resident_bytes()) {
+        println!(
+            "{} x {} cells, {} threads: peak resident memory {:.0} MB after the steady flow \
+             ({:.0} bytes per cell), {:.0} MB at the end with the flow-only and the \
+             flow + tangents runs side by side ({:.0} bytes per cell)",
+            grid.ni,
+            grid.nj,
+            rayon::current_num_threads(),
+            flow_memory / 1e6,
+            flow_memory / cells,
+            all / 1e6,
+            all / cells
+        );
+    }
     println!(
         "{steps} BDF2 steps at {per_period} steps/period: flow {:.2} s/step ({:.1} inner \
          iterations)",
@@ -149,4 +168,13 @@ fn main() {
             }
         }
     }
+}
+
+/// The peak resident memory of this process so far (`VmHWM`), bytes; `None` where
+/// `/proc/self/status` is not there.
+fn peak_resident_bytes() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kilobytes: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kilobytes * 1024.0)
 }
