@@ -22,8 +22,9 @@
 //! real off-diagonal ones; `1/dtau` is the flow's last pseudo-time term, which keeps the
 //! preconditioner's pivots well away from singular at `k = 0` but leaves the system solved
 //! exact). The preconditioner is built once per frequency; the four equations run in
-//! lockstep, their newest Krylov vectors preconditioned together in one V-cycle, each
-//! stopping at its own tolerance. Each solve starts from the solution of the frequency
+//! lockstep, their newest Krylov vectors preconditioned two by two on two threads, each pair
+//! by its own copy of the V-cycle sweeping the whole ring of lines, each equation stopping
+//! at its own tolerance. Each solve starts from the solution of the frequency
 //! before. Measured on 300 x 100 at k = 0.0814 (docs/results.md section 1.13): 73 to 82
 //! GMRES iterations per right-hand side, 6.6 s for the four.
 
@@ -166,6 +167,27 @@ fn norm(v: &[[C64; 4]]) -> f64 {
     chunks.iter().sum::<f64>().sqrt()
 }
 
+/// `out = M^-1 z` for two vectors `(z, out)` through one preconditioner, cell by cell in
+/// `batch` and `images`.
+fn precondition_pair(
+    pairs: [(&[C64], &mut [C64]); 2],
+    preconditioner: &mut BlockJacobian<C64>,
+    batch: &mut [Cell<C64, 2>],
+    images: &mut [Cell<C64, 2>],
+) {
+    let [(z0, out0), (z1, out1)] = pairs;
+    batch.par_iter_mut().enumerate().for_each(|(k, cell)| {
+        cell[0].copy_from_slice(&z0[4 * k..4 * k + 4]);
+        cell[1].copy_from_slice(&z1[4 * k..4 * k + 4]);
+    });
+    preconditioner.apply_batch(batch, images);
+    for (b, out) in [out0, out1].into_iter().enumerate() {
+        out.par_chunks_mut(4)
+            .zip(images.par_iter())
+            .for_each(|(o, cell)| o.copy_from_slice(&cell[b]));
+    }
+}
+
 /// Solves the frequency-domain tangent equations about one steady flow; owns its scratch
 /// space and the last solution of each equation (the start of the next frequency's solve).
 pub struct FrequencySolver {
@@ -178,15 +200,17 @@ pub struct FrequencySolver {
     solutions: [Vec<[C64; 4]>; 4],
     /// `J`, assembled once about the steady state.
     exact: ExactJacobian,
-    /// The preconditioner, assembled per frequency.
-    jacobian: BlockJacobian<C64>,
+    /// The preconditioner, assembled per frequency, twice: each of the two serves two of the
+    /// four equations on its own thread, sweeping the whole ring of lines.
+    preconditioners: [BlockJacobian<C64>; 2],
     gmres: [Gmres<C64>; 4],
     /// Each equation's right-hand side (the negative defect) and correction of a cycle.
     rhs: [Vec<[C64; 4]>; 4],
     correction: [Vec<[C64; 4]>; 4],
-    /// The four vectors of a preconditioning, cell by cell, and their images.
-    batch_in: Vec<Cell<C64, 4>>,
-    batch_out: Vec<Cell<C64, 4>>,
+    /// The vectors of a preconditioning, two per preconditioner, cell by cell, and their
+    /// images.
+    batch_in: [Vec<Cell<C64, 2>>; 2],
+    batch_out: [Vec<Cell<C64, 2>>; 2],
     shift: Vec<C64>,
 }
 
@@ -222,13 +246,17 @@ impl FrequencySolver {
             pseudo_time: pseudo_time.to_vec(),
             solutions: std::array::from_fn(|_| zero.clone()),
             exact: ExactJacobian::new(disc, state, kin),
-            jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
-                .with_coarse_levels(settings.coarse_levels),
+            preconditioners: std::array::from_fn(|_| {
+                let mut p = BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
+                    .with_coarse_levels(settings.coarse_levels);
+                p.sweep_whole_ring(true);
+                p
+            }),
             gmres: std::array::from_fn(|_| Gmres::new(4 * n, settings.krylov_dimension)),
             rhs: std::array::from_fn(|_| zero.clone()),
             correction: std::array::from_fn(|_| zero.clone()),
-            batch_in: vec![[[C64::new(0.0, 0.0); 4]; 4]; n],
-            batch_out: vec![[[C64::new(0.0, 0.0); 4]; 4]; n],
+            batch_in: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
+            batch_out: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
             shift: vec![C64::new(0.0, 0.0); n],
         }
     }
@@ -259,7 +287,9 @@ impl FrequencySolver {
         for ((shift, t), a) in self.shift.iter_mut().zip(&self.pseudo_time).zip(area) {
             *shift = C64::new(*t, 0.0) + s * *a;
         }
-        self.jacobian.assemble(disc, state, kin, &self.shift);
+        let [first, second] = &mut self.preconditioners;
+        first.assemble(disc, state, kin, &self.shift);
+        second.clone_from(first);
         let tolerance = self.settings.tolerance;
         let mut response = HarmonicResponse {
             omega,
@@ -311,7 +341,7 @@ impl FrequencySolver {
             }
             let Self {
                 exact,
-                jacobian,
+                preconditioners,
                 gmres,
                 rhs,
                 correction,
@@ -332,18 +362,12 @@ impl FrequencySolver {
             };
             let precondition = |pairs: [(&[C64], &mut [C64]); 4]| {
                 let [a, b, c, d] = pairs;
-                let (inputs, outputs) = ([a.0, b.0, c.0, d.0], [a.1, b.1, c.1, d.1]);
-                batch_in.par_iter_mut().enumerate().for_each(|(k, cell)| {
-                    for (b, z) in inputs.iter().enumerate() {
-                        cell[b].copy_from_slice(&z[4 * k..4 * k + 4]);
-                    }
-                });
-                jacobian.apply_batch(batch_in, batch_out);
-                for (b, out) in outputs.into_iter().enumerate() {
-                    out.par_chunks_mut(4)
-                        .zip(batch_out.par_iter())
-                        .for_each(|(o, cell)| o.copy_from_slice(&cell[b]));
-                }
+                let [p0, p1] = &mut *preconditioners;
+                let ([in0, in1], [out0, out1]) = (&mut *batch_in, &mut *batch_out);
+                rayon::join(
+                    || precondition_pair([a, b], p0, in0, out0),
+                    || precondition_pair([c, d], p1, in1, out1),
+                );
             };
             let [c0, c1, c2, c3] = correction;
             let reports = solve_batch(

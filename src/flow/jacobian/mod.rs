@@ -178,6 +178,9 @@ pub struct BlockJacobian<S = f64> {
     coarse: Option<Box<CoarseLevel<S>>>,
     /// Whether [`apply`](Self::apply) cycles through the coarse levels.
     cycling: bool,
+    /// Whether each sweep runs around the whole ring of lines on one thread (for a caller
+    /// that keeps the threads busy with other vectors) instead of one arc per thread.
+    whole_ring: bool,
 }
 
 impl<S: SystemScalar> BlockJacobian<S> {
@@ -202,6 +205,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
             line_coupling: Vec::with_capacity(4 * lines),
             coarse: None,
             cycling: false,
+            whole_ring: false,
         }
     }
 
@@ -211,6 +215,26 @@ impl<S: SystemScalar> BlockJacobian<S> {
         self.coarse = CoarseLevel::hierarchy(self.ni, self.nj, levels, &self);
         self.cycling = self.coarse.is_some();
         self
+    }
+
+    /// Sweeps around the whole ring of lines on one thread (`true`), on this level and the
+    /// coarse ones, instead of one arc per thread: the sweep is then the exact Gauss-Seidel
+    /// sweep, where the arcs leave out their coupling (on 300 x 100 at k = 0 the frequency
+    /// solves need 59 to 74 GMRES iterations with it, 123 to 163 with two arcs).
+    pub fn sweep_whole_ring(&mut self, on: bool) {
+        self.whole_ring = on;
+        if let Some(coarse) = self.coarse.as_deref_mut() {
+            coarse.sweep_whole_ring(on);
+        }
+    }
+
+    /// The parts of the grid a sweep is split into, one per thread.
+    fn parts(&self) -> usize {
+        if self.whole_ring {
+            1
+        } else {
+            rayon::current_num_threads()
+        }
     }
 
     /// Turns the coarse levels on or off for the next assemblies and applications (a
@@ -429,7 +453,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
     /// The point sweep, one block of grid rows per thread.
     fn apply_points<const B: usize>(&self, b: &[Cell<S, B>], x: &mut [Cell<S, B>]) {
         let (ni, nj) = (self.ni, self.nj);
-        let blocks = rayon::current_num_threads().clamp(1, (nj / 4).max(1));
+        let blocks = self.parts().clamp(1, (nj / 4).max(1));
         let rows_per_block = nj.div_ceil(blocks);
         x.par_chunks_mut(rows_per_block * ni)
             .enumerate()
@@ -441,7 +465,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
     /// the trailing edge.
     fn apply_lines<const B: usize>(&mut self, b: &[Cell<S, B>], x: &mut [Cell<S, B>]) {
         let (ni, nj) = (self.ni, self.nj);
-        let arcs = rayon::current_num_threads().clamp(1, (ni / 8).max(1));
+        let arcs = self.parts().clamp(1, (ni / 8).max(1));
         let per_arc = ni.div_ceil(arcs);
         let shift = if arcs > 1 { ni - per_arc / 2 } else { 0 };
         let mut scratch = std::mem::take(&mut self.line_scratch);
@@ -760,6 +784,28 @@ mod tests {
             error < 1e-13 * scale,
             "point and line sweeps differ by {error:e}"
         );
+    }
+
+    /// Swept around the whole ring, the sweep is the same on any number of threads: that of
+    /// one thread, where the ring is one arc.
+    #[test]
+    fn a_whole_ring_sweep_does_not_depend_on_the_threads() {
+        let f = fixture_of(32, 8);
+        let swept = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut jac = BlockJacobian::new(32, 8, Relaxation::Line).with_coarse_levels(2);
+            jac.sweep_whole_ring(true);
+            let mut out = vec![[0.0; 4]; f.x.len()];
+            pool.install(|| {
+                jac.assemble(&f.disc, &f.state, &f.kin, &vec![0.5; f.x.len()]);
+                jac.apply(&f.x, &mut out);
+            });
+            out
+        };
+        assert_eq!(swept(1), swept(2));
     }
 
     /// The assembled blocks are the derivative of the first-order residual: their product

@@ -63,6 +63,11 @@ impl<S: SystemScalar> CoarseLevel<S> {
         }))
     }
 
+    /// [`BlockJacobian::sweep_whole_ring`] on this level and below.
+    pub(super) fn sweep_whole_ring(&mut self, on: bool) {
+        self.jacobian.sweep_whole_ring(on);
+    }
+
     /// Fills this level's blocks from the finer level's and factors them, then the levels
     /// below.
     pub(super) fn coarsen(&mut self, fine: &BlockJacobian<S>, fine_time_term: &[S]) {
