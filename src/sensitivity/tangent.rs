@@ -263,6 +263,10 @@ impl TangentSolver {
             self.settings.steady_tolerance
         };
         self.jacobian.use_coarse_levels(steady);
+        // A steady solve sweeps the whole ring of lines: split into one arc per thread, the
+        // sweep leaves out the arcs' coupling, and the five steady tangents on 300 x 100 then
+        // need 700 GMRES iterations instead of 359. A time step's sweep loses nothing by it.
+        self.jacobian.sweep_whole_ring(steady);
         self.jacobian.assemble(disc, state, kin, time_term);
         let plain_kin = constant_kinematics(kin);
         // A steady solve makes hundreds of products with one Jacobian: assembled, each costs
