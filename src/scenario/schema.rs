@@ -696,7 +696,7 @@ pub struct FrequencyResponseConfig {
     /// in `(0, 1)`.
     #[serde(default = "default_frequency_tolerance")]
     pub tolerance: f64,
-    /// Krylov vectors per GMRES cycle; default 60, `> 0`.
+    /// Krylov vectors per GMRES cycle; default 30, `> 0`.
     #[serde(default = "default_frequency_krylov")]
     pub krylov_dimension: usize,
     /// Also solve the five steady Taylor tangents of the time-domain method and report the

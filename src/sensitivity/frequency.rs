@@ -92,7 +92,9 @@ pub struct FrequencySettings {
     /// The defect of each equation must fall below this fraction of the norm of its forcing
     /// `R_g`; default 1e-8, as the steady tangents.
     pub tolerance: f64,
-    /// Krylov vectors per GMRES cycle; default 60.
+    /// Krylov vectors per GMRES cycle; default 30. With the multigrid preconditioner a
+    /// restart costs few iterations, and a shorter basis costs fewer reads of it per
+    /// iteration, which is what bounds the orthogonalisation (results.md section 1.15).
     pub krylov_dimension: usize,
     /// Largest number of GMRES cycles (restarts) per equation; default 200.
     pub max_cycles: usize,
@@ -107,7 +109,7 @@ impl Default for FrequencySettings {
     fn default() -> Self {
         Self {
             tolerance: 1e-8,
-            krylov_dimension: 60,
+            krylov_dimension: 30,
             max_cycles: 200,
             relaxation: Relaxation::Line,
             coarse_levels: 8,
