@@ -101,6 +101,11 @@ enum Command {
         /// Span of the wing, feet (wing area = chord x span).
         #[arg(long, value_name = "B")]
         span_ft: f64,
+        /// `lag` (the lag states as JSBSim lag filters, in a system file written beside
+        /// --out) or `taylor` (the quasi-steady derivatives) [default: lag where the model
+        /// file has a [lag] table].
+        #[arg(long, value_name = "KIND", value_parser = parse_rom_kind, conflicts_with = "database")]
+        rom_kind: Option<RomKind>,
     },
     /// Package the aerodynamic model of a scenario as an FMI 2.0 Co-Simulation FMU.
     Fmu {
@@ -432,8 +437,10 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             out,
             chord_ft,
             span_ft,
+            rom_kind,
         } => {
             let wing = WingGeometry::new(chord_ft, span_ft).map_err(Failure::Input)?;
+            let mut system = None;
             let xml = match (model, database_dir) {
                 (_, Some(dir)) => {
                     let plan = database::Plan::load(&dir)?;
@@ -444,16 +451,36 @@ fn dispatch(command: Command) -> Result<(), Failure> {
                 }
                 (Some(model), None) => {
                     let origin = model.display().to_string();
-                    jsbsim::aerodynamics_xml(&ModelFile::load(&model)?, &origin, wing)
+                    let file = ModelFile::load(&model)?;
+                    let kind = rom_kind.unwrap_or(if file.lag.is_some() {
+                        RomKind::Lag
+                    } else {
+                        RomKind::Taylor
+                    });
+                    let stem = out
+                        .file_stem()
+                        .map_or("aero".into(), |s| s.to_string_lossy().into_owned());
+                    let system_name = format!("{stem}_lags");
+                    let export = jsbsim::aerodynamics_xml(&file, &origin, wing, kind, &system_name)
+                        .map_err(Failure::Input)?;
+                    system = export
+                        .system
+                        .map(|xml| (out.with_file_name(format!("{system_name}.xml")), xml));
+                    export.aerodynamics
                 }
                 (None, None) => unreachable!("clap requires a model file or --database"),
             };
             std::fs::write(&out, xml)?;
-            writeln!(
-                io::stdout().lock(),
-                "JSBSim aerodynamics in {}",
-                out.display()
-            )?;
+            let mut stdout = io::stdout().lock();
+            writeln!(stdout, "JSBSim aerodynamics in {}", out.display())?;
+            if let Some((path, xml)) = system {
+                std::fs::write(&path, xml)?;
+                writeln!(
+                    stdout,
+                    "its lag states in {} (the aircraft includes it as a <system>)",
+                    path.display()
+                )?;
+            }
             Ok(())
         }
         Command::Fmu {
