@@ -120,7 +120,7 @@ fn holding_the_steady_lift_makes_the_damping_independent_of_the_far_field() {
 /// Each bad `[frequency_response]` is refused by `check` with its key and what is allowed.
 #[test]
 fn bad_frequency_response_input_is_refused() {
-    let cases: [(&str, &[&str]); 8] = [
+    let cases: [(&str, &[&str]); 11] = [
         (
             "frequency_response.k=[]",
             &["frequency_response.k", "at least one"],
@@ -152,6 +152,21 @@ fn bad_frequency_response_input_is_refused() {
         (
             "motion={kind = \"pitch\", alpha0_deg = 5.0, alpha1_deg = 0.2, k = 0.08}",
             &["motion", "[frequency_response]"],
+        ),
+        (
+            "frequency_response.static_alpha_deg=[5.5]",
+            &["frequency_response.static_alpha_deg", "at least two"],
+        ),
+        (
+            "frequency_response.static_alpha_deg=[4.5, 5.0]",
+            &[
+                "frequency_response.static_alpha_deg",
+                "differ from flow.alpha_deg",
+            ],
+        ),
+        (
+            "frequency_response.static_alpha_deg=[4.5, 45]",
+            &["frequency_response.static_alpha_deg", "|alpha| < 30"],
         ),
     ];
     for (set, names) in cases {

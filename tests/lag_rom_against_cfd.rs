@@ -116,3 +116,79 @@ fn a_replay_needs_a_history_with_the_motion_columns() {
     ]);
     assert_bad_input(&output, &["history.csv", "alpha_dot"]);
 }
+
+/// The steady flow at `alphas` (degrees) of the coarse reference case, as a frequency-response
+/// run's static curve: `(alpha_deg, cl, cm)`.
+fn steady_points(out: &Path, k: &str, alphas: &str) -> Vec<[f64; 3]> {
+    let mut sets: Vec<String> = GRID.iter().map(|s| s.to_string()).collect();
+    sets.extend([
+        format!("frequency_response.k={k}"),
+        format!("frequency_response.static_alpha_deg={alphas}"),
+        "frequency_response.taylor=false".into(),
+        "output.plots=false".into(),
+    ]);
+    assert_success(&run("scenarios/paper_frequency.toml", out, &sets));
+    let summary = common::summary(out);
+    summary["static_curve"]
+        .as_array()
+        .expect("the run lists its steady points")
+        .iter()
+        .map(|p| {
+            let get = |key: &str| p[key].as_f64().unwrap();
+            assert_eq!(p["converged"], true, "{p}");
+            [get("alpha_deg"), get("cl"), get("cm")]
+        })
+        .collect()
+}
+
+/// A model built with steady points half a degree either side of its reference predicts the
+/// steady CFD at angles between them (a second run's points, not in the fit) far better than
+/// the linear model: the static curve carries the steady nonlinearity of the supersonic
+/// pocket, and leaves the slope at the reference, the linear dynamics, alone.
+#[test]
+fn the_static_curve_carries_the_steady_nonlinearity_between_its_points() {
+    use aerosens::kinematics::Kinematics;
+    use aerosens::rom::{LagRom, ModelFile};
+
+    let dir = tempfile::tempdir().unwrap();
+    let fitted = dir.path().join("fitted");
+    steady_points(
+        &fitted,
+        "[0.005, 0.01, 0.02, 0.04, 0.08, 0.15, 0.3, 0.5]",
+        "[4.5, 5.5]",
+    );
+    let model = dir.path().join("lag.toml");
+    assert_success(&aerosens(&[
+        "model",
+        "build",
+        fitted.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+        "--pivot",
+        "0.25,0",
+    ]));
+    let checks = steady_points(&dir.path().join("checks"), "[0.1]", "[4.75, 5.25, 5.4]");
+    let file = ModelFile::load(&model).unwrap();
+    assert_eq!(file.validity.alpha_deg_range, [4.5, 5.5]);
+    let curved = file.lag_model().unwrap();
+    let mut linear = curved.clone();
+    linear.static_remainder = [[0.0; 2]; 3];
+    let mut misses = Vec::new();
+    for [alpha_deg, cl, cm] in checks {
+        let at = |m: &aerosens::rom::LagModel| {
+            let c = LagRom::at_rest(m.clone(), &Kinematics::steady(0.5, alpha_deg.to_radians()))
+                .coefficients();
+            [(c.cl - cl).abs(), (c.cm - cm).abs()]
+        };
+        misses.push((alpha_deg, at(&curved), at(&linear)));
+    }
+    eprintln!("alpha, |curved - CFD| [Cl, Cm], |linear - CFD| [Cl, Cm]: {misses:?}");
+    for (alpha_deg, curved, linear) in &misses {
+        for i in 0..2 {
+            assert!(
+                curved[i] < 0.2 * linear[i],
+                "alpha {alpha_deg}: {curved:?} against the linear {linear:?}"
+            );
+        }
+    }
+}

@@ -296,6 +296,7 @@ fn lag_model_file(dir: &Path) -> String {
         cl: coefficient(d.cl),
         cd: coefficient(d.cd),
         cm,
+        static_curve: None,
     });
     let path = dir.join("lag.toml");
     model.save(&path).unwrap();

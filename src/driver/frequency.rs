@@ -21,6 +21,7 @@ use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::rom::StaticPoint;
 use crate::scenario::{FarFieldLift, FrequencyResponseConfig, Scenario};
 use crate::sensitivity::frequency::C64;
 use crate::sensitivity::tangent::zero_tangents;
@@ -101,6 +102,9 @@ pub struct FrequencySummary {
     /// The first harmonics of the time-domain runs of `[frequency_response] time_domain`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub time_domain: Vec<TimeDomainPoint>,
+    /// The steady flow at the angles of `[frequency_response] static_alpha_deg`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub static_curve: Vec<StaticPoint>,
     /// Wall-clock seconds of the steady flow.
     pub steady_seconds: f64,
     /// Wall-clock seconds of the frequency-domain solves, the k = 0 solve included.
@@ -311,6 +315,8 @@ pub(super) fn run_frequency(
             .derivatives(scenario.flow.mach)
     });
 
+    let static_curve = static_curve(scenario, grid, &config.static_alpha_deg, options)?;
+
     write_csv(&out_dir.join("frequency_response.csv"), &transfer, &points)?;
     if scenario.output.plots {
         plot(
@@ -347,12 +353,48 @@ pub(super) fn run_frequency(
         frequency_response: points,
         taylor: taylor.map(|d| d.named().into_iter().collect()),
         time_domain,
+        static_curve,
         steady_seconds,
         frequency_seconds,
         wall_seconds: start.elapsed().as_secs_f64(),
     };
     write_json(&out_dir.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// The steady flow of `scenario` at each angle of `alphas` (degrees), each from the free
+/// stream with the steady settings of the run.
+fn static_curve(
+    scenario: &Scenario,
+    grid: &Grid,
+    alphas: &[f64],
+    options: &RunOptions,
+) -> Result<Vec<StaticPoint>, DriverError> {
+    let bar = progress_bar(options, alphas.len(), "steady points");
+    let mut points = Vec::with_capacity(alphas.len());
+    for &alpha_deg in alphas {
+        bar.set_message(format!("alpha = {alpha_deg} deg"));
+        let kin = Kinematics::steady(scenario.flow.mach, alpha_deg.to_radians());
+        let disc = build_discretisation(scenario, grid);
+        let mut solver = SteadySolver::new(disc, kin, steady_settings(scenario));
+        let convergence = solver
+            .converge(|_| {})
+            .map_err(|error| DriverError::Diverged {
+                error,
+                history: None,
+            })?;
+        let c = solver.current_coefficients();
+        points.push(StaticPoint {
+            alpha_deg,
+            cl: c.cl,
+            cd: c.cd,
+            cm: c.cm,
+            converged: convergence.converged(),
+        });
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(points)
 }
 
 /// The coefficients in the order of the CSV columns.

@@ -22,7 +22,8 @@
 //! `C1 / (s + C1)` with `C1 = 2 V b_j / c`, a property computed every frame from the airspeed
 //! (JSBSim filters accept a property as a coefficient). The filters live in a `<system>` file
 //! the aircraft includes beside its aerodynamics; the functions then use the lag model's
-//! `a0` and `a1` and add `(r_j / b_j)` times each filter's output. With `RomKind::Taylor`
+//! `a0` and `a1`, its static remainder `c2 u^2 + c3 u^3` if it has one, and add `(r_j / b_j)`
+//! times each filter's output. With `RomKind::Taylor`
 //! the functions are the Taylor derivatives (the lag model's quasi-steady limit) and the file
 //! says the lags are left out. The model's Cm is about its pivot, JSBSim's about the aerodynamic reference point: the
 //! aircraft's `AERORP` must be at the pivot. The file states both in comments, with the
@@ -166,8 +167,9 @@ pub fn aerodynamics_xml(
     let form = match &lag {
         Some(_) => format!(
             "The lag model: C = C_ref + a0 (alpha - alpha_ref) + a1 alpha_dot c/(2V)\n         \
-             + sum_j (r_j / b_j) L_j(alpha') + a0_q (q c/(2V) - q^_ref) + sum_j (r_j / b_j) \
-             L_j(q^'),\n     L_j a first-order lag of root b_j in s = 2 V t / c, the lag \
+             + c2 u^2 + c3 u^3 + sum_j (r_j / b_j) L_j(alpha') + a0_q (q c/(2V) - q^_ref)\n         \
+             + sum_j (r_j / b_j) L_j(q^'), u = alpha - alpha_ref, c2 u^2 + c3 u^3 the static \
+             remainder\n     of the steady curve (0 without one),     L_j a first-order lag of root b_j in s = 2 V t / c, the lag \
              filter C1 / (s + C1), C1 = 2 V b_j / c,\n     of the system {system_file}.xml: \
              the aircraft must include it, <system file=\"{system_file}\"/>.\n     Left out: \
              the alpha_ddot term a2 and the q_dot term a1_q (JSBSim has no standard\n     \
@@ -263,6 +265,21 @@ pub fn aerodynamics_xml(
                     lag.function(c, LagInput::Q),
                 );
                 terms += &term(fa.a0, &alpha);
+                let ci = Coefficient::ALL
+                    .iter()
+                    .position(|&x| x == c)
+                    .expect("listed");
+                for (power, coefficient) in [
+                    (2, lag.static_remainder[ci][0]),
+                    (3, lag.static_remainder[ci][1]),
+                ] {
+                    if coefficient != 0.0 {
+                        let expression = format!(
+                            "        <pow>\n{alpha}        <value>{power}</value>\n        </pow>\n"
+                        );
+                        terms += &term(coefficient, &expression);
+                    }
+                }
                 terms += &term(fq.a0, &q_hat);
                 terms += &term(fa.a1, &alpha_dot_hat);
                 for (u, f) in [(LagInput::Alpha, fa), (LagInput::Q, fq)] {

@@ -14,13 +14,13 @@ use std::path::Path;
 use std::time::SystemTime;
 
 use nalgebra::Complex;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::fit::{FitSettings, FrequencySample, fit_transfer_function};
 use super::lag::{LagInput, LagModel};
 use super::model_file::{
     LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, Reference,
-    Validity, derivative_keys, set_derivative,
+    StaticCurve, Validity, derivative_keys, set_derivative,
 };
 use crate::scenario::{GridConfig, MotionConfig, Scenario};
 use crate::sensitivity::{Coefficient, StabilityDerivatives};
@@ -321,6 +321,25 @@ pub struct FrequencyResponseSummary {
     /// Pivot `[x, y]`, chords, if recorded.
     #[serde(default)]
     pub pivot: Option<[f64; 2]>,
+    /// The steady flow at the run's further angles of attack, if it has any.
+    #[serde(default)]
+    pub static_curve: Vec<StaticPoint>,
+}
+
+/// The steady flow at one angle of attack: an entry of a frequency-response run's
+/// `static_curve` (`[frequency_response] static_alpha_deg`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StaticPoint {
+    /// Angle of attack, degrees.
+    pub alpha_deg: f64,
+    /// Steady lift coefficient.
+    pub cl: f64,
+    /// Steady drag coefficient.
+    pub cd: f64,
+    /// Steady moment coefficient about the pivot.
+    pub cm: f64,
+    /// Whether the steady flow reached its residual drop.
+    pub converged: bool,
 }
 
 impl FrequencyResponseSummary {
@@ -531,6 +550,7 @@ impl ModelFile {
             cl,
             cd,
             cm,
+            static_curve: static_curve(&summary, &summary_path)?,
         };
         let alpha_deg = summary.alpha_deg;
         let pivot = summary
@@ -565,7 +585,15 @@ impl ModelFile {
             },
             validity: Validity {
                 mach: summary.mach,
-                alpha_deg_range: options.alpha_range_deg.unwrap_or([alpha_deg, alpha_deg]),
+                alpha_deg_range: options.alpha_range_deg.unwrap_or_else(|| {
+                    // The steady points span the angles the model has seen.
+                    summary
+                        .static_curve
+                        .iter()
+                        .fold([alpha_deg, alpha_deg], |[lo, hi], p| {
+                            [lo.min(p.alpha_deg), hi.max(p.alpha_deg)]
+                        })
+                }),
                 reduced_frequency_range: Some(band),
                 pivot,
             },
@@ -578,6 +606,32 @@ impl ModelFile {
         model.validate(&table_origin)?;
         Ok(model)
     }
+}
+
+/// The `[lag.static_curve]` of a run's steady points, none if it has none; a point whose
+/// steady flow did not converge is refused, naming it.
+fn static_curve(
+    summary: &FrequencyResponseSummary,
+    path: &Path,
+) -> Result<Option<StaticCurve>, ModelError> {
+    if summary.static_curve.is_empty() {
+        return Ok(None);
+    }
+    if let Some(p) = summary.static_curve.iter().find(|p| !p.converged) {
+        return Err(ModelError::InvalidValue {
+            origin: path.display().to_string(),
+            key: "static_curve.converged".to_owned(),
+            value: format!("false at alpha = {} deg", p.alpha_deg),
+            allowed: "every steady point of the static curve must have converged".to_owned(),
+        });
+    }
+    let list = |f: fn(&StaticPoint) -> f64| summary.static_curve.iter().map(f).collect();
+    Ok(Some(StaticCurve {
+        alpha_deg: list(|p| p.alpha_deg),
+        cl: list(|p| p.cl),
+        cd: list(|p| p.cd),
+        cm: list(|p| p.cm),
+    }))
 }
 
 #[cfg(test)]

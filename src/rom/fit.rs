@@ -510,6 +510,22 @@ pub fn fit_transfer_function(
     })
 }
 
+/// The static remainder `N(u) = c2 u^2 + c3 u^3` through steady points `(u_i, N_i)`, `u` the
+/// angle from the reference (radians) and `N` what the steady curve adds there to the linear
+/// `a0 u`: least squares in the two coefficients, the columns scaled by the largest `|u|` so
+/// that the normal equations stay well conditioned. `u` must hold at least two distinct
+/// non-zero angles ([`StaticCurve`](super::StaticCurve) checks it).
+pub fn fit_static_remainder(u: &[f64], remainder: &[f64]) -> [f64; 2] {
+    let scale = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let a = DMatrix::from_fn(u.len(), 2, |i, j| (u[i] / scale).powi(j as i32 + 2));
+    let b = DVector::from_column_slice(remainder);
+    let x = a
+        .svd(true, true)
+        .solve(&b, 1e-14)
+        .expect("the SVD was computed with both factors");
+    [x[0] / scale.powi(2), x[1] / scale.powi(3)]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -648,5 +664,20 @@ mod tests {
         let few = sample(|s| exact().evaluate(s), &band(4, 0.01, 1.0));
         let e = fit_with_lags(&few, 6.9, 6, true).unwrap_err();
         assert!(matches!(e, FitError::TooFewSamples { .. }), "{e}");
+    }
+
+    /// A remainder that is a cubic is found exactly; the linear part is not in it.
+    #[test]
+    fn static_remainder_of_a_cubic_is_exact() {
+        let u: Vec<f64> = [-1.0f64, -0.5, 0.25, 0.5, 1.0]
+            .iter()
+            .map(|d| d.to_radians())
+            .collect();
+        let remainder: Vec<f64> = u.iter().map(|u| 1.9 * u * u + 28.0 * u * u * u).collect();
+        let [c2, c3] = fit_static_remainder(&u, &remainder);
+        assert!((c2 - 1.9).abs() < 1e-10 * 1.9, "{c2}");
+        assert!((c3 - 28.0).abs() < 1e-10 * 28.0, "{c3}");
+        let [c2, c3] = fit_static_remainder(&u[1..4], &remainder[1..4]);
+        assert!((c2 - 1.9).abs() < 1e-10 * 1.9 && (c3 - 28.0).abs() < 1e-10 * 28.0);
     }
 }

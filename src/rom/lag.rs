@@ -71,6 +71,10 @@ pub struct LagModel {
     pub reference: ReferenceState,
     /// `functions[c][u]`.
     pub functions: [[RationalFunction; 2]; 3],
+    /// The static remainder `[c2, c3]` of each coefficient: `c2 u^2 + c3 u^3` with
+    /// `u = alpha - alpha_ref` is added to the model (zeros: the linear model;
+    /// [`StaticCurve`](super::StaticCurve)).
+    pub static_remainder: [[f64; 2]; 3],
 }
 
 impl LagModel {
@@ -226,12 +230,15 @@ impl LagRom {
         Ok(())
     }
 
-    /// `C = C_ref + sum_u [a0 u + a1 u' + a2 u'' + sum_j x_j]` at the current states and the
-    /// inputs they belong to.
+    /// `C = C_ref + N(alpha - alpha_ref) + sum_u [a0 u + a1 u' + a2 u'' + sum_j x_j]` at the
+    /// current states and the inputs they belong to, `N` the static remainder.
     pub fn coefficients(&self) -> ForceCoefficients<f64> {
         let inputs = &self.state.inputs;
         let value = |ci: usize, c_ref: f64| {
-            LagInput::ALL.iter().fold(c_ref, |sum, &u| {
+            let [c2, c3] = self.model.static_remainder[ci];
+            let u = inputs.alpha[0];
+            let static_part = c_ref + u * u * (c2 + c3 * u);
+            LagInput::ALL.iter().fold(static_part, |sum, &u| {
                 let f = &self.model.functions[ci][u.index()];
                 let [x, dx, ddx] = inputs.of_input(u);
                 let lags: f64 = self.state.states[ci][u.index()].iter().sum();
@@ -334,6 +341,7 @@ pub(crate) mod tests {
                     f(-0.8, -0.6, 0.0, &[0.15], &[0.25]),
                 ],
             ],
+            static_remainder: [[0.0; 2]; 3],
         }
     }
 

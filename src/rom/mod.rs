@@ -25,11 +25,12 @@ pub mod model_file;
 pub mod monitor;
 pub mod stability;
 
-pub use build::{BuildOptions, FREQUENCY_RESPONSE_CSV, FrequencyResponseSummary};
+pub use build::{BuildOptions, FREQUENCY_RESPONSE_CSV, FrequencyResponseSummary, StaticPoint};
 pub use fit::{FitReport, FitSettings, FrequencySample, RationalFunction};
 pub use lag::{LagInput, LagModel, LagRom, LagState};
 pub use model_file::{
-    LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, Validity,
+    LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, StaticCurve,
+    Validity,
 };
 pub use monitor::{MonitorSample, MonitorSummary, Monitored, Observed, RomMonitor};
 pub use stability::{

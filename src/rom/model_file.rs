@@ -63,7 +63,7 @@ use serde::ser::SerializeMap;
 use serde::{Deserialize, Serialize};
 
 use super::ReferenceState;
-use super::fit::RationalFunction;
+use super::fit::{RationalFunction, fit_static_remainder};
 use super::lag::{LagInput, LagModel};
 use crate::loads::ForceCoefficients;
 use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
@@ -216,6 +216,40 @@ pub struct LagSection {
     pub cd: LagCoefficient,
     /// Moment about the pivot.
     pub cm: LagCoefficient,
+    /// The steady flow at further angles of attack, if the run converged it there: the
+    /// static nonlinearity the model carries beside its linear dynamics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_curve: Option<StaticCurve>,
+}
+
+/// `[lag.static_curve]`: steady coefficients of the same grid at angles other than the
+/// reference. The model adds to its linear `a0 (alpha - alpha_ref)` the remainder
+/// `c2 u^2 + c3 u^3`, `u = alpha - alpha_ref`, fitted to these points by least squares
+/// ([`fit_static_remainder`](super::fit::fit_static_remainder)): the steady curve through the
+/// reference with the steady slope `a0` there, so the linear dynamics and the stability
+/// analysis are those of the lag model without it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StaticCurve {
+    /// Angles of attack, degrees, at least two, distinct and none the reference.
+    pub alpha_deg: Vec<f64>,
+    /// Steady lift at each.
+    pub cl: Vec<f64>,
+    /// Steady drag at each.
+    pub cd: Vec<f64>,
+    /// Steady moment about the pivot at each.
+    pub cm: Vec<f64>,
+}
+
+impl StaticCurve {
+    /// The steady values of coefficient `c`.
+    pub fn values(&self, c: Coefficient) -> &[f64] {
+        match c {
+            Coefficient::Cl => &self.cl,
+            Coefficient::Cd => &self.cd,
+            Coefficient::Cm => &self.cm,
+        }
+    }
 }
 
 impl LagSection {
@@ -503,6 +537,18 @@ impl ModelFile {
                     numbers.extend(list.iter().map(|&x| (format!("{key}.{name}"), x)));
                 }
             }
+            if let Some(curve) = &lag.static_curve {
+                let lists = [
+                    ("alpha_deg", &curve.alpha_deg),
+                    ("cl", &curve.cl),
+                    ("cd", &curve.cd),
+                    ("cm", &curve.cm),
+                ];
+                for (name, list) in lists {
+                    let key = format!("lag.static_curve.{name}");
+                    numbers.extend(list.iter().map(|&x| (key.clone(), x)));
+                }
+            }
         }
         numbers
     }
@@ -555,6 +601,9 @@ impl ModelFile {
             value,
             allowed: allowed.to_owned(),
         };
+        if let Some(curve) = &lag.static_curve {
+            self.validate_static_curve(curve, origin)?;
+        }
         let [lo, hi] = lag.k_range;
         if !(lo > 0.0 && lo <= hi) {
             return Err(invalid(
@@ -610,13 +659,80 @@ impl ModelFile {
         Ok(())
     }
 
+    /// `[lag.static_curve]`: one value of each coefficient per angle, at least two angles,
+    /// distinct, none the reference.
+    fn validate_static_curve(&self, curve: &StaticCurve, origin: &str) -> Result<(), ModelError> {
+        let invalid = |key: &str, value: String, allowed: &str| ModelError::InvalidValue {
+            origin: origin.to_owned(),
+            key: format!("lag.static_curve.{key}"),
+            value,
+            allowed: allowed.to_owned(),
+        };
+        let n = curve.alpha_deg.len();
+        if n < 2 {
+            return Err(invalid(
+                "alpha_deg",
+                format!("{:?}", curve.alpha_deg),
+                "needs at least two angles (the remainder has two coefficients)",
+            ));
+        }
+        for (name, list) in [("cl", &curve.cl), ("cd", &curve.cd), ("cm", &curve.cm)] {
+            if list.len() != n {
+                return Err(invalid(
+                    name,
+                    format!("{} values", list.len()),
+                    &format!("needs one value per angle of alpha_deg ({n})"),
+                ));
+            }
+        }
+        for (i, &a) in curve.alpha_deg.iter().enumerate() {
+            let repeated = curve.alpha_deg[..i].contains(&a);
+            if repeated || a == self.reference.alpha_deg {
+                return Err(invalid(
+                    "alpha_deg",
+                    a.to_string(),
+                    "each angle must appear once and differ from reference.alpha_deg",
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The lag model of the `[lag]` table about the reference state, if there is one.
     pub fn lag_model(&self) -> Option<LagModel> {
         let lag = self.lag.as_ref()?;
+        let functions = Coefficient::ALL
+            .map(|c| LagInput::ALL.map(|u| lag.coefficient(c).input_of(u).function()));
+        let static_remainder = match &lag.static_curve {
+            None => [[0.0; 2]; 3],
+            Some(curve) => {
+                let alpha_ref = self.reference.alpha_deg;
+                let u: Vec<f64> = curve
+                    .alpha_deg
+                    .iter()
+                    .map(|a| (a - alpha_ref).to_radians())
+                    .collect();
+                let r = &self.reference;
+                Coefficient::ALL.map(|c| {
+                    let (c_ref, a0) = match c {
+                        Coefficient::Cl => (r.cl, functions[0][0].a0),
+                        Coefficient::Cd => (r.cd, functions[1][0].a0),
+                        Coefficient::Cm => (r.cm, functions[2][0].a0),
+                    };
+                    let remainder: Vec<f64> = curve
+                        .values(c)
+                        .iter()
+                        .zip(&u)
+                        .map(|(value, u)| value - c_ref - a0 * u)
+                        .collect();
+                    fit_static_remainder(&u, &remainder)
+                })
+            }
+        };
         Some(LagModel {
             reference: self.reference_state(),
-            functions: Coefficient::ALL
-                .map(|c| LagInput::ALL.map(|u| lag.coefficient(c).input_of(u).function())),
+            functions,
+            static_remainder,
         })
     }
 
@@ -777,6 +893,25 @@ impl fmt::Display for ModelFile {
                     write!(f, "\n      b = {b:<12.6} r = {r:.6}")?;
                 }
             }
+            if let (Some(curve), Some(model)) = (&lag.static_curve, self.lag_model()) {
+                write!(
+                    f,
+                    "\nstatic curve steady points beside the linear a0 u, u = alpha - alpha_ref; \
+                     remainder c2 u^2 + c3 u^3"
+                )?;
+                write!(f, "\n  alpha_deg  ")?;
+                for a in &curve.alpha_deg {
+                    write!(f, " {a:>11}")?;
+                }
+                for (ci, c) in Coefficient::ALL.into_iter().enumerate() {
+                    write!(f, "\n  {:<10} ", c.name())?;
+                    for x in curve.values(c) {
+                        write!(f, " {x:>11.6}")?;
+                    }
+                    let [c2, c3] = model.static_remainder[ci];
+                    write!(f, "   c2 {c2:.6} c3 {c3:.6}")?;
+                }
+            }
         }
         Ok(())
     }
@@ -870,6 +1005,12 @@ mod tests {
             cl: both(7.25),
             cd: both(0.01),
             cm: both(-0.3),
+            static_curve: Some(StaticCurve {
+                alpha_deg: vec![4.8, 5.2, 5.5],
+                cl: vec![0.687224031057396, 0.7454298695404681, 0.1 + 0.2],
+                cd: vec![0.0010671404244794735, -0.0, 1e-300],
+                cm: vec![-0.004358474951208412, -0.004172384276004795, 5e-324],
+            }),
         }
     }
 
@@ -930,6 +1071,33 @@ mod tests {
         refuse(
             &|l| l.cm.q.fit_error = f64::INFINITY,
             "`lag.cm.q.fit_error` = inf",
+        );
+        let curve = |l: &mut LagSection| l.static_curve.as_mut().unwrap().clone();
+        refuse(
+            &|l| {
+                let mut c = curve(l);
+                c.cm.pop();
+                l.static_curve = Some(c);
+            },
+            "`lag.static_curve.cm` = 2 values: needs one value per angle",
+        );
+        refuse(
+            &|l| {
+                let mut c = curve(l);
+                c.alpha_deg[1] = 5.0;
+                l.static_curve = Some(c);
+            },
+            "`lag.static_curve.alpha_deg` = 5: each angle must appear once",
+        );
+        refuse(
+            &|l| {
+                let mut c = curve(l);
+                for list in [&mut c.alpha_deg, &mut c.cl, &mut c.cd, &mut c.cm] {
+                    list.truncate(1);
+                }
+                l.static_curve = Some(c);
+            },
+            "`lag.static_curve.alpha_deg` = [4.8]: needs at least two angles",
         );
         let text = with_lag()
             .to_toml_string()

@@ -714,6 +714,12 @@ pub struct FrequencyResponseConfig {
     /// none.
     #[serde(default)]
     pub time_domain: Vec<std::path::PathBuf>,
+    /// Further angles of attack, degrees, at which the steady flow is converged too: the
+    /// steady curve `C(alpha)` the lag model built from the run carries beside its linear
+    /// dynamics (docs/rom.md, the static nonlinearity). Each finite, `|alpha| < 30`, none
+    /// equal to `flow.alpha_deg`; at least two when given. Default: none.
+    #[serde(default)]
+    pub static_alpha_deg: Vec<f64>,
 }
 
 /// `[frequency_response] far_field_lift`.

@@ -306,7 +306,7 @@ impl Scenario {
             super::free_response::validate(free)?;
         }
         if let Some(frequency) = &self.frequency_response {
-            validate_frequency_response(frequency)?;
+            validate_frequency_response(frequency, self.flow.alpha_deg)?;
         }
         match &self.unsteady {
             Some(unsteady) => validate_unsteady(unsteady),
@@ -315,8 +315,11 @@ impl Scenario {
     }
 }
 
-/// The ranges of `[frequency_response]`.
-fn validate_frequency_response(f: &FrequencyResponseConfig) -> Result<(), InvalidValue> {
+/// The ranges of `[frequency_response]`, about the steady angle `alpha_deg`.
+fn validate_frequency_response(
+    f: &FrequencyResponseConfig,
+    alpha_deg: f64,
+) -> Result<(), InvalidValue> {
     if f.k.is_empty() {
         return Err(InvalidValue {
             path: "frequency_response.k",
@@ -351,7 +354,25 @@ fn validate_frequency_response(f: &FrequencyResponseConfig) -> Result<(), Invali
         f.krylov_dimension,
         f.krylov_dimension > 0,
         "the number of Krylov vectors per GMRES cycle must be > 0",
-    )
+    )?;
+    if f.static_alpha_deg.len() == 1 {
+        return Err(InvalidValue {
+            path: "frequency_response.static_alpha_deg",
+            value: format!("{:?}", f.static_alpha_deg),
+            allowed: "give at least two angles (the curve's second and third derivatives are \
+                      fitted to them), such as [4.5, 4.75, 5.25, 5.5], or none"
+                .to_owned(),
+        });
+    }
+    for &alpha in &f.static_alpha_deg {
+        real(
+            "frequency_response.static_alpha_deg",
+            alpha,
+            alpha.abs() < 30.0 && alpha != alpha_deg,
+            "each angle must satisfy |alpha| < 30 deg and differ from flow.alpha_deg",
+        )?;
+    }
+    Ok(())
 }
 
 /// The ranges of `[motion]` and `[time]`.
