@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 mod common;
 use common::python::run_client;
-use common::{aerosens, assert_bad_input};
+use common::{aerosens, assert_bad_input, assert_success};
 
 use aerosens::aero_model::AeroModel;
 use aerosens::kinematics::Kinematics;
@@ -39,7 +39,13 @@ fn export(dir: &Path) -> (PathBuf, PathBuf) {
         "0.25,0",
     ]);
     assert!(built.status.success(), "{built:?}");
-    let exported = aerosens(&[
+    assert_success(&export_jsbsim(&model, &xml, &[]));
+    (model, xml)
+}
+
+/// `aerosens export-jsbsim MODEL --out XML` for the test wing, with `extra` arguments.
+fn export_jsbsim(model: &Path, xml: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
         "export-jsbsim",
         model.to_str().unwrap(),
         "--out",
@@ -48,9 +54,9 @@ fn export(dir: &Path) -> (PathBuf, PathBuf) {
         CHORD_FT,
         "--span-ft",
         SPAN_FT,
-    ]);
-    assert!(exported.status.success(), "{exported:?}");
-    (model, xml)
+    ];
+    args.extend_from_slice(extra);
+    aerosens(&args)
 }
 
 /// The section names JSBSim's own properties, leaves the second rates out and says so, and
@@ -141,17 +147,7 @@ fn jsbsim_coefficients_equal_the_reduced_order_model() {
 fn export_lag(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/naca0012_m05_a5_lag.toml");
     let xml = dir.join("aero.xml");
-    let exported = aerosens(&[
-        "export-jsbsim",
-        model.to_str().unwrap(),
-        "--out",
-        xml.to_str().unwrap(),
-        "--chord-ft",
-        CHORD_FT,
-        "--span-ft",
-        SPAN_FT,
-    ]);
-    assert!(exported.status.success(), "{exported:?}");
+    assert_success(&export_jsbsim(&model, &xml, &[]));
     let system = dir.join("aero_lags.xml");
     assert!(system.is_file(), "the lag system is written beside --out");
     (model, xml, system)
@@ -268,18 +264,7 @@ fn a_lag_export_of_a_taylor_model_is_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/paper_k0814.toml");
     let xml = dir.path().join("aero.xml");
-    let output = aerosens(&[
-        "export-jsbsim",
-        model.to_str().unwrap(),
-        "--out",
-        xml.to_str().unwrap(),
-        "--chord-ft",
-        CHORD_FT,
-        "--span-ft",
-        SPAN_FT,
-        "--rom-kind",
-        "lag",
-    ]);
+    let output = export_jsbsim(&model, &xml, &["--rom-kind", "lag"]);
     assert_bad_input(
         &output,
         &["paper_k0814.toml", "no [lag] table", "--rom-kind taylor"],

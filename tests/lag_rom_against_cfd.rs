@@ -36,6 +36,20 @@ fn replay(model: &Path, history: &Path, out: &Path, kind: &str) -> [f64; 2] {
     [pct("cl"), pct("cm")]
 }
 
+/// `aerosens model build RUN --out MODEL` about the quarter chord; returns `model`.
+fn build_model(run: &Path, model: &Path) -> std::path::PathBuf {
+    assert_success(&aerosens(&[
+        "model",
+        "build",
+        run.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+        "--pivot",
+        "0.25,0",
+    ]));
+    model.to_path_buf()
+}
+
 #[test]
 fn the_lag_model_flies_a_forced_pitching_run_to_the_cfd_time_step_error() {
     let dir = tempfile::tempdir().unwrap();
@@ -44,16 +58,7 @@ fn the_lag_model_flies_a_forced_pitching_run_to_the_cfd_time_step_error() {
     sets.push("frequency_response.k=[0.005, 0.01, 0.02, 0.04, 0.08, 0.15, 0.3, 0.5]".into());
     sets.push("output.plots=false".into());
     assert_success(&run("scenarios/paper_frequency.toml", &frequency, &sets));
-    let model = dir.path().join("lag.toml");
-    assert_success(&aerosens(&[
-        "model",
-        "build",
-        frequency.to_str().unwrap(),
-        "--out",
-        model.to_str().unwrap(),
-        "--pivot",
-        "0.25,0",
-    ]));
+    let model = build_model(&frequency, &dir.path().join("lag.toml"));
 
     let mut errors = Vec::new();
     for steps in [32, 64, 128] {
@@ -157,16 +162,7 @@ fn the_static_curve_carries_the_steady_nonlinearity_between_its_points() {
         "[0.005, 0.01, 0.02, 0.04, 0.08, 0.15, 0.3, 0.5]",
         "[4.5, 5.5]",
     );
-    let model = dir.path().join("lag.toml");
-    assert_success(&aerosens(&[
-        "model",
-        "build",
-        fitted.to_str().unwrap(),
-        "--out",
-        model.to_str().unwrap(),
-        "--pivot",
-        "0.25,0",
-    ]));
+    let model = build_model(&fitted, &dir.path().join("lag.toml"));
     let checks = steady_points(&dir.path().join("checks"), "[0.1]", "[4.75, 5.25, 5.4]");
     let file = ModelFile::load(&model).unwrap();
     assert_eq!(file.validity.alpha_deg_range, [4.5, 5.5]);
