@@ -544,8 +544,10 @@ pub fn build_maneuver(
         .map_err(|error| DriverError::Motion { origin, error })
 }
 
-/// The time step and the number of steps of a run (a prescribed history without
-/// `time.duration` ends at `history_end`).
+/// The time step and the number of steps of a run: enough steps to cover `time.duration`,
+/// and for a prescribed history without it, as many as end on or before the table's last
+/// row `history_end` (a step beyond it would fly the motion held there, its rates jumping to
+/// zero). A ratio within rounding of a whole number counts as that number.
 pub fn step_plan(
     scenario: &Scenario,
     unsteady: &Unsteady,
@@ -561,8 +563,13 @@ pub fn step_plan(
             (dt, (periods * steps_per_period as f64).round() as usize)
         }
         TimeSpan::Stepped { dt, duration } => {
-            let end = duration.or(history_end).unwrap_or(dt);
-            (dt, (end / dt).ceil().max(1.0) as usize)
+            let slack = 1e-9;
+            let steps = match (duration, history_end) {
+                (Some(end), _) => (end / dt - slack).ceil(),
+                (None, Some(end)) => (end / dt + slack).floor(),
+                (None, None) => 1.0,
+            };
+            (dt, steps.max(1.0) as usize)
         }
     }
 }
@@ -584,4 +591,31 @@ pub fn release_step_plan(section: &Section, free: &FreeResponse) -> (f64, usize)
     };
     let dt = 2.0 * PI / fastest / steps_per_period as f64;
     (dt, (periods * steps_per_period as f64).round() as usize)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A duration is covered; a history's table is not run past, and a ratio a rounding away
+    /// from a whole number is that number (628.3 / 0.4 ran one step beyond the multisine's
+    /// table before).
+    #[test]
+    fn steps_cover_the_duration_and_stay_within_a_history() {
+        let text = "[case]\nname = \"t\"\n[flow]\nmach = 0.5\nalpha_deg = 5.0\n[geometry]\n\
+                    section = \"naca0012\"\npivot = [0.25, 0.0]\n[grid]\nni = 16\nnj = 4\n\
+                    [motion]\nkind = \"ramp\"\nalpha_start_deg = 5.0\nalpha_end_deg = 5.5\n\
+                    duration = 1.0\n[time]\nscheme = \"bdf2\"\ndt = 0.1\n";
+        let scenario = Scenario::from_toml_str(text, "t.toml").unwrap();
+        let plan = |dt: f64, duration: Option<f64>, history_end: Option<f64>| {
+            let mut unsteady = scenario.unsteady.clone().unwrap();
+            unsteady.time.span = TimeSpan::Stepped { dt, duration };
+            step_plan(&scenario, &unsteady, history_end).1
+        };
+        assert_eq!(plan(0.3, Some(1.0), None), 4);
+        assert_eq!(plan(0.1, Some(0.3), None), 3);
+        assert_eq!(plan(0.4, None, Some(628.3)), 1570);
+        assert_eq!(plan(0.1, None, Some(0.3)), 3);
+        assert_eq!(plan(0.3, None, Some(1.0)), 3);
+    }
 }

@@ -601,8 +601,8 @@ pub enum TimeSpan {
         /// Physical time step in `c / a_inf` (`time.dt`); default 0.1, finite, `> 0`.
         dt: f64,
         /// Total time in `c / a_inf` (`time.duration`), finite, `> 0`, at most 1e6 steps.
-        /// Default for a ramp: its duration plus 50; for a history, `None`: up to the
-        /// history's last time.
+        /// Default for a ramp: its duration plus 50; for a history, `None`: the whole steps
+        /// that end on or before the history's last time.
         duration: Option<f64>,
     },
 }
