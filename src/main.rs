@@ -591,7 +591,7 @@ fn model_command(action: ModelCommand) -> Result<(), Failure> {
             };
             let mut options = scenario
                 .as_ref()
-                .map_or_else(BuildOptions::default, BuildOptions::from_scenario);
+                .map_or_else(BuildOptions::default, setup::build_options);
             options.alpha_range_deg = alpha_range_deg.or(options.alpha_range_deg);
             options.pivot = pivot.or(options.pivot);
             options.alpha_ref_deg = alpha_ref_deg.or(options.alpha_ref_deg);

@@ -9,7 +9,7 @@ use super::DatabaseError;
 use super::plan::Plan;
 use super::point::PointResult;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
-use crate::scenario::toml_float;
+use crate::output::toml_float;
 
 /// The CSV of a database.
 pub const CSV_FILE: &str = "database.csv";

@@ -36,7 +36,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::DatabaseError;
-use crate::scenario::{GridConfig, Scenario, toml_float};
+use crate::output::toml_float;
+use crate::scenario::{GridConfig, Scenario};
 
 /// The key of the angle of attack, the axis of the steady continuation.
 pub const ALPHA_KEY: &str = "flow.alpha_deg";

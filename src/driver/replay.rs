@@ -19,9 +19,9 @@ use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::rom::RomKind;
 use crate::rom::monitor::Statistics;
 use crate::rom::{ModelError, ModelFile, MonitorSample, MonitorSummary, ReducedModel};
-use crate::scenario::RomKind;
 
 use super::{csv_error, io_error};
 

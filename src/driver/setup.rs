@@ -25,7 +25,7 @@ use crate::geometry::{Grid, GridError, Metrics};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::maneuver::{ForcedPitch, ForcedPlunge, Maneuver, PrescribedHistory, Ramp};
-use crate::rom::{LagRom, ModelError, ModelFile, ReducedModel};
+use crate::rom::{BuildOptions, LagRom, ModelError, ModelFile, ReducedModel};
 use crate::scenario::{
     self, AeroChoice, FreeResponse, GridConfig, MotionConfig, Scenario, TimeSpan, Unsteady,
 };
@@ -593,6 +593,49 @@ pub fn release_step_plan(section: &Section, free: &FreeResponse) -> (f64, usize)
     (dt, (periods * steps_per_period as f64).round() as usize)
 }
 
+/// What a run's scenario says for building a model from the run
+/// ([`ModelFile::from_run_dir`](crate::rom::ModelFile::from_run_dir)): the pivot; the angle of
+/// attack (`flow.alpha_deg` for a steady run, `alpha0_deg` of a harmonic motion) and its
+/// range (`alpha0 -+ alpha1`, or the ends of a ramp); the cells of a generated grid; `[k, k]`
+/// of a harmonic motion.
+pub fn build_options(scenario: &Scenario) -> BuildOptions {
+    let grid = match &scenario.grid {
+        GridConfig::Generate(settings) => Some([settings.ni, settings.nj]),
+        GridConfig::File(_) => None,
+    };
+    let (alpha_ref_deg, alpha_range_deg, reduced_frequency_range) =
+        match scenario.unsteady.as_ref().map(|u| &u.motion) {
+            None => {
+                let a = scenario.flow.alpha_deg;
+                (Some(a), Some([a, a]), None)
+            }
+            Some(MotionConfig::Pitch(h) | MotionConfig::Plunge(h)) => {
+                let amplitude = h.alpha1_deg.abs();
+                (
+                    Some(h.alpha0_deg),
+                    Some([h.alpha0_deg - amplitude, h.alpha0_deg + amplitude]),
+                    Some([h.k, h.k]),
+                )
+            }
+            Some(MotionConfig::Ramp(r)) => (
+                None,
+                Some([
+                    r.alpha_start_deg.min(r.alpha_end_deg),
+                    r.alpha_start_deg.max(r.alpha_end_deg),
+                ]),
+                None,
+            ),
+            Some(MotionConfig::History(_)) => (None, None, None),
+        };
+    BuildOptions {
+        pivot: Some(scenario.geometry.pivot),
+        alpha_ref_deg,
+        alpha_range_deg,
+        grid,
+        reduced_frequency_range,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -617,5 +660,22 @@ mod tests {
         assert_eq!(plan(0.4, None, Some(628.3)), 1570);
         assert_eq!(plan(0.1, None, Some(0.3)), 3);
         assert_eq!(plan(0.3, None, Some(1.0)), 3);
+    }
+
+    /// The reference pitching scenario gives what its unsteady summary lacks: the mean angle,
+    /// its range alpha0 -+ alpha1, the reduced frequency, the pivot and the grid.
+    #[test]
+    fn conditions_of_the_reference_pitching_scenario() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_k0814.toml");
+        let options = build_options(&Scenario::from_file(path).unwrap());
+        assert_eq!(options.alpha_ref_deg, Some(5.0));
+        let [lo, hi] = options.alpha_range_deg.unwrap();
+        assert!(
+            (lo - 4.8).abs() < 1e-12 && (hi - 5.2).abs() < 1e-12,
+            "{lo} {hi}"
+        );
+        assert_eq!(options.reduced_frequency_range, Some([0.0814, 0.0814]));
+        assert_eq!(options.pivot, Some([0.25, 0.0]));
+        assert_eq!(options.grid, Some([300, 100]));
     }
 }

@@ -5,7 +5,7 @@
 //! A file names its kind with `kind = "free_pitch"` or `kind = "pitch_plunge"`; unknown keys
 //! are rejected. Errors name the file, the key and what is allowed.
 
-use crate::scenario::toml_float;
+use crate::output::toml_float;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 

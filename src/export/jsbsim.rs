@@ -32,8 +32,7 @@
 use std::fmt::Write;
 
 use crate::output::xml;
-use crate::rom::{LagInput, LagModel, ModelFile};
-use crate::scenario::RomKind;
+use crate::rom::{LagInput, LagModel, ModelFile, RomKind};
 use crate::sensitivity::{Coefficient, Parameter};
 
 /// The wing the section is flown as: chord and span in feet, both positive and finite.

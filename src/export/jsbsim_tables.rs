@@ -21,8 +21,8 @@ use std::fmt::Write;
 
 use super::jsbsim::{WingGeometry, number};
 use crate::database::{Collection, Plan};
+use crate::output::toml_float;
 use crate::output::xml;
-use crate::scenario::toml_float;
 
 /// The coefficients tabulated, with their JSBSim names.
 const COEFFICIENTS: [&str; 3] = ["CL", "CD", "Cm"];

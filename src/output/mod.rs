@@ -8,3 +8,17 @@ pub mod vtk;
 pub mod xml;
 
 pub use error::OutputError;
+
+/// `value` spelled as in TOML (`nan`, `inf`, `-inf` for the non-finite ones; exponent form
+/// below 1e-4 and from 1e6 in magnitude, so `1e300` does not print three hundred digits).
+pub fn toml_float(value: f64) -> String {
+    if value.is_nan() {
+        "nan".to_owned()
+    } else if value.is_infinite() {
+        if value > 0.0 { "inf" } else { "-inf" }.to_owned()
+    } else if value != 0.0 && !(1e-4..1e6).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
+}

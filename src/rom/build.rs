@@ -22,7 +22,6 @@ use super::model_file::{
     LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, Reference,
     StaticCurve, Validity, derivative_keys, set_derivative,
 };
-use crate::scenario::{GridConfig, MotionConfig, Scenario};
 use crate::sensitivity::{Coefficient, StabilityDerivatives};
 
 /// The table of a frequency-response run, one row per reduced frequency.
@@ -91,49 +90,6 @@ pub struct BuildOptions {
     pub grid: Option<[usize; 2]>,
     /// Reduced frequencies covered.
     pub reduced_frequency_range: Option<[f64; 2]>,
-}
-
-impl BuildOptions {
-    /// What the run's scenario says: the pivot; the angle of attack (`flow.alpha_deg` for a
-    /// steady run, `alpha0_deg` of a harmonic motion) and its range (`alpha0 -+ alpha1`, or
-    /// the ends of a ramp); the cells of a generated grid; `[k, k]` of a harmonic motion.
-    pub fn from_scenario(scenario: &Scenario) -> Self {
-        let grid = match &scenario.grid {
-            GridConfig::Generate(settings) => Some([settings.ni, settings.nj]),
-            GridConfig::File(_) => None,
-        };
-        let (alpha_ref_deg, alpha_range_deg, reduced_frequency_range) =
-            match scenario.unsteady.as_ref().map(|u| &u.motion) {
-                None => {
-                    let a = scenario.flow.alpha_deg;
-                    (Some(a), Some([a, a]), None)
-                }
-                Some(MotionConfig::Pitch(h) | MotionConfig::Plunge(h)) => {
-                    let amplitude = h.alpha1_deg.abs();
-                    (
-                        Some(h.alpha0_deg),
-                        Some([h.alpha0_deg - amplitude, h.alpha0_deg + amplitude]),
-                        Some([h.k, h.k]),
-                    )
-                }
-                Some(MotionConfig::Ramp(r)) => (
-                    None,
-                    Some([
-                        r.alpha_start_deg.min(r.alpha_end_deg),
-                        r.alpha_start_deg.max(r.alpha_end_deg),
-                    ]),
-                    None,
-                ),
-                Some(MotionConfig::History(_)) => (None, None, None),
-            };
-        Self {
-            pivot: Some(scenario.geometry.pivot),
-            alpha_ref_deg,
-            alpha_range_deg,
-            grid,
-            reduced_frequency_range,
-        }
-    }
 }
 
 /// A run's `summary.json`, read key by key.
@@ -750,23 +706,6 @@ pub(crate) mod tests {
                 .contains("missing `cm_q_mean` (an unsteady run's cycle mean)"),
             "{error}"
         );
-    }
-
-    /// The reference pitching scenario gives what its unsteady summary lacks: the mean angle,
-    /// its range alpha0 -+ alpha1, the reduced frequency, the pivot and the grid.
-    #[test]
-    fn conditions_of_the_reference_pitching_scenario() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_k0814.toml");
-        let options = BuildOptions::from_scenario(&Scenario::from_file(path).unwrap());
-        assert_eq!(options.alpha_ref_deg, Some(5.0));
-        let [lo, hi] = options.alpha_range_deg.unwrap();
-        assert!(
-            (lo - 4.8).abs() < 1e-12 && (hi - 5.2).abs() < 1e-12,
-            "{lo} {hi}"
-        );
-        assert_eq!(options.reduced_frequency_range, Some([0.0814, 0.0814]));
-        assert_eq!(options.pivot, Some([0.25, 0.0]));
-        assert_eq!(options.grid, Some([300, 100]));
     }
 
     #[test]

@@ -42,10 +42,19 @@ use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::dynamics::Section;
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
-use crate::scenario::RomKind;
 use crate::sensitivity::{
     Coefficient, Parameter, StabilityDerivatives, non_dimensional_parameters,
 };
+
+/// Which reduced-order model of a model file is flown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RomKind {
+    /// `"taylor"`: `C = C_ref + sum_g C_g (g^ - g^_ref)`, quasi-steady.
+    Taylor,
+    /// `"lag"`: the rational transfer functions with aerodynamic lag states.
+    Lag,
+}
 
 /// The state the linear model is taken about.
 #[derive(Debug, Clone, Copy, PartialEq)]

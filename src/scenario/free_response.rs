@@ -83,15 +83,7 @@ impl fmt::Display for AeroChoice {
     }
 }
 
-/// Which reduced-order model of a model file is flown.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RomKind {
-    /// `"taylor"`: `C = C_ref + sum_g C_g (g^ - g^_ref)`, quasi-steady.
-    Taylor,
-    /// `"lag"`: the rational transfer functions with aerodynamic lag states.
-    Lag,
-}
+pub use crate::rom::RomKind;
 
 fn default_tolerance() -> f64 {
     1e-8

@@ -34,7 +34,6 @@ use serde::Deserialize;
 
 pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use free_response::{AeroChoice, DynamicsConfig, FreeResponse, PlantBackend, RomKind};
-pub use ranges::toml_float;
 pub use schema::{
     CaseConfig, FarFieldLift, FlowConfig, Flux, FrequencyResponseConfig, GeometryConfig,
     GridConfig, HarmonicMotion, HistoryMotion, MotionConfig, NacaSection, OGridSettings,

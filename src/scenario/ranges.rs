@@ -2,6 +2,7 @@
 //! `[time]` table (prescribed motions and free responses step alike).
 
 use super::{InvalidValue, TimeConfig, TimeSpan};
+use crate::output::toml_float;
 
 /// Most physical time steps a run may take.
 const MAX_TIME_STEPS: f64 = 1e6;
@@ -104,19 +105,5 @@ pub(super) fn count(
             value: value.to_string(),
             allowed: allowed.to_owned(),
         })
-    }
-}
-
-/// `value` spelled as in TOML (`nan`, `inf`, `-inf` for the non-finite ones; exponent form
-/// below 1e-4 and from 1e6 in magnitude, so `1e300` does not print three hundred digits).
-pub fn toml_float(value: f64) -> String {
-    if value.is_nan() {
-        "nan".to_owned()
-    } else if value.is_infinite() {
-        if value > 0.0 { "inf" } else { "-inf" }.to_owned()
-    } else if value != 0.0 && !(1e-4..1e6).contains(&value.abs()) {
-        format!("{value:e}")
-    } else {
-        value.to_string()
     }
 }

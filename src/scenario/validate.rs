@@ -1,7 +1,7 @@
 //! Range checks on a deserialized scenario, and the resolution of `[time]` against
 //! `[motion]`.
 
-use super::ranges::{count, real, toml_float, validate_time};
+use super::ranges::{count, real, validate_time};
 use super::schema::{
     DEFAULT_DT, DEFAULT_INNER_DROP_ORDERS, DEFAULT_INNER_ITERATIONS, DEFAULT_PERIODS,
     DEFAULT_RAMP_SETTLING, DEFAULT_STEPS_PER_PERIOD, TimeTable,
@@ -10,6 +10,7 @@ use super::{
     FrequencyResponseConfig, GridConfig, InvalidValue, MotionConfig, Scenario, ScenarioErrorKind,
     TimeConfig, TimeScheme, TimeSpan, Unsteady,
 };
+use crate::output::toml_float;
 
 /// Smallest free-stream Mach number accepted (`flow.mach`).
 const MIN_MACH: f64 = 0.1;
