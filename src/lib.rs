@@ -36,7 +36,7 @@
 //! - [`database`]: envelope databases (Mach x alpha x k sweeps) on the local cores or as a
 //!   Slurm job array, collected into a CSV table and plots;
 //! - [`checkpoint`]: restart files of unsteady runs;
-//! - [`output`]: CSV tables, VTK fields, PNG plots, the JSON summary;
+//! - [`output`]: CSV tables, VTK fields, PNG plots, the records the JSON summaries share;
 //! - [`rom`]: the reduced-order model linear in the five parameters, and its model files;
 //! - [`export`]: derived models for other tools (the JSBSim aerodynamics section of a model
 //!   file, and the JSBSim tables of a database);

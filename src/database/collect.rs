@@ -216,12 +216,12 @@ pub fn write_csv(dir: &Path, plan: &Plan, collection: &Collection) -> Result<(),
                     let d = r.derivatives.as_ref();
                     row.extend(
                         [
-                            d.map(|d| d.cl_alpha),
-                            d.map(|d| d.cd_alpha),
-                            d.map(|d| d.cm_alpha),
-                            d.map(|d| d.cl_q),
-                            d.map(|d| d.cd_q),
-                            d.map(|d| d.cm_q),
+                            d.map(|d| d.steady.cl_alpha),
+                            d.map(|d| d.steady.cd_alpha),
+                            d.map(|d| d.steady.cm_alpha),
+                            d.map(|d| d.steady.cl_q),
+                            d.map(|d| d.steady.cd_q),
+                            d.map(|d| d.steady.cm_q),
                         ]
                         .map(opt),
                     );
@@ -330,7 +330,7 @@ pub fn write_plots(dir: &Path, plan: &Plan, collection: &Collection) -> Result<(
     let mut charts = vec![carpet(
         "steady Cm_q".to_owned(),
         "Cm_q, per q c/(2V)",
-        &|r| derivatives(r).cm_q,
+        &|r| derivatives(r).steady.cm_q,
     )];
     for (n, &k) in plan.k.iter().enumerate() {
         charts.push(carpet(

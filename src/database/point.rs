@@ -14,6 +14,7 @@ use crate::driver::frequency::{FrequencyAnalysis, FrequencyPoint, SteadyBase};
 use crate::driver::{build_discretisation, build_grid, steady_settings};
 use crate::flow::Discretisation;
 use crate::kinematics::Kinematics;
+use crate::output::summary::SteadyDerivatives;
 use crate::time::{SolverError, StallWatch, SteadySolver};
 
 /// The result file of a point.
@@ -25,18 +26,9 @@ pub const STATE_FILE: &str = "state.bin";
 /// The steady derivatives `H(0)` of a converged point and its frequency-domain derivatives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointDerivatives {
-    /// `Cl_alpha`, per radian.
-    pub cl_alpha: f64,
-    /// `Cd_alpha`, per radian.
-    pub cd_alpha: f64,
-    /// `Cm_alpha`, per radian.
-    pub cm_alpha: f64,
-    /// Steady `Cl_q`, per `q c/(2V)`.
-    pub cl_q: f64,
-    /// Steady `Cd_q`, per `q c/(2V)`.
-    pub cd_q: f64,
-    /// Steady `Cm_q`, per `q c/(2V)`.
-    pub cm_q: f64,
+    /// `H_alpha(0)` and `H_q(0)` of the three coefficients.
+    #[serde(flatten)]
+    pub steady: SteadyDerivatives,
     /// One entry per k of the sweep, increasing: pitch and plunge in-phase and damping
     /// derivatives and the derivatives separated at that k.
     pub frequency: Vec<FrequencyPoint>,
@@ -219,12 +211,7 @@ pub fn run_point(
         }
         let (a, q) = (analysis.steady_alpha, analysis.steady_q);
         result.derivatives = Some(PointDerivatives {
-            cl_alpha: a.cl,
-            cd_alpha: a.cd,
-            cm_alpha: a.cm,
-            cl_q: q.cl,
-            cd_q: q.cd,
-            cm_q: q.cm,
+            steady: SteadyDerivatives::new(a, q),
             frequency,
         });
         Ok(Some(FlowState {

@@ -21,6 +21,7 @@ use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::output::summary::{SteadyDerivatives, SteadyRecord};
 use crate::rom::StaticPoint;
 use crate::scenario::{FarFieldLift, FrequencyResponseConfig, Scenario};
 use crate::sensitivity::frequency::C64;
@@ -54,41 +55,18 @@ pub struct FrequencyPoint {
 /// What a frequency-response run produced (`summary.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrequencySummary {
-    /// Scenario name.
-    pub case: String,
-    /// Free-stream Mach number.
-    pub mach: f64,
-    /// Angle of attack of the steady state, degrees.
-    pub alpha_deg: f64,
-    /// Cells around the body.
-    pub ni: usize,
-    /// Cells outward.
-    pub nj: usize,
-    /// Steady lift coefficient.
-    pub cl: f64,
-    /// Steady drag coefficient.
-    pub cd: f64,
-    /// Steady pitching-moment coefficient about the pivot.
-    pub cm: f64,
+    /// Case, conditions, grid and the steady loads.
+    #[serde(flatten)]
+    pub steady: SteadyRecord,
     /// Orders of magnitude the steady residual dropped.
     pub residual_drop_orders: f64,
     /// Steady iterations.
     pub iterations: usize,
     /// Whether the steady flow reached its residual drop.
     pub converged: bool,
-    /// The steady derivatives `H(0)`: `cl_alpha`, `cl_q` (per radian, per `q c/(2V)`), the
-    /// same for Cd and Cm.
-    pub cl_alpha: f64,
-    /// See [`FrequencySummary::cl_alpha`].
-    pub cd_alpha: f64,
-    /// See [`FrequencySummary::cl_alpha`].
-    pub cm_alpha: f64,
-    /// See [`FrequencySummary::cl_alpha`].
-    pub cl_q: f64,
-    /// See [`FrequencySummary::cl_alpha`].
-    pub cd_q: f64,
-    /// See [`FrequencySummary::cl_alpha`].
-    pub cm_q: f64,
+    /// The steady derivatives `H(0)`.
+    #[serde(flatten)]
+    pub derivatives: SteadyDerivatives,
     /// The time symbol: `"exact"` or `"bdf2 N"` (N steps per period).
     pub time_symbol: String,
     /// The lift of the far-field vortex at `k > 0`: `"current"` or `"steady"`.
@@ -119,13 +97,13 @@ impl FrequencySummary {
         let mut text = format!(
             "{}: steady Cl = {:.6} Cm = {:.6}, Cl_alpha = {:.4}, Cm_alpha = {:.4}, Cl_q = {:.4}, \
              Cm_q = {:.4} ({} frequencies, {:.1} s)",
-            self.case,
-            self.cl,
-            self.cm,
-            self.cl_alpha,
-            self.cm_alpha,
-            self.cl_q,
-            self.cm_q,
+            self.steady.case,
+            self.steady.cl,
+            self.steady.cm,
+            self.derivatives.cl_alpha,
+            self.derivatives.cm_alpha,
+            self.derivatives.cl_q,
+            self.derivatives.cm_q,
             self.frequency_response.len(),
             self.wall_seconds
         );
@@ -328,23 +306,11 @@ pub(super) fn run_frequency(
     }
     let (a, q) = (analysis.steady_alpha, analysis.steady_q);
     let summary = FrequencySummary {
-        case: scenario.case.name.clone(),
-        mach: scenario.flow.mach,
-        alpha_deg: scenario.flow.alpha_deg,
-        ni: grid.ni,
-        nj: grid.nj,
-        cl: coefficients.cl,
-        cd: coefficients.cd,
-        cm: coefficients.cm,
+        steady: setup::steady_record(scenario, grid, &coefficients),
         residual_drop_orders: base.drop_orders,
         iterations: base.iterations,
         converged: base.converged,
-        cl_alpha: a.cl,
-        cd_alpha: a.cd,
-        cm_alpha: a.cm,
-        cl_q: q.cl,
-        cd_q: q.cd,
-        cm_q: q.cm,
+        derivatives: SteadyDerivatives::new(a, q),
         time_symbol: match symbol {
             TimeSymbol::Continuous => "exact".to_owned(),
             TimeSymbol::Bdf2 { steps_per_period } => format!("bdf2 {steps_per_period}"),

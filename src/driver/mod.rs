@@ -27,6 +27,7 @@ use crate::loads::ForceCoefficients;
 use crate::maneuver::ManeuverError;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::output::summary::SteadyRecord;
 use crate::output::vtk::write_structured_grid;
 use crate::scenario::Scenario;
 use crate::sensitivity::TangentSolver;
@@ -66,10 +67,10 @@ impl RunSummary {
             RunSummary::Steady(s) => {
                 format!(
                     "{}: Cl = {:.6}  Cd = {:.6}  Cm = {:.6}  ({} iterations, residual -{:.2} orders{}, {:.1} s)",
-                    s.case,
-                    s.cl,
-                    s.cd,
-                    s.cm,
+                    s.steady.case,
+                    s.steady.cl,
+                    s.steady.cd,
+                    s.steady.cm,
                     s.iterations,
                     s.residual_drop_orders,
                     s.convergence_note
@@ -142,22 +143,9 @@ fn steady_derivative_line(s: &SteadySummary) -> String {
 /// What a steady run produced (`summary.json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SteadySummary {
-    /// Scenario name.
-    pub case: String,
-    /// Free-stream Mach number.
-    pub mach: f64,
-    /// Angle of attack, degrees.
-    pub alpha_deg: f64,
-    /// Cells around the body.
-    pub ni: usize,
-    /// Cells outward.
-    pub nj: usize,
-    /// Lift coefficient.
-    pub cl: f64,
-    /// Drag coefficient (spurious, numerical, in inviscid subsonic flow).
-    pub cd: f64,
-    /// Pitching-moment coefficient about the pivot, positive nose up.
-    pub cm: f64,
+    /// Case, conditions, grid and loads.
+    #[serde(flatten)]
+    pub steady: SteadyRecord,
     /// Orders of magnitude the density residual dropped.
     pub residual_drop_orders: f64,
     /// Iterations run.
@@ -601,14 +589,7 @@ fn run_steady(
         .as_ref()
         .map(|(r, _)| r.derivatives(scenario.flow.mach));
     let summary = SteadySummary {
-        case: scenario.case.name.clone(),
-        mach: scenario.flow.mach,
-        alpha_deg: scenario.flow.alpha_deg,
-        ni: grid.ni,
-        nj: grid.nj,
-        cl: coefficients.cl,
-        cd: coefficients.cd,
-        cm: coefficients.cm,
+        steady: setup::steady_record(scenario, grid, &coefficients),
         residual_drop_orders: last.map_or(0.0, |r| r.drop_orders),
         iterations: reports.len(),
         converged: convergence.converged(),

@@ -25,6 +25,7 @@ use crate::geometry::{Grid, GridError, Metrics};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::maneuver::{ForcedPitch, ForcedPlunge, Maneuver, PrescribedHistory, Ramp};
+use crate::output::summary::SteadyRecord;
 use crate::rom::{BuildOptions, LagRom, ModelError, ModelFile, ReducedModel};
 use crate::scenario::{
     self, AeroChoice, FreeResponse, GridConfig, MotionConfig, Scenario, TimeSpan, Unsteady,
@@ -591,6 +592,25 @@ pub fn release_step_plan(section: &Section, free: &FreeResponse) -> (f64, usize)
     };
     let dt = 2.0 * PI / fastest / steps_per_period as f64;
     (dt, (periods * steps_per_period as f64).round() as usize)
+}
+
+/// The record of the steady flow of `scenario` on `grid` with the loads `coefficients`, as
+/// a steady or frequency-response run's `summary.json` starts.
+pub fn steady_record(
+    scenario: &Scenario,
+    grid: &Grid,
+    coefficients: &ForceCoefficients<f64>,
+) -> SteadyRecord {
+    SteadyRecord {
+        case: scenario.case.name.clone(),
+        mach: scenario.flow.mach,
+        alpha_deg: scenario.flow.alpha_deg,
+        ni: grid.ni,
+        nj: grid.nj,
+        cl: coefficients.cl,
+        cd: coefficients.cd,
+        cm: coefficients.cm,
+    }
 }
 
 /// What a run's scenario says for building a model from the run

@@ -4,6 +4,7 @@
 pub mod cycles;
 pub mod error;
 pub mod plots;
+pub mod summary;
 pub mod vtk;
 pub mod xml;
 

@@ -22,6 +22,7 @@ use super::model_file::{
     LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, Reference,
     StaticCurve, Validity, derivative_keys, set_derivative,
 };
+use crate::output::summary::{SteadyDerivatives, SteadyRecord};
 use crate::sensitivity::{Coefficient, StabilityDerivatives};
 
 /// The table of a frequency-response run, one row per reduced frequency.
@@ -246,34 +247,12 @@ fn git_commit() -> String {
 /// keys are ignored.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct FrequencyResponseSummary {
-    /// Scenario name.
-    pub case: String,
-    /// Free-stream Mach number.
-    pub mach: f64,
-    /// Angle of attack of the steady state, degrees.
-    pub alpha_deg: f64,
-    /// Grid cells around the body.
-    pub ni: usize,
-    /// Grid cells outward.
-    pub nj: usize,
-    /// Steady lift coefficient.
-    pub cl: f64,
-    /// Steady drag coefficient.
-    pub cd: f64,
-    /// Steady moment coefficient about the pivot.
-    pub cm: f64,
-    /// `H_alpha(0)` of Cl.
-    pub cl_alpha: f64,
-    /// `H_alpha(0)` of Cd.
-    pub cd_alpha: f64,
-    /// `H_alpha(0)` of Cm.
-    pub cm_alpha: f64,
-    /// `H_q(0)` of Cl.
-    pub cl_q: f64,
-    /// `H_q(0)` of Cd.
-    pub cd_q: f64,
-    /// `H_q(0)` of Cm.
-    pub cm_q: f64,
+    /// Case, conditions, grid and the steady loads.
+    #[serde(flatten)]
+    pub steady: SteadyRecord,
+    /// `H_alpha(0)` and `H_q(0)` of the three coefficients.
+    #[serde(flatten)]
+    pub derivatives: SteadyDerivatives,
     /// Pivot `[x, y]`, chords, if recorded.
     #[serde(default)]
     pub pivot: Option<[f64; 2]>,
@@ -312,12 +291,13 @@ impl FrequencyResponseSummary {
             location: format!(":{}:{}", error.line(), error.column()),
             message: error.to_string(),
         })?;
+        let r = &summary.steady;
         let numbers = [
-            ("mach", summary.mach),
-            ("alpha_deg", summary.alpha_deg),
-            ("cl", summary.cl),
-            ("cd", summary.cd),
-            ("cm", summary.cm),
+            ("mach", r.mach),
+            ("alpha_deg", r.alpha_deg),
+            ("cl", r.cl),
+            ("cd", r.cd),
+            ("cm", r.cm),
         ];
         for (key, x) in numbers.into_iter().chain(summary.steady_derivatives()) {
             if !x.is_finite() {
@@ -333,25 +313,27 @@ impl FrequencyResponseSummary {
     }
 
     fn steady_derivatives(&self) -> [(&'static str, f64); 6] {
+        let d = &self.derivatives;
         [
-            ("cl_alpha", self.cl_alpha),
-            ("cd_alpha", self.cd_alpha),
-            ("cm_alpha", self.cm_alpha),
-            ("cl_q", self.cl_q),
-            ("cd_q", self.cd_q),
-            ("cm_q", self.cm_q),
+            ("cl_alpha", d.cl_alpha),
+            ("cd_alpha", d.cd_alpha),
+            ("cm_alpha", d.cm_alpha),
+            ("cl_q", d.cl_q),
+            ("cd_q", d.cd_q),
+            ("cm_q", d.cm_q),
         ]
     }
 
     /// `H_u(0)` of coefficient `c`.
     pub fn steady_derivative(&self, c: Coefficient, u: LagInput) -> f64 {
+        let d = &self.derivatives;
         match (c, u) {
-            (Coefficient::Cl, LagInput::Alpha) => self.cl_alpha,
-            (Coefficient::Cd, LagInput::Alpha) => self.cd_alpha,
-            (Coefficient::Cm, LagInput::Alpha) => self.cm_alpha,
-            (Coefficient::Cl, LagInput::Q) => self.cl_q,
-            (Coefficient::Cd, LagInput::Q) => self.cd_q,
-            (Coefficient::Cm, LagInput::Q) => self.cm_q,
+            (Coefficient::Cl, LagInput::Alpha) => d.cl_alpha,
+            (Coefficient::Cd, LagInput::Alpha) => d.cd_alpha,
+            (Coefficient::Cm, LagInput::Alpha) => d.cm_alpha,
+            (Coefficient::Cl, LagInput::Q) => d.cl_q,
+            (Coefficient::Cd, LagInput::Q) => d.cd_q,
+            (Coefficient::Cm, LagInput::Q) => d.cm_q,
         }
     }
 }
@@ -508,7 +490,7 @@ impl ModelFile {
             cm,
             static_curve: static_curve(&summary, &summary_path)?,
         };
-        let alpha_deg = summary.alpha_deg;
+        let alpha_deg = summary.steady.alpha_deg;
         let pivot = summary
             .pivot
             .or(options.pivot)
@@ -523,15 +505,15 @@ impl ModelFile {
             alphaddot_hat: 0.0,
             q_hat: 0.0,
             qdot_hat: 0.0,
-            cl: summary.cl,
-            cd: summary.cd,
-            cm: summary.cm,
+            cl: summary.steady.cl,
+            cd: summary.steady.cd,
+            cm: summary.steady.cm,
         };
         let mut model = ModelFile {
             provenance: Provenance {
-                scenario: summary.case.clone(),
-                ni: summary.ni,
-                nj: summary.nj,
+                scenario: summary.steady.case.clone(),
+                ni: summary.steady.ni,
+                nj: summary.steady.nj,
                 code_version: env!("CARGO_PKG_VERSION").to_owned(),
                 git_commit: git_commit(),
                 created_utc: humantime::format_rfc3339_seconds(SystemTime::now()).to_string(),
@@ -540,7 +522,7 @@ impl ModelFile {
                     .to_owned(),
             },
             validity: Validity {
-                mach: summary.mach,
+                mach: summary.steady.mach,
                 alpha_deg_range: options.alpha_range_deg.unwrap_or_else(|| {
                     // The steady points span the angles the model has seen.
                     summary
