@@ -2,9 +2,7 @@
 
 Usage: python3 jsbsim_check.py AERO_XML CHORD_FT SPAN_FT
 
-Builds a minimal aircraft (metrics of a rectangular wing of the given chord and span, AERORP at
-the CG, a point mass, no ground reactions, no propulsion) whose <aerodynamics> is the exported
-file, sets a few initial conditions (altitude, true airspeed, alpha, pitch rate), runs the
+Builds the minimal aircraft of jsbsim_aircraft.py around the exported <aerodynamics>, sets a few initial conditions (altitude, true airspeed, alpha, pitch rate), runs the
 initial condition and prints one JSON object per line per case: the state JSBSim's functions
 read (aero/alpha-rad, velocities/q-aero-rad_sec, aero/alphadot-rad_sec, aero/ci2vel) and the
 coefficients it computed (aero/coefficient/CL_total, CD_total, Cm_total). The caller compares
@@ -16,37 +14,10 @@ carry qbar S C (and qbar S cbar Cm) into JSBSim's wind-axis forces and body pitc
 
 import json
 import math
-import os
-import shutil
 import sys
-import tempfile
 
-import jsbsim
+from jsbsim_aircraft import aircraft, load
 
-AIRCRAFT = """<?xml version="1.0"?>
-<fdm_config name="section" version="2.0" release="ALPHA">
-  <metrics>
-    <wingarea unit="FT2"> {area} </wingarea>
-    <wingspan unit="FT"> {span} </wingspan>
-    <chord unit="FT"> {chord} </chord>
-    <htailarea unit="FT2"> 0 </htailarea>
-    <htailarm unit="FT"> 0 </htailarm>
-    <vtailarea unit="FT2"> 0 </vtailarea>
-    <vtailarm unit="FT"> 0 </vtailarm>
-    <location name="AERORP" unit="IN"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
-  </metrics>
-  <mass_balance>
-    <ixx unit="SLUG*FT2"> 200 </ixx>
-    <iyy unit="SLUG*FT2"> 200 </iyy>
-    <izz unit="SLUG*FT2"> 200 </izz>
-    <emptywt unit="LBS"> 500 </emptywt>
-    <location name="CG" unit="IN"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
-  </mass_balance>
-  <ground_reactions/>
-  <propulsion/>
-  <aerodynamics file="aero"/>
-</fdm_config>
-"""
 
 # (altitude ft, true airspeed ft/s, alpha deg, pitch rate rad/s)
 CASES = [
@@ -62,18 +33,9 @@ def close(a, b, rel=1e-12):
 
 def main():
     aero_xml, chord, span = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-    root = tempfile.mkdtemp(prefix="aerosens_jsbsim_")
-    try:
-        folder = os.path.join(root, "aircraft", "section")
-        os.makedirs(folder)
-        shutil.copy(aero_xml, os.path.join(folder, "aero.xml"))
-        with open(os.path.join(folder, "section.xml"), "w") as f:
-            f.write(AIRCRAFT.format(area=chord * span, span=span, chord=chord))
+    with aircraft(aero_xml, chord, span) as root:
         for altitude, vt, alpha_deg, q in CASES:
-            fdm = jsbsim.FGFDMExec(root)
-            fdm.set_debug_level(0)
-            if not fdm.load_model("section"):
-                sys.exit("JSBSim could not load the aircraft")
+            fdm = load(root)
             fdm["ic/h-sl-ft"] = altitude
             fdm["ic/vt-fps"] = vt
             fdm["ic/alpha-deg"] = alpha_deg
@@ -109,8 +71,6 @@ def main():
             assert abs(fdm["forces/fbx-aero-lbs"] - fx) <= 1e-9 * (abs(lift) + abs(drag)), (fdm["forces/fbx-aero-lbs"], fx)
             assert abs(fdm["forces/fbz-aero-lbs"] - fz) <= 1e-9 * (abs(lift) + abs(drag)), (fdm["forces/fbz-aero-lbs"], fz)
             print(json.dumps(state))
-    finally:
-        shutil.rmtree(root)
 
 
 if __name__ == "__main__":

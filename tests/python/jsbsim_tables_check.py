@@ -4,7 +4,7 @@ prints what JSBSim computes.
 Usage: python3 jsbsim_tables_check.py AERO_XML CHORD_FT SPAN_FT CASES_JSON
 
 CASES_JSON is a list of [mach, alpha_deg, q_rad_sec]. For each case the script builds the
-minimal aircraft of jsbsim_check.py around the exported <aerodynamics>, sets the initial
+minimal aircraft of jsbsim_aircraft.py around the exported <aerodynamics>, sets the initial
 condition (10000 ft, the Mach number, alpha, pitch rate), runs it and prints one JSON object
 per line: the state the tables read (aero/alpha-rad, velocities/mach, velocities/q-aero-rad_sec,
 aero/alphadot-rad_sec, aero/ci2vel) and every aero/coefficient/* function. The caller
@@ -12,14 +12,9 @@ interpolates database.csv at the same state and compares.
 """
 
 import json
-import os
-import shutil
 import sys
-import tempfile
 
-import jsbsim
-
-from jsbsim_check import AIRCRAFT
+from jsbsim_aircraft import aircraft, load
 
 NAMES = [f"aero/coefficient/{c}_{t}" for c in ("CL", "CD", "Cm") for t in ("basic", "q", "alphadot", "total")]
 
@@ -27,18 +22,9 @@ NAMES = [f"aero/coefficient/{c}_{t}" for c in ("CL", "CD", "Cm") for t in ("basi
 def main():
     aero_xml, chord, span = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
     cases = json.loads(sys.argv[4])
-    root = tempfile.mkdtemp(prefix="aerosens_jsbsim_tables_")
-    try:
-        folder = os.path.join(root, "aircraft", "section")
-        os.makedirs(folder)
-        shutil.copy(aero_xml, os.path.join(folder, "aero.xml"))
-        with open(os.path.join(folder, "section.xml"), "w") as f:
-            f.write(AIRCRAFT.format(area=chord * span, span=span, chord=chord))
+    with aircraft(aero_xml, chord, span) as root:
         for mach, alpha_deg, q in cases:
-            fdm = jsbsim.FGFDMExec(root)
-            fdm.set_debug_level(0)
-            if not fdm.load_model("section"):
-                sys.exit("JSBSim could not load the aircraft")
+            fdm = load(root)
             fdm["ic/h-sl-ft"] = 10000.0
             fdm["ic/mach"] = mach
             fdm["ic/alpha-deg"] = alpha_deg
@@ -56,8 +42,6 @@ def main():
                 + NAMES
             }
             print(json.dumps(state))
-    finally:
-        shutil.rmtree(root)
 
 
 if __name__ == "__main__":
