@@ -20,7 +20,7 @@ use crate::rom::{LagState, MonitorSample, ReducedModel, RomMonitor};
 use crate::sensitivity::Coefficient;
 use crate::time::DualTimeSettings;
 
-use super::resources::{Fidelity, Resources, Settings};
+use super::resources::{Fidelity, ResourceError, Resources, Settings};
 use super::variables::{BaseType, Input, Output, Role, Setting, Variable, variable};
 
 /// Why an FMI call failed: one line for the master's logger.
@@ -28,9 +28,9 @@ use super::variables::{BaseType, Input, Output, Role, Setting, Variable, variabl
 #[error("{0}")]
 pub struct FmuError(pub String);
 
-impl From<anyhow::Error> for FmuError {
-    fn from(error: anyhow::Error) -> Self {
-        Self(format!("{error:#}"))
+impl From<ResourceError> for FmuError {
+    fn from(error: ResourceError) -> Self {
+        Self(error.to_string())
     }
 }
 

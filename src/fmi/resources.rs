@@ -6,8 +6,8 @@ use std::fmt;
 use std::path::Path;
 
 use crate::checkpoint::scenario_digest;
-use crate::rom::ModelFile;
-use crate::scenario::Scenario;
+use crate::rom::{ModelError, ModelFile};
+use crate::scenario::{Scenario, ScenarioError};
 use crate::time::DualTimeSettings;
 
 /// The scenario in `resources/`.
@@ -66,6 +66,25 @@ pub struct Settings {
     pub threads: usize,
 }
 
+/// Why `resources/` could not be read: one line naming the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ResourceError {
+    /// A packaged file could not be read.
+    #[error("{path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The packaged scenario is not valid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The packaged model file is not valid.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
 /// The packaged scenario and model file.
 #[derive(Debug, Clone)]
 pub struct Resources {
@@ -80,15 +99,19 @@ pub struct Resources {
 
 impl Resources {
     /// Reads `resources/` (the folder `dir`) as the instance does.
-    pub fn load(dir: &Path) -> anyhow::Result<Self> {
+    pub fn load(dir: &Path) -> Result<Self, ResourceError> {
+        let read = |path: &Path| {
+            std::fs::read_to_string(path).map_err(|source| ResourceError::Read {
+                path: path.display().to_string(),
+                source,
+            })
+        };
         let scenario_path = dir.join(SCENARIO_FILE);
-        let scenario_text = std::fs::read_to_string(&scenario_path)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", scenario_path.display()))?;
+        let scenario_text = read(&scenario_path)?;
         let scenario = Scenario::from_file(&scenario_path)?;
         let rom_path = dir.join(ROM_MODEL_FILE);
         let (rom, rom_text) = if rom_path.is_file() {
-            let text = std::fs::read_to_string(&rom_path)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", rom_path.display()))?;
+            let text = read(&rom_path)?;
             (Some(ModelFile::load(&rom_path)?), Some(text))
         } else {
             (None, None)
