@@ -122,6 +122,15 @@ impl FrequencySummary {
                 p.seconds
             );
         }
+        for p in &self.static_curve {
+            text += &format!(
+                "\n  steady at alpha = {} deg: Cl = {:.6}, Cm = {:.6}{}",
+                p.alpha_deg,
+                p.cl,
+                p.cm,
+                if p.converged { "" } else { " (NOT converged)" }
+            );
+        }
         text
     }
 }
