@@ -16,7 +16,9 @@
 //! x_j' = -b_j x_j + r_j u',        C = C_ref + sum_u [a0 u + a1 u' + a2 u'' + sum_j x_j],
 //! ```
 //!
-//! with `alpha' = alpha_dot^`, `alpha'' = alpha_ddot^`, `(q^)' = q_dot^` from the kinematics;
+//! (plus the static remainder `N(alpha - alpha_ref)` of a model with a static curve,
+//! [`StaticCurve`](super::StaticCurve)), with `alpha' = alpha_dot^`, `alpha'' = alpha_ddot^`,
+//! `(q^)' = q_dot^` from the kinematics;
 //! the kinematics carry no `q_ddot`, so `a2` of the `q^` input must be 0. At rest (`u' = 0`
 //! since ever) the states are 0 and the model gives the steady `C_ref + a0 u`.
 //!
