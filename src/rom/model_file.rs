@@ -713,17 +713,14 @@ impl ModelFile {
                     .map(|a| (a - alpha_ref).to_radians())
                     .collect();
                 let r = &self.reference;
-                Coefficient::ALL.map(|c| {
-                    let (c_ref, a0) = match c {
-                        Coefficient::Cl => (r.cl, functions[0][0].a0),
-                        Coefficient::Cd => (r.cd, functions[1][0].a0),
-                        Coefficient::Cm => (r.cm, functions[2][0].a0),
-                    };
+                let c_ref = [r.cl, r.cd, r.cm];
+                std::array::from_fn(|ci| {
+                    let a0 = functions[ci][LagInput::Alpha.index()].a0;
                     let remainder: Vec<f64> = curve
-                        .values(c)
+                        .values(Coefficient::ALL[ci])
                         .iter()
                         .zip(&u)
-                        .map(|(value, u)| value - c_ref - a0 * u)
+                        .map(|(value, u)| value - c_ref[ci] - a0 * u)
                         .collect();
                     fit_static_remainder(&u, &remainder)
                 })
