@@ -188,3 +188,32 @@ fn the_static_curve_carries_the_steady_nonlinearity_between_its_points() {
         }
     }
 }
+
+/// The shipped model of the reference grid (`models/naca0012_m05_a5_lag.toml`, 300 x 100)
+/// against CFD runs of the same grid it was not fitted to (tests/data/reference_grid), within
+/// the goals of docs/rom.md: 1 % of the peak-to-peak for the forced pitch and plunge, 2 % for
+/// the ramp. Its Cm in plunge at k = 0.0814 needs the static remainder of the effective angle:
+/// of the geometric angle it misses by 1.47 % (docs/results.md section 3).
+#[test]
+fn the_shipped_lag_model_flies_the_reference_grid_cfd_within_the_goals() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = root.join("models/naca0012_m05_a5_lag.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let mut errors = Vec::new();
+    for (run, goal) in [
+        ("pitch_k0814", 1.0),
+        ("plunge_k0814", 1.0),
+        ("pitch_k0407", 1.0),
+        ("plunge_k0407", 1.0),
+        ("ramp", 2.0),
+    ] {
+        let history = root.join(format!("tests/data/reference_grid/{run}.csv"));
+        let error = replay(&model, &history, &dir.path().join(run), "lag");
+        errors.push((run, error, goal));
+    }
+    eprintln!("run, lag [Cl, Cm] % of the CFD peak-to-peak, goal %: {errors:?}");
+    // Measured: Cl 0.34, 0.28, 0.24, 0.21, 0.75 %; Cm 0.53, 0.95, 0.33, 0.55, 0.43 %.
+    for (run, [cl, cm], goal) in errors {
+        assert!(cl < goal && cm < goal, "{run}: Cl {cl} %, Cm {cm} %");
+    }
+}

@@ -128,6 +128,8 @@ fn lag_property(c: Coefficient, u: LagInput, j: usize) -> String {
 /// model's own kinematics.
 const ALPHA_RATE: &str = "aero/lag/alpha-rate";
 const Q_RATE: &str = "aero/lag/q-rate";
+/// The effective angle of the static remainder ([`LagRom::coefficients`](crate::rom::LagRom::coefficients)).
+const EFFECTIVE_ALPHA: &str = "aero/aerosens/alpha-effective-rad";
 
 /// The `<aerodynamics>` element for `model` flown as the wing `wing`, as the quasi-steady
 /// Taylor model or as the lag model (`kind`); `origin` names the model file in the header
@@ -166,9 +168,10 @@ pub fn aerodynamics_xml(
     let form = match &lag {
         Some(_) => format!(
             "The lag model: C = C_ref + a0 (alpha - alpha_ref) + a1 alpha_dot c/(2V)\n         \
-             + c2 u^2 + c3 u^3 + sum_j (r_j / b_j) L_j(alpha') + a0_q (q c/(2V) - q^_ref)\n         \
-             + sum_j (r_j / b_j) L_j(q^'), u = alpha - alpha_ref, c2 u^2 + c3 u^3 the static \
-             remainder\n     of the steady curve (0 without one),     L_j a first-order lag of root b_j in s = 2 V t / c, the lag \
+             + sum_j (r_j / b_j) L_j(alpha') + a0_q (q c/(2V) - q^_ref)\n         \
+             + sum_j (r_j / b_j) L_j(q^') + c2 u_e^2 + c3 u_e^3, the last two the static \
+             remainder\n     of the steady curve (0 without one) in the effective angle u_e = \
+             (the linear CL terms) / CL_alpha,\n     {EFFECTIVE_ALPHA};     L_j a first-order lag of root b_j in s = 2 V t / c, the lag \
              filter C1 / (s + C1), C1 = 2 V b_j / c,\n     of the system {system_file}.xml: \
              the aircraft must include it, <system file=\"{system_file}\"/>.\n     Left out: \
              the alpha_ddot term a2 and the q_dot term a1_q (JSBSim has no standard\n     \
@@ -243,6 +246,36 @@ pub fn aerodynamics_xml(
         &product_of("aero/alphadot-rad_sec", "aero/ci2vel"),
         g_ref(Parameter::AlphaDot),
     );
+    let linear_terms = |c: Coefficient, lag: &LagModel| {
+        let (fa, fq) = (
+            lag.function(c, LagInput::Alpha),
+            lag.function(c, LagInput::Q),
+        );
+        let mut terms = term(fa.a0, &alpha) + &term(fq.a0, &q_hat) + &term(fa.a1, &alpha_dot_hat);
+        for (u, f) in [(LagInput::Alpha, fa), (LagInput::Q, fq)] {
+            for (j, (b, r)) in f.poles.iter().zip(&f.residues).enumerate() {
+                let filter = format!("        <property>{}</property>\n", lag_property(c, u, j));
+                terms += &term(r / b, &filter);
+            }
+        }
+        terms
+    };
+    let curved = lag
+        .as_ref()
+        .filter(|lag| lag.static_remainder != [[0.0; 2]; 3]);
+    if let Some(lag) = curved {
+        let lift_slope = lag.function(Coefficient::Cl, LagInput::Alpha).a0;
+        let _ = write!(
+            x,
+            "  <function name=\"{EFFECTIVE_ALPHA}\">\n    <description>the effective angle \
+             u_e of the static remainder, the linear CL terms over CL_alpha (rad)</description>\n    \
+             <product>\n      <value>{}</value>\n      <sum>\n{}      </sum>\n    </product>\n  \
+             </function>\n",
+            number(1.0 / lift_slope),
+            linear_terms(Coefficient::Cl, lag)
+        );
+    }
+    let effective = format!("        <property>{EFFECTIVE_ALPHA}</property>\n");
     for c in Coefficient::ALL {
         let c_ref = match c {
             Coefficient::Cl => r.cl,
@@ -259,11 +292,7 @@ pub fn aerodynamics_xml(
                 terms += &term(d(Parameter::AlphaDot), &alpha_dot_hat);
             }
             Some(lag) => {
-                let (fa, fq) = (
-                    lag.function(c, LagInput::Alpha),
-                    lag.function(c, LagInput::Q),
-                );
-                terms += &term(fa.a0, &alpha);
+                terms += &linear_terms(c, lag);
                 let ci = Coefficient::ALL
                     .iter()
                     .position(|&x| x == c)
@@ -274,18 +303,9 @@ pub fn aerodynamics_xml(
                 ] {
                     if coefficient != 0.0 {
                         let expression = format!(
-                            "        <pow>\n{alpha}        <value>{power}</value>\n        </pow>\n"
+                            "        <pow>\n{effective}        <value>{power}</value>\n        </pow>\n"
                         );
                         terms += &term(coefficient, &expression);
-                    }
-                }
-                terms += &term(fq.a0, &q_hat);
-                terms += &term(fa.a1, &alpha_dot_hat);
-                for (u, f) in [(LagInput::Alpha, fa), (LagInput::Q, fq)] {
-                    for (j, (b, r)) in f.poles.iter().zip(&f.residues).enumerate() {
-                        let filter =
-                            format!("        <property>{}</property>\n", lag_property(c, u, j));
-                        terms += &term(r / b, &filter);
                     }
                 }
             }

@@ -16,11 +16,17 @@
 //! x_j' = -b_j x_j + r_j u',        C = C_ref + sum_u [a0 u + a1 u' + a2 u'' + sum_j x_j],
 //! ```
 //!
-//! (plus the static remainder `N(alpha - alpha_ref)` of a model with a static curve,
-//! [`StaticCurve`](super::StaticCurve)), with `alpha' = alpha_dot^`, `alpha'' = alpha_ddot^`,
-//! `(q^)' = q_dot^` from the kinematics;
+//! with `alpha' = alpha_dot^`, `alpha'' = alpha_ddot^`, `(q^)' = q_dot^` from the kinematics;
 //! the kinematics carry no `q_ddot`, so `a2` of the `q^` input must be 0. At rest (`u' = 0`
 //! since ever) the states are 0 and the model gives the steady `C_ref + a0 u`.
+//!
+//! A model with a static curve ([`StaticCurve`](super::StaticCurve)) adds the static remainder
+//! `N(u_e) = c2 u_e^2 + c3 u_e^3` of the effective angle `u_e = L_Cl / Cl_alpha`, where `L_Cl`
+//! is the linear part of the lift above (everything after `C_ref`) and `Cl_alpha` its `a0` of
+//! alpha: the angle of attack the lift says the section sees. At rest `u_e = alpha -
+//! alpha_ref`, so the model passes through the steady points; in motion the shock that makes
+//! the steady curve bend follows the lift, with its lag, not the geometric angle
+//! (docs/rom.md, the static curve).
 //!
 //! Over a step of `ds = (V0 + V1) dt / c` the states are advanced exactly for a rate `u'`
 //! going linearly from its value at the start to that at the end,
@@ -232,20 +238,28 @@ impl LagRom {
         Ok(())
     }
 
-    /// `C = C_ref + N(alpha - alpha_ref) + sum_u [a0 u + a1 u' + a2 u'' + sum_j x_j]` at the
-    /// current states and the inputs they belong to, `N` the static remainder.
+    /// `C = C_ref + N(u_e) + L_C` at the current states and the inputs they belong to:
+    /// `L_C = sum_u [a0 u + a1 u' + a2 u'' + sum_j x_j]` the linear part, `N` the static
+    /// remainder of the angle `u_e = L_Cl / Cl_alpha` (module docs).
     pub fn coefficients(&self) -> ForceCoefficients<f64> {
         let inputs = &self.state.inputs;
-        let value = |ci: usize, c_ref: f64| {
-            let [c2, c3] = self.model.static_remainder[ci];
-            let u = inputs.alpha[0];
-            let static_part = c_ref + u * u * (c2 + c3 * u);
-            LagInput::ALL.iter().fold(static_part, |sum, &u| {
+        let linear: [f64; 3] = std::array::from_fn(|ci| {
+            LagInput::ALL.iter().fold(0.0, |sum, &u| {
                 let f = &self.model.functions[ci][u.index()];
                 let [x, dx, ddx] = inputs.of_input(u);
                 let lags: f64 = self.state.states[ci][u.index()].iter().sum();
                 sum + f.a0 * x + f.a1 * dx + f.a2 * ddx + lags
             })
+        });
+        let lift_slope = self.model.functions[0][LagInput::Alpha.index()].a0;
+        let u_e = if self.model.static_remainder == [[0.0; 2]; 3] {
+            0.0
+        } else {
+            linear[0] / lift_slope
+        };
+        let value = |ci: usize, c_ref: f64| {
+            let [c2, c3] = self.model.static_remainder[ci];
+            c_ref + u_e * u_e * (c2 + c3 * u_e) + linear[ci]
         };
         let r = &self.model.reference.coefficients;
         ForceCoefficients {

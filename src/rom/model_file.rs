@@ -227,7 +227,8 @@ pub struct LagSection {
 /// `c2 u^2 + c3 u^3`, `u = alpha - alpha_ref`, fitted to these points by least squares
 /// ([`fit_static_remainder`](super::fit::fit_static_remainder)): the steady curve through the
 /// reference with the steady slope `a0` there, so the linear dynamics and the stability
-/// analysis are those of the lag model without it.
+/// analysis are those of the lag model without it. In motion `u` is the effective angle of
+/// the linear lift ([`LagRom::coefficients`](super::LagRom::coefficients)).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StaticCurve {
@@ -685,6 +686,17 @@ impl ModelFile {
                 ));
             }
         }
+        let lift_slope = self.lag.as_ref().map_or(0.0, |lag| lag.cl.alpha.a0);
+        if lift_slope == 0.0 {
+            return Err(ModelError::InvalidValue {
+                origin: origin.to_owned(),
+                key: "lag.cl.alpha.a0".to_owned(),
+                value: lift_slope.to_string(),
+                allowed: "must not be 0 in a model with a static curve: the remainder's angle \
+                          is the linear lift over it"
+                    .to_owned(),
+            });
+        }
         for (i, &a) in curve.alpha_deg.iter().enumerate() {
             let repeated = curve.alpha_deg[..i].contains(&a);
             if repeated || a == self.reference.alpha_deg {
@@ -1095,6 +1107,10 @@ mod tests {
                 l.static_curve = Some(c);
             },
             "`lag.static_curve.alpha_deg` = [4.8]: needs at least two angles",
+        );
+        refuse(
+            &|l| l.cl.alpha.a0 = 0.0,
+            "`lag.cl.alpha.a0` = 0: must not be 0 in a model with a static curve",
         );
         let text = with_lag()
             .to_toml_string()
