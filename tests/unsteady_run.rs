@@ -270,6 +270,8 @@ fn embedded_default_writes_the_whole_verification() {
         "plunge predicted",
         "frequency-domain model at the motion's k",
         "plunge predicted in the frequency domain",
+        "the same with the static curve",
+        "beyond any linear model",
     ] {
         assert!(stdout.contains(printed), "`{printed}` not in\n{stdout}");
     }
@@ -288,7 +290,15 @@ fn embedded_default_writes_the_whole_verification() {
     }
     let s = summary(&out);
     assert_eq!(s["case"], "paper_k0814_coarse");
-    for prefix in ["recon", "linear", "plunge", "harmonic", "harmonic_plunge"] {
+    for prefix in [
+        "recon",
+        "linear",
+        "plunge",
+        "harmonic",
+        "harmonic_plunge",
+        "harmonic_static_curve",
+        "harmonic_plunge_static_curve",
+    ] {
         for stat in ["cl_rms_pct", "cl_max_pct", "cm_rms_pct", "cm_max_pct"] {
             let key = format!("{prefix}_{stat}");
             let value = s[&key].as_f64().unwrap_or_else(|| panic!("{key}"));
@@ -308,4 +318,54 @@ fn embedded_default_writes_the_whole_verification() {
     let point = &s["frequency_domain"];
     assert_eq!(point["k"].as_f64(), Some(0.0814));
     assert!(point["pitch"]["cm_damping"].as_f64().unwrap() < 0.0);
+}
+
+/// The harmonic model is linear; the CFD's answer to a forced motion at the supersonic pocket
+/// is not. On the coarse reference case (64 x 24, 32 steps per period) the part of the CFD's
+/// last cycle that no linear model can hold (its mean's shift and higher harmonics,
+/// `*_nonlinear_pct`) is the quadratic term's: in % of the peak-to-peak it grows in proportion
+/// to the amplitude, five times from 0.2 to 1 deg. At 2 deg it dominates the linear model's
+/// miss of Cm, and the static curve of the effective angle takes most of it out, pitching and
+/// plunging.
+#[test]
+fn the_static_curve_holds_the_nonlinear_part_of_a_large_forced_motion() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = |alpha1: &str| {
+        let out = dir.path().join(alpha1);
+        assert_success(&common::run(
+            "scenarios/paper_k0814_coarse.toml",
+            &out,
+            [
+                format!("motion.alpha1_deg={alpha1}"),
+                "output.plots=false".into(),
+            ],
+        ));
+        summary(&out)
+    };
+    let runs = [at("0.2"), at("1.0"), at("2.0")];
+    let get = |s: &serde_json::Value, key: &str| s[key].as_f64().unwrap_or_else(|| panic!("{key}"));
+    for motion in ["harmonic", "harmonic_plunge"] {
+        let key = format!("{motion}_cm_nonlinear_pct");
+        let part: Vec<f64> = runs.iter().map(|s| get(s, &key)).collect();
+        let linear = get(&runs[2], &format!("{motion}_cm_rms_pct"));
+        let curved = get(&runs[2], &format!("{motion}_static_curve_cm_rms_pct"));
+        let lift = [
+            get(&runs[2], &format!("{motion}_cl_rms_pct")),
+            get(&runs[2], &format!("{motion}_static_curve_cl_rms_pct")),
+        ];
+        eprintln!(
+            "{motion}: Cm nonlinear part {part:?} % at 0.2, 1, 2 deg; at 2 deg Cm linear \
+             {linear} %, with the static curve {curved} %; Cl {lift:?} %"
+        );
+        // Measured: pitch 0.15, 0.75, 1.93 %; plunge 0.21, 1.06, 2.72 %; at 2 deg Cm 2.07 and
+        // 0.69 % pitching, 2.93 and 0.81 % plunging.
+        let ratio = part[1] / part[0];
+        assert!((4.5..5.5).contains(&ratio), "{motion}: {part:?}");
+        assert!(
+            part[2] > 1.0 && linear >= part[2],
+            "{motion}: {linear} / {part:?}"
+        );
+        assert!(curved < 0.5 * linear, "{motion}: {curved} against {linear}");
+        assert!(lift[1] <= lift[0], "{motion}: Cl {lift:?}");
+    }
 }

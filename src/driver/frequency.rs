@@ -23,6 +23,7 @@ use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::summary::{SteadyDerivatives, SteadyRecord};
 use crate::rom::StaticPoint;
+use crate::rom::fit::{fit_static_remainders, static_remainder};
 use crate::scenario::{FarFieldLift, FrequencyResponseConfig, Scenario};
 use crate::sensitivity::frequency::C64;
 use crate::sensitivity::tangent::zero_tangents;
@@ -254,7 +255,13 @@ pub(super) fn run_frequency(
     let start = Instant::now();
     let time_domain = setup::time_domain_points(&config.time_domain)?;
     let disc = build_discretisation(scenario, grid);
-    let base = steady_base(scenario, disc, scenario.flow.alpha_deg, out_dir, options)?;
+    let base = steady_base(
+        scenario,
+        disc.clone(),
+        scenario.flow.alpha_deg,
+        out_dir,
+        options,
+    )?;
     let steady_seconds = start.elapsed().as_secs_f64();
     let coefficients = base.solver.current_coefficients();
 
@@ -302,7 +309,7 @@ pub(super) fn run_frequency(
             .derivatives(scenario.flow.mach)
     });
 
-    let static_curve = static_curve(scenario, grid, &config.static_alpha_deg, options)?;
+    let static_curve = static_curve(scenario, &disc, &config.static_alpha_deg, options)?;
 
     write_csv(&out_dir.join("frequency_response.csv"), &transfer, &points)?;
     if scenario.output.plots {
@@ -341,7 +348,7 @@ pub(super) fn run_frequency(
 /// stream with the steady settings of the run.
 fn static_curve(
     scenario: &Scenario,
-    grid: &Grid,
+    disc: &Discretisation,
     alphas: &[f64],
     options: &RunOptions,
 ) -> Result<Vec<StaticPoint>, DriverError> {
@@ -350,8 +357,7 @@ fn static_curve(
     for &alpha_deg in alphas {
         bar.set_message(format!("alpha = {alpha_deg} deg"));
         let kin = Kinematics::steady(scenario.flow.mach, alpha_deg.to_radians());
-        let disc = build_discretisation(scenario, grid);
-        let mut solver = SteadySolver::new(disc, kin, steady_settings(scenario));
+        let mut solver = SteadySolver::new(disc.clone(), kin, steady_settings(scenario));
         let convergence = solver
             .converge(|_| {})
             .map_err(|error| DriverError::Diverged {
@@ -568,14 +574,22 @@ fn plot(
 
 /// The linear model of a harmonic motion from the frequency-domain response at its own k:
 /// `C(t) = C0 + alpha1 Im(H e^{i w t})` for `alpha = alpha0 + alpha1 sin(w t)`, with `C0` the
-/// steady loads at `alpha0` and `H` the pitching or plunging transfer function.
+/// steady loads at `alpha0` and `H` the pitching or plunging transfer function; and the same
+/// with the static remainder of the steady points about `alpha0`
+/// ([`HarmonicModel::history_with_static_curve`]).
 pub struct HarmonicModel {
     /// Steady loads at the mean angle.
     pub steady: ForceCoefficients<f64>,
+    /// The steady derivatives of the loads to alpha at the mean angle, per radian.
+    pub steady_alpha: ForceCoefficients<f64>,
     /// The transfer functions at the motion's k.
     pub transfer: TransferFunctions,
     /// The derivatives at the motion's k, as a frequency-response run reports them.
     pub point: FrequencyPoint,
+    /// The steady flow at `alpha0 +- alpha1` and `alpha0 +- alpha1 / 2`.
+    pub static_curve: Vec<StaticPoint>,
+    /// The static remainders `[c2, c3]` of Cl, Cd, Cm fitted to `static_curve`.
+    pub static_remainder: [[f64; 2]; 3],
     /// Amplitude, radians.
     pub alpha1: f64,
     /// Angular frequency, solver units.
@@ -583,18 +597,47 @@ pub struct HarmonicModel {
 }
 
 impl HarmonicModel {
-    /// Cl and Cm of the model at times `t`, pitching (`q = alpha_dot`) or plunging (`q = 0`).
-    pub fn history(&self, pitching: bool, t: &[f64]) -> [Vec<f64>; 2] {
+    /// The linear parts `alpha1 Im(H e^{i w t})` of Cl and Cm at times `t`, pitching
+    /// (`q = alpha_dot`) or plunging (`q = 0`).
+    fn linear(&self, pitching: bool, t: &[f64]) -> [Vec<f64>; 2] {
         let h = if pitching {
             self.transfer.h_pitch
         } else {
             self.transfer.h_alpha
         };
-        [(self.steady.cl, h.cl), (self.steady.cm, h.cm)].map(|(c0, h)| {
+        [h.cl, h.cm].map(|h| {
             t.iter()
-                .map(|&t| c0 + TransferFunctions::harmonic(h, self.alpha1, self.omega, t))
+                .map(|&t| TransferFunctions::harmonic(h, self.alpha1, self.omega, t))
                 .collect()
         })
+    }
+
+    /// Cl and Cm of the linear model at times `t`, pitching or plunging.
+    pub fn history(&self, pitching: bool, t: &[f64]) -> [Vec<f64>; 2] {
+        let [cl, cm] = self.linear(pitching, t);
+        let shift = |c0: f64, v: Vec<f64>| v.into_iter().map(|x| c0 + x).collect();
+        [shift(self.steady.cl, cl), shift(self.steady.cm, cm)]
+    }
+
+    /// Cl and Cm of the linear model plus the static remainder `N(u_e)` of the effective
+    /// angle `u_e = L_Cl / Cl_alpha`, `L_Cl` the linear part of the lift, as the lag model
+    /// carries it (docs/rom.md, the static curve).
+    pub fn history_with_static_curve(&self, pitching: bool, t: &[f64]) -> [Vec<f64>; 2] {
+        let [cl, cm] = self.linear(pitching, t);
+        let with_remainder = |c0: f64, ci: usize, linear: &[f64]| {
+            linear
+                .iter()
+                .zip(&cl)
+                .map(|(x, lift)| {
+                    let u_e = lift / self.steady_alpha.cl;
+                    c0 + x + static_remainder(self.static_remainder[ci], u_e)
+                })
+                .collect()
+        };
+        [
+            with_remainder(self.steady.cl, 0, &cl),
+            with_remainder(self.steady.cm, 2, &cm),
+        ]
     }
 }
 
@@ -614,6 +657,24 @@ pub fn harmonic_model(
         FrequencyAnalysis::new(&base, FrequencySettings::default(), FarFieldLift::Current);
     let (transfer, krylov_iterations, relative_defect) =
         analysis.at(&base, law.k, TimeSymbol::Continuous);
+    let steady = base.solver.current_coefficients();
+    let static_curve = static_curve(
+        scenario,
+        disc,
+        &[-1.0, -0.5, 0.5, 1.0].map(|f| law.alpha0_deg + f * law.alpha1_deg),
+        options,
+    )?;
+    let points: Vec<(f64, [f64; 3])> = static_curve
+        .iter()
+        .map(|p| (p.alpha_deg, [p.cl, p.cd, p.cm]))
+        .collect();
+    let a = analysis.steady_alpha;
+    let static_remainder = fit_static_remainders(
+        law.alpha0_deg,
+        [steady.cl, steady.cd, steady.cm],
+        [a.cl, a.cd, a.cm],
+        &points,
+    );
     let point = FrequencyPoint {
         k: law.k,
         pitch: transfer.pitch(),
@@ -624,9 +685,12 @@ pub fn harmonic_model(
         seconds: t0.elapsed().as_secs_f64(),
     };
     Ok(HarmonicModel {
-        steady: base.solver.current_coefficients(),
+        steady,
+        steady_alpha: analysis.steady_alpha,
         transfer,
         point,
+        static_curve,
+        static_remainder,
         alpha1: law.alpha1_deg.to_radians(),
         omega: law.omega(scenario.flow.mach),
     })

@@ -96,9 +96,14 @@ impl RunSummary {
                         ("linear", "linear model of the cycle-mean derivatives"),
                         ("plunge", "plunge predicted from the pitching derivatives"),
                         ("harmonic", "frequency-domain model at the motion's k"),
+                        ("harmonic_static_curve", "the same with the static curve"),
                         (
                             "harmonic_plunge",
                             "plunge predicted in the frequency domain",
+                        ),
+                        (
+                            "harmonic_plunge_static_curve",
+                            "the same with the static curve",
                         ),
                     ] {
                         let get =
@@ -112,6 +117,14 @@ impl RunSummary {
                             line += &format!(
                                 "\n  {what}: Cl rms {a:.2} % max {b:.2} %, Cm rms {c:.2} % max \
                                  {e:.2} % of the CFD peak-to-peak"
+                            );
+                        }
+                        if let (Some(a), Some(c)) =
+                            (get("cl_nonlinear_pct"), get("cm_nonlinear_pct"))
+                        {
+                            line += &format!(
+                                "\n    beyond any linear model (the CFD's mean shift and higher \
+                                 harmonics): Cl {a:.2} %, Cm {c:.2} %"
                             );
                         }
                     }

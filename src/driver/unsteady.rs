@@ -488,9 +488,26 @@ pub(super) fn run_unsteady(
             keys.extend(verification::harmonic_agreement(
                 "harmonic", &loads, history, n,
             ));
+            keys.extend(verification::harmonic_agreement(
+                "harmonic_static_curve",
+                &loads,
+                &h.history_with_static_curve(pitching, &t),
+                n,
+            ));
+            keys.extend(verification::nonlinear_part(
+                "harmonic",
+                &loads,
+                [h.steady.cl, h.steady.cm],
+                h.omega,
+                n,
+            ));
             keys.insert(
                 "frequency_domain".to_owned(),
                 serde_json::to_value(&h.point).expect("a frequency point serialises"),
+            );
+            keys.insert(
+                "static_curve".to_owned(),
+                serde_json::to_value(&h.static_curve).expect("steady points serialise"),
             );
         }
         keys.extend(verification::reconstruct(
@@ -600,11 +617,24 @@ fn plunge_cross_check(
         harmonic_history.as_ref(),
         scenario.output.plots,
     )?;
-    if let Some(history) = &harmonic_history {
+    if let (Some(h), Some(history)) = (harmonic, &harmonic_history) {
         keys.extend(verification::harmonic_agreement(
             "harmonic_plunge",
             &loads,
             history,
+            steps_per_period,
+        ));
+        keys.extend(verification::harmonic_agreement(
+            "harmonic_plunge_static_curve",
+            &loads,
+            &h.history_with_static_curve(false, &t),
+            steps_per_period,
+        ));
+        keys.extend(verification::nonlinear_part(
+            "harmonic_plunge",
+            &loads,
+            [h.steady.cl, h.steady.cm],
+            h.omega,
             steps_per_period,
         ));
     }

@@ -247,6 +247,14 @@ fn models<'a>(
     m
 }
 
+/// The samples of the last complete cycle of `steps_per_period` steps in a history of `len`
+/// samples from `t = 0` (the first cycle's start left out, its end in).
+fn last_cycle(len: usize, steps_per_period: usize) -> std::ops::RangeInclusive<usize> {
+    let cycles = ((len - 1) / steps_per_period).max(1);
+    let last = (cycles - 1) * steps_per_period + 1..=cycles * steps_per_period;
+    *last.start()..=(*last.end()).min(len - 1)
+}
+
 /// The agreement of the frequency-domain model `model` (Cl, Cm at every step) with the CFD
 /// over the last complete cycle of `steps_per_period` steps: `{prefix}_cl_rms_pct`,
 /// `{prefix}_cl_max_pct`, the same for Cm.
@@ -256,13 +264,47 @@ pub fn harmonic_agreement(
     model: &[Vec<f64>; 2],
     steps_per_period: usize,
 ) -> Map<String, Value> {
-    let cycles = (loads.t.len() - 1) / steps_per_period;
-    let last = (cycles.max(1) - 1) * steps_per_period + 1..=cycles.max(1) * steps_per_period;
-    let last = *last.start()..=(*last.end()).min(loads.t.len() - 1);
+    let last = last_cycle(loads.t.len(), steps_per_period);
     let mut map = Map::new();
     for (c, cfd, m) in [("cl", loads.cl, &model[0]), ("cm", loads.cm, &model[1])] {
         let a = agreement(&cfd[last.clone()], &m[last.clone()]);
         put(&mut map, prefix, c, &a);
+    }
+    map
+}
+
+/// What no linear model about the steady state can hold of the CFD's last complete cycle:
+/// its departure from `C0 + ` its own first harmonic at `omega` (the mean's shift and the
+/// higher harmonics), the RMS in % of its peak-to-peak, `{prefix}_cl_nonlinear_pct` and the
+/// same for Cm; `steady` is `C0` of Cl and Cm. A linear model with the exact first harmonic
+/// misses by exactly this much.
+pub fn nonlinear_part(
+    prefix: &str,
+    loads: &Loads,
+    steady: [f64; 2],
+    omega: f64,
+    steps_per_period: usize,
+) -> Map<String, Value> {
+    let last = last_cycle(loads.t.len(), steps_per_period);
+    let t = &loads.t[last.clone()];
+    let n = t.len() as f64;
+    let mut map = Map::new();
+    for ((c, cfd), c0) in [("cl", loads.cl), ("cm", loads.cm)].into_iter().zip(steady) {
+        let y = &cfd[last.clone()];
+        // On samples spread evenly over one whole cycle the projection is the least-squares
+        // first harmonic.
+        let project = |f: fn(f64) -> f64| {
+            2.0 / n * y.iter().zip(t).map(|(y, t)| y * f(omega * t)).sum::<f64>()
+        };
+        let (a, b) = (project(f64::cos), project(f64::sin));
+        let linear: Vec<f64> = t
+            .iter()
+            .map(|t| c0 + a * (omega * t).cos() + b * (omega * t).sin())
+            .collect();
+        map.insert(
+            format!("{prefix}_{c}_nonlinear_pct"),
+            json!(agreement(y, &linear).rms_pct),
+        );
     }
     map
 }

@@ -526,6 +526,35 @@ pub fn fit_static_remainder(u: &[f64], remainder: &[f64]) -> [f64; 2] {
     [x[0] / scale.powi(2), x[1] / scale.powi(3)]
 }
 
+/// The static remainders `[c2, c3]` of Cl, Cd and Cm about the steady state `reference`
+/// (its coefficients) at `alpha_ref_deg` with the steady slopes `slopes` (the `a0` of alpha),
+/// fitted to the steady `points` `(alpha_deg, [cl, cd, cm])`
+/// ([`fit_static_remainder`]).
+pub fn fit_static_remainders(
+    alpha_ref_deg: f64,
+    reference: [f64; 3],
+    slopes: [f64; 3],
+    points: &[(f64, [f64; 3])],
+) -> [[f64; 2]; 3] {
+    let u: Vec<f64> = points
+        .iter()
+        .map(|(a, _)| (a - alpha_ref_deg).to_radians())
+        .collect();
+    std::array::from_fn(|ci| {
+        let remainder: Vec<f64> = points
+            .iter()
+            .zip(&u)
+            .map(|((_, values), u)| values[ci] - reference[ci] - slopes[ci] * u)
+            .collect();
+        fit_static_remainder(&u, &remainder)
+    })
+}
+
+/// `N(u) = c2 u^2 + c3 u^3` of the remainder `[c2, c3]`.
+pub fn static_remainder([c2, c3]: [f64; 2], u: f64) -> f64 {
+    u * u * (c2 + c3 * u)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -37,7 +37,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::ReferenceState;
-use super::fit::RationalFunction;
+use super::fit::{RationalFunction, static_remainder};
 use super::positive_speed;
 use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::kinematics::Kinematics;
@@ -258,8 +258,7 @@ impl LagRom {
             linear[0] / lift_slope
         };
         let value = |ci: usize, c_ref: f64| {
-            let [c2, c3] = self.model.static_remainder[ci];
-            c_ref + u_e * u_e * (c2 + c3 * u_e) + linear[ci]
+            c_ref + static_remainder(self.model.static_remainder[ci], u_e) + linear[ci]
         };
         let r = &self.model.reference.coefficients;
         ForceCoefficients {

@@ -63,7 +63,7 @@ use serde::ser::SerializeMap;
 use serde::{Deserialize, Serialize};
 
 use super::ReferenceState;
-use super::fit::{RationalFunction, fit_static_remainder};
+use super::fit::{RationalFunction, fit_static_remainders};
 use super::lag::{LagInput, LagModel};
 use crate::loads::ForceCoefficients;
 use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
@@ -718,24 +718,15 @@ impl ModelFile {
         let static_remainder = match &lag.static_curve {
             None => [[0.0; 2]; 3],
             Some(curve) => {
-                let alpha_ref = self.reference.alpha_deg;
-                let u: Vec<f64> = curve
+                let points: Vec<(f64, [f64; 3])> = curve
                     .alpha_deg
                     .iter()
-                    .map(|a| (a - alpha_ref).to_radians())
+                    .enumerate()
+                    .map(|(i, &a)| (a, [curve.cl[i], curve.cd[i], curve.cm[i]]))
                     .collect();
                 let r = &self.reference;
-                let c_ref = [r.cl, r.cd, r.cm];
-                std::array::from_fn(|ci| {
-                    let a0 = functions[ci][LagInput::Alpha.index()].a0;
-                    let remainder: Vec<f64> = curve
-                        .values(Coefficient::ALL[ci])
-                        .iter()
-                        .zip(&u)
-                        .map(|(value, u)| value - c_ref[ci] - a0 * u)
-                        .collect();
-                    fit_static_remainder(&u, &remainder)
-                })
+                let slopes = functions.each_ref().map(|f| f[LagInput::Alpha.index()].a0);
+                fit_static_remainders(r.alpha_deg, [r.cl, r.cd, r.cm], slopes, &points)
             }
         };
         Some(LagModel {
