@@ -304,14 +304,15 @@ fn lag_model_file(dir: &Path) -> String {
 }
 
 /// The free-to-pitch rig flying the lag model (the default kind of a file with a `[lag]`
-/// table): the response decays at the frequency and damping ratio of the eigenvalues of rigid
-/// body and lag state together, to the coupling's second order in the step, and differently
-/// from the same file's Taylor model (`rom_kind = "taylor"`), which ignores the lag. The root
-/// is fast against the pitch mode (its real eigenvalue decays within a few steps), so the fit
-/// of one damped mode to the history is not biased by it: with `b = 0.1` the identified
-/// damping ratio stayed 1 % off the eigenvalue at 128 and 256 steps per period alike, the
-/// real mode's transient being outside the fitted form. Asking a Taylor-only file for its lag
-/// model is bad input naming the key.
+/// table) on the ODE backend: rig and lag states are one ODE (src/rom/free_pitch_ode.rs), and
+/// the response decays at the frequency and damping ratio of the eigenvalues of rigid body and
+/// lag state together (an independent computation: a descriptor eigenproblem), whatever the
+/// output step, and differently from the same file's Taylor model (`rom_kind = "taylor"`),
+/// which ignores the lag. The root is fast against the pitch mode (its real eigenvalue decays
+/// within a few steps), so the fit of one damped mode to the history is not biased by it: with
+/// `b = 0.1` the identified damping ratio stayed 1 % off the eigenvalue at 128 and 256 steps
+/// per period alike, the real mode's transient being outside the fitted form. Asking a
+/// Taylor-only file for its lag model is bad input naming the key.
 #[test]
 fn rom_free_pitch_with_lag_states_decays_as_its_eigenvalues_predict() {
     let dir = tempfile::tempdir().unwrap();
@@ -328,6 +329,7 @@ fn rom_free_pitch_with_lag_states_decays_as_its_eigenvalues_predict() {
         ));
         let s = summary(&out);
         assert_eq!(s["rom_kind"], "lag", "{s}");
+        assert_eq!(s["integration"], "one ODE", "{s}");
         let [omega, zeta] = mode(&s, 0);
         let [omega_l, zeta_l] = mode(&s["linear_stability"], 0);
         println!(
@@ -337,11 +339,11 @@ fn rom_free_pitch_with_lag_states_decays_as_its_eigenvalues_predict() {
         differences.push(((omega / omega_l - 1.0).abs(), (zeta / zeta_l - 1.0).abs()));
     }
     println!("relative differences: {differences:?}");
-    assert!(
-        differences[1].0 < 1e-4 && differences[1].1 < 1e-3,
-        "{differences:?}"
-    );
-    assert!(differences[0].1 > 2.5 * differences[1].1, "{differences:?}");
+    // Measured: omega 3.0e-9 and 2.4e-9, zeta 3.0e-7 and 2.6e-7 (the coupled steps of
+    // earlier, second order in the step: zeta 1e-3 at 256 steps per period).
+    for (omega, zeta) in &differences {
+        assert!(*omega < 1e-8 && *zeta < 1e-6, "{differences:?}");
+    }
     let taylor = dir.path().join("taylor");
     assert_success(&run(
         "scenarios/free_pitch_rom.toml",

@@ -23,7 +23,9 @@ use super::{DriverError, RunOptions, csv_error, io_error, progress_bar, write_js
 use crate::aero_model::{AeroError, AeroLoads, AeroModel};
 use crate::cfd_model::CfdModel;
 use crate::dynamics::identification::{FittedMode, fit_damped_modes};
-use crate::dynamics::{Backend, CoupledStep, Coupling, CouplingSettings, Section, SectionState};
+use crate::dynamics::{
+    Backend, CoupledStep, Coupling, CouplingError, CouplingSettings, Section, SectionState,
+};
 use crate::flow::Discretisation;
 use crate::geometry::Grid;
 use crate::kinematics::Kinematics;
@@ -31,8 +33,8 @@ use crate::loads::ForceCoefficients;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::rom::{
-    FlutterSweep, LinearStability, MonitorSample, MonitorSummary, Monitored, Observed,
-    ReducedModel, Rom, RomMonitor,
+    FlutterSweep, FreePitchLagOde, LinearStability, MonitorSample, MonitorSummary, Monitored,
+    Observed, ReducedModel, Rom, RomMonitor,
 };
 use crate::scenario::{FreeResponse, PlantBackend, Scenario, TimeSpan};
 use crate::sensitivity::StabilityDerivatives;
@@ -89,6 +91,10 @@ pub struct FreeSummary {
     pub kind: String,
     /// Plant backend.
     pub backend: String,
+    /// How the section and the aerodynamics advanced together: `coupled steps` (the flow or
+    /// model stepped, the structure integrated under its loads) or `one ODE` (a lag model and
+    /// a free-to-pitch rig in one Dop853 system).
+    pub integration: String,
     /// Flight speed (Mach number).
     pub mach: f64,
     /// Time step, `c / a_inf`.
@@ -279,6 +285,48 @@ impl AeroModel for FreeAero {
             Self::Monitored(m) => m.undo_step(),
             Self::Observed(o) => o.undo_step(),
             Self::Rom(rom) => rom.undo_step(),
+        }
+    }
+}
+
+/// How the section and its aerodynamics advance: step by step through the coupling, or, for
+/// the lag model flown by a free-to-pitch rig on the ODE backend, as one ODE
+/// ([`FreePitchLagOde`]).
+enum Flight {
+    Coupled(Coupling<FreeAero>),
+    OneOde {
+        ode: Box<FreePitchLagOde>,
+        aero: FreeAero,
+    },
+}
+
+impl Flight {
+    fn step(&mut self, dt: f64) -> Result<CoupledStep, CouplingError> {
+        match self {
+            Self::Coupled(c) => c.step(dt),
+            Self::OneOde { ode, .. } => ode.step(dt),
+        }
+    }
+
+    fn aero(&self) -> &FreeAero {
+        match self {
+            Self::Coupled(c) => c.aero(),
+            Self::OneOde { aero, .. } => aero,
+        }
+    }
+
+    fn aero_mut(&mut self) -> &mut FreeAero {
+        match self {
+            Self::Coupled(c) => c.aero_mut(),
+            Self::OneOde { aero, .. } => aero,
+        }
+    }
+
+    /// `coupled steps` or `one ODE`, for `summary.json`.
+    fn integration(&self) -> &'static str {
+        match self {
+            Self::Coupled(_) => "coupled steps",
+            Self::OneOde { .. } => "one ODE",
         }
     }
 }
@@ -502,16 +550,29 @@ fn fly(
         PlantBackend::Ode => Backend::Ode,
         PlantBackend::Rapier => Backend::Rapier,
     };
-    let mut coupling = Coupling::new(
-        backend.plant(section, release.state),
-        aero,
-        v,
-        c0,
-        CouplingSettings {
-            sub_iterations: free.dynamics.sub_iterations,
-            tolerance: free.dynamics.sub_iteration_tolerance,
+    let mut coupling = match (&aero, backend, section.plunge) {
+        (FreeAero::Rom(ReducedModel::Lag(lag)), Backend::Ode, None) => Flight::OneOde {
+            ode: Box::new(
+                FreePitchLagOde::new(lag.model().clone(), section, release.state, v).map_err(
+                    |error| DriverError::DynamicsInput {
+                        origin: format!("scenario `{}` [dynamics]", scenario.case.name),
+                        message: error.to_string(),
+                    },
+                )?,
+            ),
+            aero,
         },
-    );
+        _ => Flight::Coupled(Coupling::new(
+            backend.plant(section, release.state),
+            aero,
+            v,
+            c0,
+            CouplingSettings {
+                sub_iterations: free.dynamics.sub_iterations,
+                tolerance: free.dynamics.sub_iteration_tolerance,
+            },
+        )),
+    };
     let swap_step = free
         .dynamics
         .swap_to_rom_after_periods
@@ -661,6 +722,7 @@ fn fly(
         start_clock,
         section.plunge.is_some(),
     );
+    summary.integration = coupling.integration().to_owned();
     summary.aero = match (flies_rom_from_start, swap_time) {
         (true, _) => "rom",
         (false, Some(_)) => "cfd, then rom",
@@ -772,6 +834,7 @@ fn summarise(
         }
         .to_owned(),
         backend: format!("{:?}", backend).to_lowercase(),
+        integration: String::new(),
         mach: v,
         dt,
         steps: last.step,

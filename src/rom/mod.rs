@@ -13,13 +13,15 @@
 //! ([`Rom::update`]), for example by the live derivatives of a coupled CFD run.
 //!
 //! Module map: [`fit`] (rational fit of a sampled transfer function), [`lag`] (the unsteady
-//! model with aerodynamic lag states), [`model_file`] (TOML files with provenance and
+//! model with aerodynamic lag states), [`free_pitch_ode`] (the lag model and a free-to-pitch
+//! rig as one ODE), [`model_file`] (TOML files with provenance and
 //! validity), [`build`] (a model file from a run's output folder), [`monitor`] (the live check
 //! against the CFD), [`stability`] (eigenvalues of a section flying with the model, flutter
 //! sweep).
 
 pub mod build;
 pub mod fit;
+pub mod free_pitch_ode;
 pub mod lag;
 pub mod model_file;
 pub mod monitor;
@@ -27,6 +29,7 @@ pub mod stability;
 
 pub use build::{BuildOptions, FREQUENCY_RESPONSE_CSV, FrequencyResponseSummary, StaticPoint};
 pub use fit::{FitReport, FitSettings, FrequencySample, RationalFunction};
+pub use free_pitch_ode::FreePitchLagOde;
 pub use lag::{LagInput, LagModel, LagRom, LagState};
 pub use model_file::{
     LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, StaticCurve,
