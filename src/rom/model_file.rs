@@ -897,7 +897,7 @@ impl fmt::Display for ModelFile {
                 write!(
                     f,
                     "\nstatic curve steady points beside the linear a0 u, u = alpha - alpha_ref; \
-                     remainder c2 u^2 + c3 u^3"
+                     remainder c2 u^2 + c3 u^3, in motion of the lift's effective angle"
                 )?;
                 write!(f, "\n  alpha_deg  ")?;
                 for a in &curve.alpha_deg {
