@@ -294,8 +294,11 @@ fn run_writes_all_outputs() {
     assert_eq!(surface.lines().count(), 33);
 }
 
-/// A diverging run (an impulsive start at CFL 1e5 in a Newton step) stops with exit status 1
-/// and a message naming the iteration and the cell; the history file stays readable.
+/// A diverging run stops with exit status 1 and a message naming the iteration and the cell;
+/// the history file stays readable. The case is a Newton step at CFL 1e300, which leaves no
+/// pseudo-time term: the positivity damping keeps density and pressure positive, but the
+/// state ends non-finite (at iteration 29). An impulsive start at CFL 1e5, which diverged at
+/// iteration 1 before the damping, now converges.
 #[test]
 fn diverging_run_names_the_iteration_and_the_cell() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -304,16 +307,16 @@ fn diverging_run_names_the_iteration_and_the_cell() {
         &out,
         &[
             "flow.mach=0.95",
-            "flow.alpha_deg=25",
-            "solver.cfl=1e5",
-            "solver.cfl_max=1e5",
+            "flow.alpha_deg=29",
+            "solver.cfl=1e300",
+            "solver.cfl_max=1e300",
         ],
     );
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(
-        stderr.contains("iteration 1") && stderr.contains("cell (i = "),
+        stderr.contains("diverged at iteration ") && stderr.contains("cell (i = "),
         "{stderr}"
     );
     assert!(out.join("history.csv").is_file());

@@ -236,3 +236,33 @@ fn a_stalled_steady_iteration_stops_and_says_why() {
     assert!(stalled.shortfall().contains("solver.krylov_dimension"));
     assert!(solve(2).converged());
 }
+
+/// The transonic AGARD case, M = 0.8 at 1.25 deg, on 128 x 40: a shock on each side. The
+/// undamped Newton step diverged there at iteration 24 with a negative pressure; with the
+/// positivity damping (docs/numerics.md section 3) the iteration cuts its CFL where the
+/// shock forms and then converges 10 orders. The lift is compared with the published grid
+/// sequence only loosely, as the reference's README says for this row: its fine-grid values
+/// are not in the asymptotic range, and this coarse grid smears the shocks (measured 0.3776
+/// for the unit chord, 0.3810 for the unscaled section: 6 % above its 256 x 256 value).
+#[test]
+fn the_transonic_case_converges_through_the_shock_formation() {
+    let s = scenario(&["flow.mach=0.8", "grid.ni=128", "grid.nj=40"]);
+    let grid = build_grid(&s).expect("grid");
+    let fs = Kinematics::steady(s.flow.mach, s.flow.alpha_deg.to_radians());
+    let mut solver = SteadySolver::new(build_discretisation(&s, &grid), fs, steady_settings(&s));
+    let mut cfl = Vec::new();
+    let convergence = solver
+        .converge(|report| cfl.push(report.cfl))
+        .expect("no divergence");
+    assert!(convergence.converged(), "{:?}", convergence.stop);
+    let cuts = cfl.windows(2).filter(|w| w[1] < w[0]).count();
+    assert!(cuts > 0, "the CFL was never cut: {cfl:?}");
+    // The unit-chord section's lift times its chord ratio is the unscaled section's.
+    let cl = convergence.last.coefficients.cl * 1.00893;
+    let published = 0.35907;
+    println!(
+        "Cl {cl:.5} (unscaled section), {cuts} CFL cuts in {} iterations",
+        cfl.len()
+    );
+    assert!((cl / published - 1.0).abs() < 0.1, "Cl {cl}");
+}

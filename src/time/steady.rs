@@ -37,6 +37,16 @@ use crate::kinematics::Kinematics;
 use crate::linalg::Gmres;
 use crate::loads::ForceCoefficients;
 
+/// Largest relative drop of density or pressure in any cell in one iteration; a larger one
+/// damps the whole increment ([`SteadySolver::iterate`]). Measured on NACA 0012 at M = 0.8,
+/// alpha = 1.25 deg (128 x 40, 150 x 50, 300 x 100) and M = 0.7, alpha = 2 deg (300 x 100),
+/// where the undamped Newton step diverges: all converge with 0.2, 0.35 and 0.5, the last in
+/// the fewest iterations or within three of them (docs/numerics.md).
+const MAX_DROP: f64 = 0.5;
+
+/// The CFL number a damped iteration cuts the CFL to at least.
+const MIN_CFL: f64 = 0.1;
+
 /// Settings of the steady iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SteadySettings {
@@ -458,7 +468,10 @@ impl SteadySolver {
         }
     }
 
-    /// Runs one LU-SGS iteration.
+    /// Runs one iteration (LU-SGS, or Newton-GMRES with Krylov vectors). An increment that
+    /// would drop a cell's density or pressure by more than `MAX_DROP` is scaled down to that,
+    /// and the next CFL number cut by the same factor (at least tenfold less, not below
+    /// `MIN_CFL`); an undamped one lets the CFL grow.
     pub fn iterate(&mut self) -> Result<IterationReport, SolverError> {
         self.iteration += 1;
         self.disc.reconstruction = if self.iteration <= self.settings.first_order_iterations {
@@ -498,8 +511,14 @@ impl SteadySolver {
             jacobian.assemble(&self.disc, &self.state, &self.kinematics, &self.time_term);
         }
         report.krylov_iterations = self.solve_increment();
-        self.update()?;
-        self.cfl = (self.cfl * self.settings.cfl_growth).min(self.settings.cfl_max);
+        let relaxation = self.update()?;
+        // A damped step means the CFL outran what the linearisation holds: cut it by the
+        // damping, else let it grow.
+        self.cfl = if relaxation < 1.0 {
+            (self.cfl * relaxation.max(0.1)).max(MIN_CFL)
+        } else {
+            (self.cfl * self.settings.cfl_growth).min(self.settings.cfl_max)
+        };
         Ok(report)
     }
 
@@ -678,19 +697,48 @@ impl SteadySolver {
         report.iterations
     }
 
-    fn update(&mut self) -> Result<(), SolverError> {
+    /// Adds the increment to the state, scaled by the largest factor in (0, 1] that keeps
+    /// every cell's density and pressure above `1 - MAX_DROP` of their values, and returns
+    /// the factor. Density is linear along the increment and pressure concave (the kinetic
+    /// energy `|m|^2 / (2 rho)` is convex), so the chord from the old value to the full step's
+    /// bounds the pressure from below. A non-finite increment, or a state that is not
+    /// physical after all, is a divergence.
+    fn update(&mut self) -> Result<f64, SolverError> {
         let gas = self.disc.gas;
+        let full_step =
+            |u: &[f64; 4], du: &[f64; 4]| -> [f64; 4] { std::array::from_fn(|c| u[c] + du[c]) };
+        if let Some(k) = self
+            .delta
+            .iter()
+            .position(|du| !du.iter().all(|x| x.is_finite()))
+        {
+            return Err(self.diverged(k, "non-finite state"));
+        }
+        let relaxation = self
+            .state
+            .par_iter()
+            .zip(self.delta.par_iter())
+            .map(|(u, du)| {
+                let (old, new) = (gas.primitive(u), gas.primitive(&full_step(u, du)));
+                [0, 3].iter().fold(1.0f64, |r, &q| {
+                    let floor = (1.0 - MAX_DROP) * old[q];
+                    if new[q] < floor {
+                        r.min(MAX_DROP * old[q] / (old[q] - new[q]))
+                    } else {
+                        r
+                    }
+                })
+            })
+            .reduce(|| 1.0, f64::min);
         let bad = self
             .state
             .par_iter_mut()
             .zip(self.delta.par_iter())
             .enumerate()
             .filter_map(|(k, (u, du))| {
-                let new: [f64; 4] = std::array::from_fn(|c| u[c] + du[c]);
+                let new: [f64; 4] = std::array::from_fn(|c| u[c] + relaxation * du[c]);
                 let w = gas.primitive(&new);
-                if !new.iter().all(|x| x.is_finite()) {
-                    Some((k, "non-finite state"))
-                } else if w[0] <= 0.0 {
+                if w[0] <= 0.0 {
                     Some((k, "negative density"))
                 } else if w[3] <= 0.0 {
                     Some((k, "negative pressure"))
@@ -702,7 +750,7 @@ impl SteadySolver {
             .min_by_key(|(k, _)| *k);
         match bad {
             Some((k, what)) => Err(self.diverged(k, what)),
-            None => Ok(()),
+            None => Ok(relaxation),
         }
     }
 }
