@@ -277,15 +277,11 @@ mod tests {
         m
     }
 
+    /// The rig of the stability tests, at rest at the model's reference angle.
     fn rig() -> Section {
         Section {
-            pivot: [0.25, 0.0],
-            inertia: 40.0,
-            pitch_stiffness: 0.169,
-            pitch_damping: 0.002,
             rest_angle: 0.087,
-            plunge: None,
-            stops: None,
+            ..crate::rom::stability::tests::rig(0.002)
         }
     }
 

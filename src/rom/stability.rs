@@ -517,7 +517,7 @@ pub fn flutter_sweep(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::dynamics::Plunge;
     use crate::loads::ForceCoefficients;
@@ -536,7 +536,8 @@ mod tests {
         )
     }
 
-    fn rig(damping: f64) -> Section {
+    /// A free-to-pitch rig with the pitch damping `damping`, at rest at 0 (test values).
+    pub(crate) fn rig(damping: f64) -> Section {
         Section {
             pivot: [0.25, 0.0],
             inertia: 40.0,
