@@ -11,6 +11,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::setup;
+use super::verification::HarmonicHistory;
 use super::{
     DriverError, RunOptions, build_discretisation, converge_steady, csv_error, io_error,
     progress_bar, steady_settings, write_json,
@@ -610,6 +611,14 @@ impl HarmonicModel {
                 .map(|&t| TransferFunctions::harmonic(h, self.alpha1, self.omega, t))
                 .collect()
         })
+    }
+
+    /// Both histories at times `t`, pitching or plunging.
+    pub fn histories(&self, pitching: bool, t: &[f64]) -> HarmonicHistory {
+        HarmonicHistory {
+            linear: self.history(pitching, t),
+            with_static_curve: self.history_with_static_curve(pitching, t),
+        }
     }
 
     /// Cl and Cm of the linear model at times `t`, pitching or plunging.

@@ -482,16 +482,19 @@ pub(super) fn run_unsteady(
             _ => None,
         };
         let pitching = matches!(unsteady.motion, MotionConfig::Pitch(_));
-        let harmonic_history = harmonic.as_ref().map(|h| h.history(pitching, &t));
+        let harmonic_history = harmonic.as_ref().map(|h| h.histories(pitching, &t));
         if let (Some(h), Some(history), Some(n)) = (&harmonic, &harmonic_history, steps_per_period)
         {
             keys.extend(verification::harmonic_agreement(
-                "harmonic", &loads, history, n,
+                "harmonic",
+                &loads,
+                &history.linear,
+                n,
             ));
             keys.extend(verification::harmonic_agreement(
                 "harmonic_static_curve",
                 &loads,
-                &h.history_with_static_curve(pitching, &t),
+                &history.with_static_curve,
                 n,
             ));
             keys.extend(verification::nonlinear_part(
@@ -606,7 +609,7 @@ fn plunge_cross_check(
         cl: &cl,
         cm: &cm,
     };
-    let harmonic_history = harmonic.map(|h| h.history(false, &t));
+    let harmonic_history = harmonic.map(|h| h.histories(false, &t));
     let mut keys = verification::plunge_cross_check(
         out_dir,
         maneuver.as_ref(),
@@ -621,13 +624,13 @@ fn plunge_cross_check(
         keys.extend(verification::harmonic_agreement(
             "harmonic_plunge",
             &loads,
-            history,
+            &history.linear,
             steps_per_period,
         ));
         keys.extend(verification::harmonic_agreement(
             "harmonic_plunge_static_curve",
             &loads,
-            &h.history_with_static_curve(false, &t),
+            &history.with_static_curve,
             steps_per_period,
         ));
         keys.extend(verification::nonlinear_part(

@@ -76,7 +76,7 @@ pub fn reconstruct(
     loads: &Loads,
     derivatives: &[DerivativeRow],
     steps_per_period: Option<usize>,
-    harmonic: Option<&[Vec<f64>; 2]>,
+    harmonic: Option<&HarmonicHistory>,
     plots: bool,
 ) -> Result<Map<String, Value>, OutputError> {
     let d: Vec<StabilityDerivatives> = derivatives.iter().map(|r| r.derivatives).collect();
@@ -135,7 +135,7 @@ pub fn plunge_cross_check(
     plunge: &Loads,
     pitching_derivatives: &[DerivativeRow],
     steps_per_period: usize,
-    harmonic: Option<&[Vec<f64>; 2]>,
+    harmonic: Option<&HarmonicHistory>,
     plots: bool,
 ) -> Result<Map<String, Value>, OutputError> {
     let cycles = (pitching_derivatives.len() - 1) / steps_per_period;
@@ -235,15 +235,31 @@ const REBUILT: &str = "rebuilt from the derivatives (Taylor)";
 /// The label of the frequency-domain model in the history charts.
 const HARMONIC: &str = "frequency-domain model at the motion's k";
 
+/// The label of the frequency-domain model with the static curve.
+const HARMONIC_STATIC_CURVE: &str = "the same with the static curve";
+
+/// The frequency-domain model's Cl and Cm at every step of a run
+/// ([`HarmonicModel`](super::frequency::HarmonicModel)).
+pub struct HarmonicHistory {
+    /// The linear model.
+    pub linear: [Vec<f64>; 2],
+    /// The linear model plus the static curve.
+    pub with_static_curve: [Vec<f64>; 2],
+}
+
 /// The models drawn beside the CFD history of coefficient `i` (0 Cl, 1 Cm): the Taylor
-/// reconstruction and, where given, the frequency-domain model.
+/// reconstruction and, where given, the frequency-domain model without and with the static
+/// curve.
 fn models<'a>(
     taylor: &'a Rebuilt,
-    harmonic: Option<&'a [Vec<f64>; 2]>,
+    harmonic: Option<&'a HarmonicHistory>,
     i: usize,
 ) -> Vec<(&'static str, &'a [f64])> {
     let mut m: Vec<(&'static str, &'a [f64])> = vec![(REBUILT, &taylor.value)];
-    m.extend(harmonic.map(|h| (HARMONIC, &h[i][..])));
+    if let Some(h) = harmonic {
+        m.push((HARMONIC, &h.linear[i]));
+        m.push((HARMONIC_STATIC_CURVE, &h.with_static_curve[i]));
+    }
     m
 }
 
@@ -316,7 +332,7 @@ fn plot(
     loads: &Loads,
     cl: &Rebuilt,
     cm: &Rebuilt,
-    harmonic: Option<&[Vec<f64>; 2]>,
+    harmonic: Option<&HarmonicHistory>,
 ) -> Result<(), OutputError> {
     let contributions = |name: &str, r: &Rebuilt| Chart {
         title: format!("Contributions to the change of {name}"),
