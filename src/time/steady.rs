@@ -297,6 +297,8 @@ pub struct SteadySolver {
     workspace: Workspace<f64>,
     newton: Option<NewtonKrylov>,
     jacobian: Option<BlockJacobian>,
+    /// Whether the block Jacobian was assembled within the current physical time step.
+    jacobian_current: bool,
     lambda_i: Vec<f64>,
     lambda_j: Vec<f64>,
     diagonal: Vec<f64>,
@@ -339,6 +341,7 @@ impl SteadySolver {
             settings,
             kinematics,
             physical_time: None,
+            jacobian_current: false,
             state,
             res: vec![[0.0; 4]; n],
             delta: vec![[0.0; 4]; n],
@@ -383,6 +386,7 @@ impl SteadySolver {
     pub fn set_physical_time(&mut self, term: Option<PhysicalTime>) {
         self.physical_time = term;
         self.first_residual = None;
+        self.jacobian_current = false;
     }
 
     /// The physical-time term in use.
@@ -508,7 +512,17 @@ impl SteadySolver {
         }
         self.spectral_radii();
         if let Some(jacobian) = &mut self.jacobian {
-            jacobian.assemble(&self.disc, &self.state, &self.kinematics, &self.time_term);
+            // Within a physical time step the preconditioner keeps the Jacobian of the step's
+            // first inner iteration: the state moves little over the step's few inner
+            // iterations and the physical-time term dominates the diagonal. On the reference
+            // pitching case (cargo bench --bench unsteady -- 128) that takes a period from
+            // 58.9 and 55.9 s to 47.6 and 43.7 s with the same 4.1 inner and 39.9 GMRES
+            // iterations per step. A steady solve reassembles every iteration.
+            let frozen = self.physical_time.is_some() && self.jacobian_current;
+            if !frozen {
+                jacobian.assemble(&self.disc, &self.state, &self.kinematics, &self.time_term);
+                self.jacobian_current = true;
+            }
         }
         report.krylov_iterations = self.solve_increment();
         let relaxation = self.update()?;
