@@ -339,8 +339,9 @@ fn rom_free_pitch_with_lag_states_decays_as_its_eigenvalues_predict() {
         differences.push(((omega / omega_l - 1.0).abs(), (zeta / zeta_l - 1.0).abs()));
     }
     println!("relative differences: {differences:?}");
-    // Measured: omega 3.0e-9 and 2.4e-9, zeta 3.0e-7 and 2.6e-7 (the coupled steps of
-    // earlier, second order in the step: zeta 1e-3 at 256 steps per period).
+    // Measured: omega 3.0e-9 and 2.4e-9, zeta 3.0e-7 and 2.6e-7, whatever the output step
+    // (the step-by-step coupling converges to the one ODE at second order: the unit test of
+    // src/rom/free_pitch_ode.rs).
     for (omega, zeta) in &differences {
         assert!(*omega < 1e-8 && *zeta < 1e-6, "{differences:?}");
     }
