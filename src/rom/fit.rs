@@ -555,6 +555,11 @@ pub fn static_remainder([c2, c3]: [f64; 2], u: f64) -> f64 {
     u * u * (c2 + c3 * u)
 }
 
+/// `dN/du = 2 c2 u + 3 c3 u^2` of the remainder `[c2, c3]`.
+pub fn static_remainder_slope([c2, c3]: [f64; 2], u: f64) -> f64 {
+    u * (2.0 * c2 + 3.0 * c3 * u)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

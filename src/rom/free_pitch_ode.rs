@@ -25,13 +25,13 @@
 
 use ode_solvers::{DVector, Dop853, OutputType, System};
 
-use super::fit::static_remainder;
-use super::lag::{LagInput, LagModel};
+use super::fit::static_remainder_slope;
+use super::lag::{LagInput, LagModel, inputs};
 use crate::aero_model::AeroError;
 use crate::dynamics::motion::{SectionMotion, section_loads};
 use crate::dynamics::{CoupledStep, CouplingError, PlantError, Section, SectionState};
+use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
-use crate::sensitivity::Parameter;
 
 /// Relative tolerance of each Dop853 integration.
 const RTOL: f64 = 1e-11;
@@ -55,6 +55,9 @@ struct Equations {
     model: LagModel,
     section: Section,
     v: f64,
+    /// The linear parts' rate to `theta_ddot` (they are linear in it): those of a unit
+    /// acceleration alone.
+    per_acceleration: [f64; 3],
 }
 
 /// The loads at one state, with the acceleration they give.
@@ -72,44 +75,29 @@ impl Equations {
     /// to `theta_ddot`.
     fn coefficients(&self, y: &[f64], theta_ddot: f64) -> (ForceCoefficients<f64>, f64) {
         let m = &self.model;
-        let b = self.b();
-        let alpha_ref = m.reference.parameters[Parameter::Alpha.index()];
-        let q_ref = m.reference.parameters[Parameter::Q.index()];
-        let inputs = [
-            [y[0] - alpha_ref, b * y[1], b * b * theta_ddot],
-            [b * y[1] - q_ref, b * b * theta_ddot, 0.0],
-        ];
+        let kin = Kinematics {
+            v: self.v,
+            v_dot: 0.0,
+            alpha: y[0],
+            alpha_dot: y[1],
+            alpha_ddot: theta_ddot,
+            q: y[1],
+            q_dot: theta_ddot,
+        };
         let mut next = 2;
-        let mut linear = [0.0; 3];
-        let mut per_acceleration = [0.0; 3];
-        for (ci, row) in m.functions.iter().enumerate() {
-            for u in LagInput::ALL {
-                let f = &row[u.index()];
-                let [x, dx, ddx] = inputs[u.index()];
-                let lags: f64 = y[next..next + f.poles.len()].iter().sum();
+        let lags = m.functions.each_ref().map(|row| {
+            row.each_ref().map(|f| {
+                let sum = y[next..next + f.poles.len()].iter().sum();
                 next += f.poles.len();
-                linear[ci] += f.a0 * x + f.a1 * dx + f.a2 * ddx + lags;
-            }
-            let (fa, fq) = (&row[0], &row[1]);
-            per_acceleration[ci] = b * b * (fa.a2 + fq.a1);
-        }
-        let lift_slope = m.functions[0][LagInput::Alpha.index()].a0;
-        let curved = m.static_remainder != [[0.0; 2]; 3];
-        let u_e = if curved { linear[0] / lift_slope } else { 0.0 };
-        let value = |ci: usize| static_remainder(m.static_remainder[ci], u_e) + linear[ci];
-        let r = &m.reference.coefficients;
-        let coefficients = ForceCoefficients {
-            cl: r.cl + value(0),
-            cd: r.cd + value(1),
-            cm: r.cm + value(2),
-        };
-        let [c2, c3] = m.static_remainder[2];
-        let slope = if curved {
-            u_e * (2.0 * c2 + 3.0 * c3 * u_e) * per_acceleration[0] / lift_slope
-        } else {
-            0.0
-        };
-        (coefficients, per_acceleration[2] + slope)
+                sum
+            })
+        });
+        let linear = m.linear_parts(&inputs(&kin, &m.reference), &lags);
+        let per_acceleration = &self.per_acceleration;
+        let slope = per_acceleration[2]
+            + static_remainder_slope(m.static_remainder[2], m.effective_angle(&linear))
+                * m.effective_angle(per_acceleration);
+        (m.coefficients_of(&linear), slope)
     }
 
     /// The acceleration at state `y` (module docs) and the loads with it.
@@ -182,8 +170,16 @@ impl FreePitchLagOde {
         let mut y = vec![0.0; 2 + model.state_count()];
         y[0] = state.theta;
         y[1] = state.theta_dot;
+        let b2 = 1.0 / (4.0 * v * v);
+        let per_acceleration =
+            model.linear_parts(&[[0.0, 0.0, b2], [0.0, b2, 0.0]], &[[0.0; 2]; 3]);
         Ok(Self {
-            equations: Equations { model, section, v },
+            equations: Equations {
+                model,
+                section,
+                v,
+                per_acceleration,
+            },
             y,
             t: 0.0,
         })

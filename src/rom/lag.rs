@@ -111,6 +111,42 @@ impl LagModel {
         d
     }
 
+    /// The linear parts `L_C = sum_u [a0 u + a1 u' + a2 u'' + sum_j x_j]` of Cl, Cd and Cm
+    /// at `inputs` ([`inputs`]) and the sums of the lag states `lags[c][u]`.
+    pub(crate) fn linear_parts(&self, inputs: &[[f64; 3]; 2], lags: &[[f64; 2]; 3]) -> [f64; 3] {
+        std::array::from_fn(|ci| {
+            LagInput::ALL.iter().fold(0.0, |sum, &u| {
+                let f = &self.functions[ci][u.index()];
+                let [x, dx, ddx] = inputs[u.index()];
+                sum + f.a0 * x + f.a1 * dx + f.a2 * ddx + lags[ci][u.index()]
+            })
+        })
+    }
+
+    /// The effective angle `u_e = L_Cl / Cl_alpha` of the linear parts `linear` (module
+    /// docs); 0 for a model without a static curve.
+    pub(crate) fn effective_angle(&self, linear: &[f64; 3]) -> f64 {
+        if self.static_remainder == [[0.0; 2]; 3] {
+            0.0
+        } else {
+            linear[0] / self.functions[0][LagInput::Alpha.index()].a0
+        }
+    }
+
+    /// `C = C_ref + N(u_e) + L_C` of the linear parts `linear`.
+    pub(crate) fn coefficients_of(&self, linear: &[f64; 3]) -> ForceCoefficients<f64> {
+        let u_e = self.effective_angle(linear);
+        let value = |ci: usize, c_ref: f64| {
+            c_ref + static_remainder(self.static_remainder[ci], u_e) + linear[ci]
+        };
+        let r = &self.reference.coefficients;
+        ForceCoefficients {
+            cl: value(0, r.cl),
+            cd: value(1, r.cd),
+            cm: value(2, r.cm),
+        }
+    }
+
     /// The number of lag states, all coefficients and inputs.
     pub fn state_count(&self) -> usize {
         self.functions.iter().flatten().map(|f| f.poles.len()).sum()
@@ -132,20 +168,26 @@ struct Inputs {
     q: [f64; 3],
 }
 
+/// The inputs `[u, u', u'']` of `alpha - alpha_ref` and of `q^` (in the order of
+/// [`LagInput::ALL`]) at the kinematics `kin`, about `reference`.
+pub(crate) fn inputs(kin: &Kinematics, reference: &ReferenceState) -> [[f64; 3]; 2] {
+    let b = 1.0 / (2.0 * kin.v);
+    let alpha_ref = reference.parameters[Parameter::Alpha.index()];
+    let q_ref = reference.parameters[Parameter::Q.index()];
+    [
+        [
+            kin.alpha - alpha_ref,
+            kin.alpha_dot * b,
+            kin.alpha_ddot * b * b,
+        ],
+        [kin.q * b - q_ref, kin.q_dot * b * b, 0.0],
+    ]
+}
+
 impl Inputs {
     fn of(kin: &Kinematics, reference: &ReferenceState) -> Self {
-        let b = 1.0 / (2.0 * kin.v);
-        let alpha_ref = reference.parameters[Parameter::Alpha.index()];
-        let q_ref = reference.parameters[Parameter::Q.index()];
-        Self {
-            v: kin.v,
-            alpha: [
-                kin.alpha - alpha_ref,
-                kin.alpha_dot * b,
-                kin.alpha_ddot * b * b,
-            ],
-            q: [kin.q * b - q_ref, kin.q_dot * b * b, 0.0],
-        }
+        let [alpha, q] = inputs(kin, reference);
+        Self { v: kin.v, alpha, q }
     }
 
     fn of_input(&self, u: LagInput) -> [f64; 3] {
@@ -243,29 +285,13 @@ impl LagRom {
     /// remainder of the angle `u_e = L_Cl / Cl_alpha` (module docs).
     pub fn coefficients(&self) -> ForceCoefficients<f64> {
         let inputs = &self.state.inputs;
-        let linear: [f64; 3] = std::array::from_fn(|ci| {
-            LagInput::ALL.iter().fold(0.0, |sum, &u| {
-                let f = &self.model.functions[ci][u.index()];
-                let [x, dx, ddx] = inputs.of_input(u);
-                let lags: f64 = self.state.states[ci][u.index()].iter().sum();
-                sum + f.a0 * x + f.a1 * dx + f.a2 * ddx + lags
-            })
-        });
-        let lift_slope = self.model.functions[0][LagInput::Alpha.index()].a0;
-        let u_e = if self.model.static_remainder == [[0.0; 2]; 3] {
-            0.0
-        } else {
-            linear[0] / lift_slope
-        };
-        let value = |ci: usize, c_ref: f64| {
-            c_ref + static_remainder(self.model.static_remainder[ci], u_e) + linear[ci]
-        };
-        let r = &self.model.reference.coefficients;
-        ForceCoefficients {
-            cl: value(0, r.cl),
-            cd: value(1, r.cd),
-            cm: value(2, r.cm),
-        }
+        let lags = self
+            .state
+            .states
+            .each_ref()
+            .map(|row| row.each_ref().map(|x| x.iter().sum()));
+        let linear = self.model.linear_parts(&[inputs.alpha, inputs.q], &lags);
+        self.model.coefficients_of(&linear)
     }
 
     /// Advances the states by `dt` to the instant of the kinematics `kin` (module docs).
