@@ -5,7 +5,7 @@
 use std::path::Path;
 
 mod common;
-use common::{aerosens, assert_bad_input};
+use common::{COARSE_GRID, aerosens, assert_bad_input, assert_success, run, summary};
 
 fn build_fixture(dir: &Path) -> String {
     let run = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rom_steady_run");
@@ -263,6 +263,65 @@ fn lag_model_of_the_reference_frequency_response_is_well_conditioned() {
                 "{c}.{u}: {residues} against {size}"
             );
             assert!(error < 1.5e-2, "{c}.{u}: fit error {error}");
+        }
+    }
+}
+
+/// The summary a run writes is the one `model build` reads: the model built from a coarse
+/// steady run with sensitivities, and from a coarse forced-pitching run, holds the run's
+/// loads and derivatives exactly (steady values, and cycle means).
+#[test]
+fn a_model_built_from_a_run_holds_its_summary_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = dir.path().join("steady");
+    let mut overrides = COARSE_GRID.to_vec();
+    overrides.push("sensitivities.enabled=true");
+    assert_success(&run("scenarios/naca0012_steady.toml", &steady, &overrides));
+    let pitch = dir.path().join("pitch");
+    let mut overrides = COARSE_GRID.to_vec();
+    overrides.extend([
+        "time.steps_per_period=16",
+        "time.periods=1",
+        "sensitivities.plunge_cross_check=false",
+    ]);
+    assert_success(&run("scenarios/paper_k0814.toml", &pitch, &overrides));
+    // A steady scenario has no pivot; the pitching one names its own.
+    for (run_dir, suffix, conditions) in [
+        (&steady, "", &["--pivot", "0.25,0"][..]),
+        (
+            &pitch,
+            "_mean",
+            &["--scenario", "scenarios/paper_k0814.toml"],
+        ),
+    ] {
+        let model = dir.path().join(format!("model{suffix}.toml"));
+        let mut args = vec![
+            "model",
+            "build",
+            run_dir.to_str().unwrap(),
+            "--out",
+            model.to_str().unwrap(),
+        ];
+        args.extend(conditions);
+        let built = aerosens(&args);
+        assert_success(&built);
+        let s = summary(run_dir);
+        let m: toml::Table = std::fs::read_to_string(&model).unwrap().parse().unwrap();
+        for key in ["cl_alpha", "cl_alphadot", "cd_q", "cm_alphaddot", "cm_qdot"] {
+            assert_eq!(
+                m["derivatives"][key].as_float(),
+                s[format!("{key}{suffix}")].as_f64(),
+                "{key} of {}",
+                run_dir.display()
+            );
+        }
+        for key in ["cl", "cd", "cm"] {
+            assert_eq!(
+                m["reference"][key].as_float(),
+                s[format!("{key}{suffix}")].as_f64(),
+                "{key} of {}",
+                run_dir.display()
+            );
         }
     }
 }

@@ -8,6 +8,7 @@ use serde_json::{Map, Value, json};
 use super::{csv_error, io_error};
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::output::summary::{CycleMeans, DerivativeRecord};
 use crate::sensitivity::tangent::TangentFields;
 use crate::sensitivity::{
     Coefficient, Parameter, StabilityDerivatives, TangentReport, thin_airfoil_guide,
@@ -223,15 +224,6 @@ pub fn write_steady(
     w.flush().map_err(|e| io_error(path, e))
 }
 
-/// The flat summary keys of a steady run: `cl_alpha`, ..., `cm_qdot`.
-pub fn steady_keys(derivatives: &StabilityDerivatives) -> Map<String, Value> {
-    derivatives
-        .named()
-        .into_iter()
-        .map(|(k, v)| (k, json!(v)))
-        .collect()
-}
-
 /// The rows of complete cycle `c` of period `period` (`c T < t <= (c + 1) T`).
 fn cycle(rows: &[DerivativeRow], period: f64, c: usize) -> Vec<&DerivativeRow> {
     let (t0, t1) = (c as f64 * period, (c + 1) as f64 * period);
@@ -290,12 +282,13 @@ pub fn unsteady_keys(rows: &[DerivativeRow], period: Option<f64>) -> Map<String,
     let mean = |rows: &[&DerivativeRow], c, g| {
         rows.iter().map(|r| r.derivatives.get(c, g)).sum::<f64>() / rows.len() as f64
     };
+    let mut means = StabilityDerivatives::default();
     for c in Coefficient::ALL {
         for g in Parameter::ALL {
             let name = format!("{}_{}", c.name(), g.suffix());
             let values = last.iter().map(|r| r.derivatives.get(c, g));
             let m = mean(&last, c, g);
-            map.insert(format!("{name}_mean"), json!(m));
+            means.set(c, g, m);
             map.insert(
                 format!("{name}_min"),
                 json!(values.clone().fold(f64::INFINITY, f64::min)),
@@ -314,6 +307,11 @@ pub fn unsteady_keys(rows: &[DerivativeRow], period: Option<f64>) -> Map<String,
                 json!(change.map(|d| 100.0 * d / m.abs())),
             );
         }
+    }
+    if let Ok(Value::Object(keys)) =
+        serde_json::to_value(DerivativeRecord::<CycleMeans>::new(means))
+    {
+        map.extend(keys);
     }
     map
 }

@@ -27,11 +27,11 @@ use crate::loads::ForceCoefficients;
 use crate::maneuver::ManeuverError;
 use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
-use crate::output::summary::SteadyRecord;
+use crate::output::summary::{DerivativeRecord, SteadyRecord, SteadyValues};
 use crate::output::vtk::write_structured_grid;
 use crate::scenario::Scenario;
-use crate::sensitivity::TangentSolver;
 use crate::sensitivity::tangent::zero_tangents;
+use crate::sensitivity::{Coefficient, Parameter, TangentSolver};
 use crate::time::{ConvergeError, Convergence, IterationReport, SolverError, SteadySolver, Stop};
 pub use free::FreeSummary;
 pub use frequency::FrequencySummary;
@@ -139,12 +139,15 @@ impl RunSummary {
 
 /// The steady derivatives for the terminal, when computed.
 fn steady_derivative_line(s: &SteadySummary) -> String {
-    let get = |k: &str| s.derivatives.get(k).copied();
-    match (get("cl_alpha"), get("cm_alpha"), get("cl_q"), get("cm_q")) {
-        (Some(cla), Some(cma), Some(clq), Some(cmq)) => format!(
-            "\n  Cl_alpha = {cla:.4}  Cm_alpha = {cma:.4}  Cl_q = {clq:.4}  Cm_q = {cmq:.4} \
+    match s.derivatives.map(|r| r.derivatives) {
+        Some(d) => format!(
+            "\n  Cl_alpha = {:.4}  Cm_alpha = {:.4}  Cl_q = {:.4}  Cm_q = {:.4} \
              (per rad, per q c/(2V); all fifteen in derivatives.csv); tangent defect {:.1e} \
              of the forcing in {} GMRES iterations, {:.1} s",
+            d.get(Coefficient::Cl, Parameter::Alpha),
+            d.get(Coefficient::Cm, Parameter::Alpha),
+            d.get(Coefficient::Cl, Parameter::Q),
+            d.get(Coefficient::Cm, Parameter::Q),
             s.tangent_relative_defect.unwrap_or(f64::NAN),
             s.tangent_krylov_iterations.unwrap_or(0),
             s.tangent_seconds.unwrap_or(0.0),
@@ -187,8 +190,8 @@ pub struct SteadySummary {
     pub tangent_relative_defect: Option<f64>,
     /// With sensitivities on: the steady stability derivatives, non-dimensional, as flat keys
     /// `cl_alpha`, `cl_alphadot`, ..., `cm_qdot`.
-    #[serde(flatten)]
-    pub derivatives: std::collections::BTreeMap<String, f64>,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub derivatives: Option<DerivativeRecord<SteadyValues>>,
 }
 
 /// What can stop a run.
@@ -615,7 +618,7 @@ fn run_steady(
         tangent_seconds: tangents.as_ref().map(|(_, s)| *s),
         tangent_krylov_iterations: tangents.as_ref().map(|(r, _)| r.krylov_iterations),
         tangent_relative_defect: tangents.as_ref().map(|(r, _)| r.relative_defect),
-        derivatives: derivatives.map_or_else(Default::default, |d| d.named().into_iter().collect()),
+        derivatives: derivatives.map(DerivativeRecord::new),
     };
     if let Some(d) = &derivatives {
         derivatives::write_steady(&out_dir.join("derivatives.csv"), d, scenario.flow.mach)?;

@@ -20,9 +20,11 @@ use super::fit::{FitSettings, FrequencySample, fit_transfer_function};
 use super::lag::{LagInput, LagModel};
 use super::model_file::{
     LagCoefficient, LagFunction, LagSection, ModelError, ModelFile, Provenance, Reference,
-    StaticCurve, Validity, derivative_keys, set_derivative,
+    StaticCurve, Validity,
 };
-use crate::output::summary::{SteadyDerivatives, SteadyRecord};
+use crate::output::summary::{
+    CycleMeans, DerivativeRecord, SteadyDerivatives, SteadyRecord, SteadyValues,
+};
 use crate::sensitivity::{Coefficient, StabilityDerivatives};
 
 /// The table of a frequency-response run, one row per reduced frequency.
@@ -46,14 +48,16 @@ impl ModelFile {
 
     /// Builds a model from a run's `summary.json` at `path`, in either form the driver writes:
     ///
-    /// - a steady run: `case, mach, alpha_deg, ni, nj, cl, cd, cm` and the fifteen derivatives
+    /// - a steady run ([`SteadyRun`]): its [`SteadyRecord`] and the fifteen derivatives
     ///   `cl_alpha, ..., cm_qdot`;
-    /// - an unsteady run: `case, mach, motion`, the cycle means `cl_mean, cd_mean, cm_mean` and
-    ///   `cl_alpha_mean, ..., cm_qdot_mean` (recognised by `cl_alpha_mean`).
+    /// - an unsteady run ([`UnsteadyRun`], recognised by `cl_alpha_mean`): `case, mach,
+    ///   motion`, the cycle means `cl_mean, cd_mean, cm_mean` and `cl_alpha_mean, ...,
+    ///   cm_qdot_mean`.
     ///
     /// What the summary lacks (the pivot; for an unsteady run the reference angle of attack
-    /// and the grid) comes from `options`; the summary's own values take precedence. The
-    /// reference rates are 0. Provenance is filled with this build's version, commit and date.
+    /// and the grid) comes from `options`; a steady run's own angle and grid take precedence.
+    /// The reference rates are 0. Provenance is filled with this build's version, commit and
+    /// date.
     pub fn from_summary_json(
         path: impl AsRef<Path>,
         options: &BuildOptions,
@@ -64,17 +68,77 @@ impl ModelFile {
             origin: origin.clone(),
             source,
         })?;
-        let summary: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
-            .map_err(|error| ModelError::Syntax {
+        let summary: serde_json::Value =
+            serde_json::from_str(&text).map_err(|error| ModelError::Syntax {
                 origin: origin.clone(),
                 location: format!(":{}:{}", error.line(), error.column()),
                 message: error.to_string(),
             })?;
-        Summary {
-            origin: &origin,
-            map: &summary,
+        let invalid = |error: serde_json::Error| ModelError::Syntax {
+            origin: origin.clone(),
+            location: String::new(),
+            message: error.to_string(),
+        };
+        let missing = |key: &str| ModelError::MissingKey {
+            origin: origin.clone(),
+            key: key.to_owned(),
+            hint: ": give it, or the run's scenario".to_owned(),
+        };
+        let pivot = options.pivot.ok_or_else(|| missing("pivot"))?;
+        let model = if summary.get("cl_alpha_mean").is_some() {
+            let run: UnsteadyRun = serde_json::from_value(summary).map_err(invalid)?;
+            let alpha_deg = options.alpha_ref_deg.ok_or_else(|| missing("alpha_deg"))?;
+            let [ni, nj] = options.grid.ok_or_else(|| missing("ni"))?;
+            Self::taylor(
+                Provenance::of_build(
+                    run.case,
+                    [ni, nj],
+                    format!("cycle means of an unsteady run ({})", run.motion),
+                ),
+                Validity {
+                    mach: run.mach,
+                    alpha_deg_range: options.alpha_range_deg.unwrap_or([alpha_deg, alpha_deg]),
+                    reduced_frequency_range: options.reduced_frequency_range,
+                    pivot,
+                },
+                Reference::at_rest(alpha_deg, [run.cl_mean, run.cd_mean, run.cm_mean]),
+                run.derivatives.derivatives,
+            )
+        } else {
+            let run: SteadyRun = serde_json::from_value(summary).map_err(invalid)?;
+            let s = run.steady;
+            Self::taylor(
+                Provenance::of_build(s.case, [s.ni, s.nj], "steady run".to_owned()),
+                Validity {
+                    mach: s.mach,
+                    alpha_deg_range: options
+                        .alpha_range_deg
+                        .unwrap_or([s.alpha_deg, s.alpha_deg]),
+                    reduced_frequency_range: options.reduced_frequency_range,
+                    pivot,
+                },
+                Reference::at_rest(s.alpha_deg, [s.cl, s.cd, s.cm]),
+                run.derivatives.derivatives,
+            )
+        };
+        model.validate(&origin)?;
+        Ok(model)
+    }
+
+    /// A model of the Taylor derivatives alone.
+    fn taylor(
+        provenance: Provenance,
+        validity: Validity,
+        reference: Reference,
+        derivatives: StabilityDerivatives,
+    ) -> Self {
+        Self {
+            provenance,
+            validity,
+            reference,
+            derivatives,
+            lag: None,
         }
-        .model(options)
     }
 }
 
@@ -93,132 +157,65 @@ pub struct BuildOptions {
     pub reduced_frequency_range: Option<[f64; 2]>,
 }
 
-/// A run's `summary.json`, read key by key.
-struct Summary<'a> {
-    origin: &'a str,
-    map: &'a serde_json::Map<String, serde_json::Value>,
+/// What a model takes from a steady run's `summary.json`.
+#[derive(Debug, Deserialize)]
+pub struct SteadyRun {
+    /// Case, conditions, grid and loads.
+    #[serde(flatten)]
+    pub steady: SteadyRecord,
+    /// The steady derivatives.
+    #[serde(flatten)]
+    pub derivatives: DerivativeRecord<SteadyValues>,
 }
 
-impl Summary<'_> {
-    fn missing(&self, key: &str, hint: &str) -> ModelError {
-        ModelError::MissingKey {
-            origin: self.origin.to_owned(),
-            key: key.to_owned(),
-            hint: hint.to_owned(),
+/// What a model takes from an unsteady run's `summary.json`.
+#[derive(Debug, Deserialize)]
+pub struct UnsteadyRun {
+    /// Scenario name.
+    pub case: String,
+    /// Free-stream Mach number.
+    pub mach: f64,
+    /// The motion, in words.
+    pub motion: String,
+    /// Lift coefficient, mean of the last cycle.
+    pub cl_mean: f64,
+    /// Drag coefficient, mean of the last cycle.
+    pub cd_mean: f64,
+    /// Pitching-moment coefficient, mean of the last cycle.
+    pub cm_mean: f64,
+    /// The derivatives' last-cycle means.
+    #[serde(flatten)]
+    pub derivatives: DerivativeRecord<CycleMeans>,
+}
+
+impl Provenance {
+    /// The provenance of a model this build makes now from a run of `scenario` on `grid`.
+    fn of_build(scenario: String, grid: [usize; 2], source: String) -> Self {
+        Self {
+            scenario,
+            ni: grid[0],
+            nj: grid[1],
+            code_version: env!("CARGO_PKG_VERSION").to_owned(),
+            git_commit: git_commit(),
+            created_utc: humantime::format_rfc3339_seconds(SystemTime::now()).to_string(),
+            source,
         }
     }
+}
 
-    fn number(&self, key: &str) -> Result<Option<f64>, ModelError> {
-        match self.map.get(key) {
-            None => Ok(None),
-            Some(value) => match value.as_f64() {
-                Some(x) if x.is_finite() => Ok(Some(x)),
-                _ => Err(ModelError::InvalidValue {
-                    origin: self.origin.to_owned(),
-                    key: key.to_owned(),
-                    value: value.to_string(),
-                    allowed: "must be a finite number (JSON writes NaN and infinity as null)"
-                        .to_owned(),
-                }),
-            },
+impl Reference {
+    /// The state at rest at `alpha_deg` with loads `[cl, cd, cm]`.
+    fn at_rest(alpha_deg: f64, [cl, cd, cm]: [f64; 3]) -> Self {
+        Self {
+            alpha_deg,
+            alphadot_hat: 0.0,
+            alphaddot_hat: 0.0,
+            q_hat: 0.0,
+            qdot_hat: 0.0,
+            cl,
+            cd,
+            cm,
         }
-    }
-
-    fn required(&self, key: &str, hint: &str) -> Result<f64, ModelError> {
-        self.number(key)?.ok_or_else(|| self.missing(key, hint))
-    }
-
-    fn count(&self, key: &str) -> Option<usize> {
-        self.map
-            .get(key)
-            .and_then(serde_json::Value::as_u64)
-            .and_then(|n| usize::try_from(n).ok())
-    }
-
-    fn text(&self, key: &str) -> Option<&str> {
-        self.map.get(key).and_then(serde_json::Value::as_str)
-    }
-
-    fn model(&self, options: &BuildOptions) -> Result<ModelFile, ModelError> {
-        let unsteady = self.map.contains_key("cl_alpha_mean");
-        let (suffix, form) = if unsteady {
-            ("_mean", " (an unsteady run's cycle mean)")
-        } else {
-            ("", " (a steady run's value)")
-        };
-        let mut derivatives = StabilityDerivatives::default();
-        for (index, key) in derivative_keys().iter().enumerate() {
-            let value = self.required(&format!("{key}{suffix}"), form)?;
-            set_derivative(&mut derivatives, index, value);
-        }
-        let coefficient = |name: &str| self.required(&format!("{name}{suffix}"), form);
-        let (cl, cd, cm) = (coefficient("cl")?, coefficient("cd")?, coefficient("cm")?);
-        let scenario_hint = ": give it, or the run's scenario";
-        let alpha_deg = match self.number("alpha_deg")?.or(options.alpha_ref_deg) {
-            Some(a) => a,
-            None => return Err(self.missing("alpha_deg", scenario_hint)),
-        };
-        let grid = match (self.count("ni"), self.count("nj")) {
-            (Some(ni), Some(nj)) => [ni, nj],
-            _ => options
-                .grid
-                .ok_or_else(|| self.missing("ni", scenario_hint))?,
-        };
-        let pivot = match self.map.get("pivot") {
-            Some(value) => serde_json::from_value::<[f64; 2]>(value.clone()).map_err(|_| {
-                ModelError::InvalidValue {
-                    origin: self.origin.to_owned(),
-                    key: "pivot".to_owned(),
-                    value: value.to_string(),
-                    allowed: "must be [x, y] in chords".to_owned(),
-                }
-            })?,
-            None => options
-                .pivot
-                .ok_or_else(|| self.missing("pivot", scenario_hint))?,
-        };
-        let source = if unsteady {
-            format!(
-                "cycle means of an unsteady run ({})",
-                self.text("motion").unwrap_or("motion not recorded")
-            )
-        } else {
-            "steady run".to_owned()
-        };
-        let model = ModelFile {
-            provenance: Provenance {
-                scenario: self
-                    .text("case")
-                    .ok_or_else(|| self.missing("case", ""))?
-                    .to_owned(),
-                ni: grid[0],
-                nj: grid[1],
-                code_version: env!("CARGO_PKG_VERSION").to_owned(),
-                git_commit: git_commit(),
-                created_utc: humantime::format_rfc3339_seconds(SystemTime::now()).to_string(),
-                source,
-            },
-            validity: Validity {
-                mach: self.required("mach", "")?,
-                alpha_deg_range: options.alpha_range_deg.unwrap_or([alpha_deg, alpha_deg]),
-                reduced_frequency_range: options.reduced_frequency_range,
-                pivot,
-            },
-            reference: Reference {
-                alpha_deg,
-                alphadot_hat: 0.0,
-                alphaddot_hat: 0.0,
-                q_hat: 0.0,
-                qdot_hat: 0.0,
-                cl,
-                cd,
-                cm,
-            },
-            derivatives,
-            lag: None,
-        };
-        model.validate(self.origin)?;
-        Ok(model)
     }
 }
 
@@ -499,28 +496,18 @@ impl ModelFile {
                 key: "pivot".to_owned(),
                 hint: ": give it, or the run's scenario".to_owned(),
             })?;
-        let reference = Reference {
+        let reference = Reference::at_rest(
             alpha_deg,
-            alphadot_hat: 0.0,
-            alphaddot_hat: 0.0,
-            q_hat: 0.0,
-            qdot_hat: 0.0,
-            cl: summary.steady.cl,
-            cd: summary.steady.cd,
-            cm: summary.steady.cm,
-        };
+            [summary.steady.cl, summary.steady.cd, summary.steady.cm],
+        );
         let mut model = ModelFile {
-            provenance: Provenance {
-                scenario: summary.steady.case.clone(),
-                ni: summary.steady.ni,
-                nj: summary.steady.nj,
-                code_version: env!("CARGO_PKG_VERSION").to_owned(),
-                git_commit: git_commit(),
-                created_utc: humantime::format_rfc3339_seconds(SystemTime::now()).to_string(),
-                source: "frequency-response run: lag model, and the Taylor derivatives of its \
-                         low-frequency series"
+            provenance: Provenance::of_build(
+                summary.steady.case.clone(),
+                [summary.steady.ni, summary.steady.nj],
+                "frequency-response run: lag model, and the Taylor derivatives of its \
+                 low-frequency series"
                     .to_owned(),
-            },
+            ),
             validity: Validity {
                 mach: summary.steady.mach,
                 alpha_deg_range: options.alpha_range_deg.unwrap_or_else(|| {
@@ -574,6 +561,7 @@ fn static_curve(
 
 #[cfg(test)]
 pub(crate) mod tests {
+    use super::super::model_file::derivative_keys;
     use super::*;
 
     fn write_json(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {

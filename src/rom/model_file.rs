@@ -359,12 +359,11 @@ pub(super) fn derivative_keys() -> Vec<String> {
 }
 
 pub(super) fn set_derivative(d: &mut StabilityDerivatives, index: usize, value: f64) {
-    let (c, g) = (index / 5, index % 5);
-    match Coefficient::ALL[c] {
-        Coefficient::Cl => d.cl[g] = value,
-        Coefficient::Cd => d.cd[g] = value,
-        Coefficient::Cm => d.cm[g] = value,
-    }
+    d.set(
+        Coefficient::ALL[index / 5],
+        Parameter::ALL[index % 5],
+        value,
+    );
 }
 
 /// Every function of a `[lag]` table with its dotted key, `lag.cl.alpha` to `lag.cm.q`.

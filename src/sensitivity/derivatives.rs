@@ -114,6 +114,16 @@ impl StabilityDerivatives {
         }
     }
 
+    /// Sets one derivative.
+    pub fn set(&mut self, coefficient: Coefficient, g: Parameter, value: f64) {
+        let row = match coefficient {
+            Coefficient::Cl => &mut self.cl,
+            Coefficient::Cd => &mut self.cd,
+            Coefficient::Cm => &mut self.cm,
+        };
+        row[g.index()] = value;
+    }
+
     /// `(name, value)` for all fifteen, named `cl_alpha`, ..., `cm_qdot`.
     pub fn named(&self) -> Vec<(String, f64)> {
         Coefficient::ALL
