@@ -197,17 +197,7 @@ pub fn run_point(
         let mut analysis = FrequencyAnalysis::new(&base, config.settings(), config.far_field_lift);
         let mut frequency = Vec::with_capacity(plan.k.len());
         for &k in &plan.k {
-            let t0 = Instant::now();
-            let (h, krylov_iterations, relative_defect) = analysis.at(&base, k, config.symbol());
-            frequency.push(FrequencyPoint {
-                k,
-                pitch: h.pitch(),
-                plunge: h.plunge(),
-                separated: h.separated(analysis.steady_alpha),
-                krylov_iterations,
-                relative_defect,
-                seconds: t0.elapsed().as_secs_f64(),
-            });
+            frequency.push(analysis.point(&base, k, config.symbol()).0);
         }
         let (a, q) = (analysis.steady_alpha, analysis.steady_q);
         result.derivatives = Some(PointDerivatives {

@@ -223,6 +223,27 @@ impl FrequencyAnalysis {
             response.relative_defect,
         )
     }
+
+    /// The point of a frequency response at `k` (timed), and its transfer functions.
+    pub fn point(
+        &mut self,
+        base: &SteadyBase,
+        k: f64,
+        symbol: TimeSymbol,
+    ) -> (FrequencyPoint, TransferFunctions) {
+        let t0 = Instant::now();
+        let (h, krylov_iterations, relative_defect) = self.at(base, k, symbol);
+        let point = FrequencyPoint {
+            k,
+            pitch: h.pitch(),
+            plunge: h.plunge(),
+            separated: h.separated(self.steady_alpha),
+            krylov_iterations,
+            relative_defect,
+            seconds: t0.elapsed().as_secs_f64(),
+        };
+        (point, h)
+    }
 }
 
 /// Converges the steady flow at the angle `alpha_deg` (q = 0) of `scenario` on `disc`,
@@ -275,18 +296,9 @@ pub(super) fn run_frequency(
     let mut points = Vec::with_capacity(ks.len());
     let mut transfer = Vec::with_capacity(ks.len());
     for &k in &ks {
-        let t0 = Instant::now();
         bar.set_message(format!("k = {k}"));
-        let (h, krylov_iterations, relative_defect) = analysis.at(&base, k, symbol);
-        points.push(FrequencyPoint {
-            k,
-            pitch: h.pitch(),
-            plunge: h.plunge(),
-            separated: h.separated(analysis.steady_alpha),
-            krylov_iterations,
-            relative_defect,
-            seconds: t0.elapsed().as_secs_f64(),
-        });
+        let (point, h) = analysis.point(&base, k, symbol);
+        points.push(point);
         transfer.push(h);
         bar.inc(1);
     }
