@@ -6,8 +6,10 @@
 //! the thread count), and converge 10 orders (steady) or to the inner tolerance of each step,
 //! so the figures repeat to ~1e-10 on one machine; 1e-6 leaves room for another CPU or libm
 //! rounding the transcendental functions differently, while any change of the discretisation
-//! or of a default moves these figures by 1e-4 or more. Measured at commit b46f0d5
-//! (2026-12-17). Change a value only with the reason in the commit message.
+//! or of a default moves these figures by 1e-4 or more. Steady values measured at commit
+//! b46f0d5 (2026-12-17); the forced-pitching values again on 2026-12-18, when a time step began
+//! to end on the first state that meets its inner drop instead of one Newton step past it
+//! (they moved by 2e-7 to 8e-6). Change a value only with the reason in the commit message.
 
 use std::path::Path;
 
@@ -71,7 +73,7 @@ fn forced_pitching_coarse_grid_cycle_is_pinned() {
     assert_pinned("Cm mean", last("cm_cycles", "mean"), CM_MEAN);
 }
 
-const CL_AMPLITUDE: f64 = 2.208_505_957_533_976_6e-2;
-const CL_MEAN: f64 = 0.676_919_752_119_658_5;
-const CM_AMPLITUDE: f64 = 7.026_241_741_094_349e-4;
-const CM_MEAN: f64 = -1.344_449_223_352_127_8e-2;
+const CL_AMPLITUDE: f64 = 2.208_499_999_040_251_8e-2;
+const CL_MEAN: f64 = 0.676_920_013_983_342_1;
+const CM_AMPLITUDE: f64 = 7.026_296_468_477_465e-4;
+const CM_MEAN: f64 = -1.344_449_589_644_735_8e-2;

@@ -16,7 +16,8 @@ use crate::time::steady::{PhysicalTime, SolverError, SteadySolver};
 /// Settings of the inner iterations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DualTimeSettings {
-    /// Largest number of pseudo-time iterations per physical step; default 30.
+    /// Largest number of pseudo-time iterations per physical step, counting the last one, which
+    /// only evaluates the residual that meets the drop; default 30.
     pub inner_iterations: usize,
     /// Orders of magnitude the inner residual must drop per step; default 3. On a 150 x 50
     /// forced-pitching run, stopping at 3 instead of 4 orders moved Cl by 3e-7 and Cm by 1.5e-5
@@ -243,15 +244,21 @@ impl Bdf2 {
         };
         // The inner convergence is measured on all four equations together: a change of
         // the kinematics first unbalances the momentum, not the mass.
+        // The step ends on the first state whose residual meets the drop, without a linear
+        // solve for it.
         let mut first = None;
+        let target = self.settings.inner_drop_orders;
         for _ in 0..self.settings.inner_iterations {
-            let it = self.solver.iterate()?;
-            let norm = it.residual.iter().map(|r| r * r).sum::<f64>().sqrt();
-            let first = *first.get_or_insert(norm);
+            let mut drop = 0.0;
+            let (it, converged) = self.solver.iterate_unless(|it| {
+                let norm = it.residual.iter().map(|r| r * r).sum::<f64>().sqrt();
+                drop = (*first.get_or_insert(norm) / norm).log10();
+                drop >= target
+            })?;
             report.inner_iterations += 1;
             report.krylov_iterations += it.krylov_iterations;
-            report.inner_drop_orders = (first / norm).log10();
-            if report.inner_drop_orders >= self.settings.inner_drop_orders {
+            report.inner_drop_orders = drop;
+            if converged {
                 break;
             }
         }

@@ -455,11 +455,14 @@ impl SteadySolver {
         mut observe: impl FnMut(&IterationReport) -> Result<(), E>,
     ) -> Result<Convergence, ConvergeError<E>> {
         let mut watch = StallWatch::new(&self.settings);
+        let target = self.settings.residual_drop_orders;
         loop {
-            let last = self.iterate().map_err(ConvergeError::Solver)?;
+            let (last, converged) = self
+                .iterate_unless(|report| report.drop_orders >= target)
+                .map_err(ConvergeError::Solver)?;
             observe(&last).map_err(ConvergeError::Observer)?;
             let stalled = watch.observe(&last, last.drop_orders);
-            let stop = if self.converged(&last) {
+            let stop = if converged {
                 Stop::Converged
             } else if let Some(stall) = stalled {
                 stall
@@ -477,6 +480,17 @@ impl SteadySolver {
     /// and the next CFL number cut by the same factor (at least tenfold less, not below
     /// `MIN_CFL`); an undamped one lets the CFL grow.
     pub fn iterate(&mut self) -> Result<IterationReport, SolverError> {
+        self.iterate_unless(|_| false).map(|(report, _)| report)
+    }
+
+    /// Evaluates the residual and, unless `done` finds its report good enough, runs the rest
+    /// of the iteration as [`SteadySolver::iterate`] does. Returns the report and whether
+    /// `done` held; the state is then the one the report measured, and no linear solve is
+    /// spent on a state already converged.
+    pub fn iterate_unless(
+        &mut self,
+        done: impl FnOnce(&IterationReport) -> bool,
+    ) -> Result<(IterationReport, bool), SolverError> {
         self.iteration += 1;
         self.disc.reconstruction = if self.iteration <= self.settings.first_order_iterations {
             Reconstruction::FirstOrder
@@ -510,6 +524,9 @@ impl SteadySolver {
                 .unwrap_or(0);
             return Err(self.diverged(k, "non-finite residual"));
         }
+        if done(&report) {
+            return Ok((report, true));
+        }
         self.spectral_radii();
         if let Some(jacobian) = &mut self.jacobian {
             // Within a physical time step the preconditioner keeps the Jacobian of the step's
@@ -533,7 +550,7 @@ impl SteadySolver {
         } else {
             (self.cfl * self.settings.cfl_growth).min(self.settings.cfl_max)
         };
-        Ok(report)
+        Ok((report, false))
     }
 
     fn diverged(&self, k: usize, what: &'static str) -> SolverError {
