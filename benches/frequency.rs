@@ -138,11 +138,10 @@ fn main() {
     let t0 = Instant::now();
     let mut fields = zero_tangents(state.len());
     let taylor = TangentSolver::new(disc, TangentSettings::default()).solve(
-        disc,
-        state,
+        flow.linearised(),
         &kin,
         None,
-        flow.time_term(),
+        None,
         &mut fields,
     );
     let taylor_seconds = t0.elapsed().as_secs_f64();

@@ -59,11 +59,10 @@ fn main() {
     let mut fields = zero_tangents(steady.state().len());
     let mut solver = TangentSolver::new(disc, settings);
     let report = solver.solve(
-        disc,
-        steady.state(),
+        steady.linearised(),
         steady.kinematics(),
         None,
-        steady.time_term(),
+        None,
         &mut fields,
     );
     let tangent_seconds = t0.elapsed().as_secs_f64();

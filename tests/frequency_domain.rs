@@ -46,11 +46,10 @@ fn taylor(flow: &SteadySolver) -> StabilityDerivatives {
     };
     let mut fields = zero_tangents(flow.state().len());
     let report = TangentSolver::new(disc, settings).solve(
-        disc,
-        flow.state(),
+        flow.linearised(),
         flow.kinematics(),
         None,
-        flow.time_term(),
+        None,
         &mut fields,
     );
     assert!(report.relative_defect <= 1e-10, "{report:?}");

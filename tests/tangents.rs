@@ -43,11 +43,10 @@ fn solve_steady_tangents(
     let disc = flow.discretisation();
     let mut tangents = zero_tangents(flow.state().len());
     let report = TangentSolver::new(disc, settings).solve(
-        disc,
-        flow.state(),
+        flow.linearised(),
         flow.kinematics(),
         None,
-        flow.time_term(),
+        None,
         &mut tangents,
     );
     (report, tangents)

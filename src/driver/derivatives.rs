@@ -69,11 +69,10 @@ pub fn steady_tangents(
     let mut solver = TangentSolver::new(disc, settings);
     let mut tangents = crate::sensitivity::tangent::zero_tangents(steady.state().len());
     let report = solver.solve(
-        disc,
-        steady.state(),
+        steady.linearised(),
         steady.kinematics(),
         None,
-        steady.time_term(),
+        None,
         &mut tangents,
     );
     (report, tangents)

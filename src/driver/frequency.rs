@@ -312,11 +312,10 @@ pub(super) fn run_frequency(
         let mut fields = zero_tangents(flow.state().len());
         TangentSolver::new(disc, settings)
             .solve(
-                disc,
-                flow.state(),
+                flow.linearised(),
                 flow.kinematics(),
                 None,
-                flow.time_term(),
+                None,
                 &mut fields,
             )
             .derivatives(scenario.flow.mach)

@@ -592,11 +592,10 @@ fn run_steady(
         let mut tangent_solver = TangentSolver::new(disc, settings);
         let mut fields = zero_tangents(solver.state().len());
         let report = tangent_solver.solve(
-            disc,
-            solver.state(),
+            solver.linearised(),
             solver.kinematics(),
             None,
-            solver.time_term(),
+            None,
             &mut fields,
         );
         (report, start.elapsed().as_secs_f64())

@@ -99,7 +99,8 @@ pub struct TangentReport {
     pub cycles: usize,
     /// GMRES iterations, each one dual residual evaluation.
     pub krylov_iterations: usize,
-    /// Largest defect of the five equations relative to its forcing, at the end.
+    /// Largest defect of the five equations relative to its forcing, at the end (in a time
+    /// step, GMRES's estimate of it where the last cycle met the tolerance).
     pub relative_defect: f64,
     /// Derivatives of Cl, Cd, Cm in solver units (per radian, per `a_inf / c` for rates).
     pub coefficient_tangents: ForceCoefficients<[f64; 5]>,
@@ -168,6 +169,18 @@ fn norm(v: &[[f64; 4]]) -> f64 {
     chunks.iter().sum::<f64>().sqrt()
 }
 
+/// The flow a tangent solve linearises about.
+#[derive(Clone, Copy)]
+pub struct LinearisedFlow<'a> {
+    /// The discretisation.
+    pub disc: &'a Discretisation,
+    /// The converged conservative state.
+    pub state: &'a [[f64; 4]],
+    /// The diagonal added to the preconditioner's block Jacobian: the flow solver's pseudo-
+    /// and physical-time term of each cell.
+    pub time_term: &'a [f64],
+}
+
 /// Solves the tangent equations of one flow state; owns its scratch space.
 pub struct TangentSolver {
     settings: TangentSettings,
@@ -221,11 +234,11 @@ impl TangentSolver {
         &self.settings
     }
 
-    /// Solves the tangent equations at the (converged) flow `state` and kinematics `kin`,
-    /// starting from the guess in `tangents`, which it overwrites with the solution.
-    /// `time_term[k]` is the diagonal added to the preconditioner's block Jacobian: the flow
-    /// solver's pseudo- and physical-time term ([`SteadySolver::time_term`]), which holds the
-    /// same physical-time coefficient as `time`.
+    /// Solves the tangent equations at the (converged) `flow` and kinematics `kin`, starting
+    /// from the guess in `tangents`, which it overwrites with the solution. The flow's time
+    /// term ([`SteadySolver::time_term`]) holds the same physical-time coefficient as `time`.
+    /// A time step may hand over the flow's block Jacobian of the step as `preconditioner`;
+    /// otherwise the solver assembles its own at `flow`.
     ///
     /// The five equations are solved one after the other, each lagging tangent after the one
     /// it lags (whose term is then known), by restarted GMRES with the exact
@@ -241,13 +254,17 @@ impl TangentSolver {
     /// [`SteadySolver::time_term`]: crate::time::SteadySolver::time_term
     pub fn solve(
         &mut self,
-        disc: &Discretisation,
-        state: &[[f64; 4]],
+        flow: LinearisedFlow,
         kin: &Kinematics,
         time: Option<&TangentTime>,
-        time_term: &[f64],
+        preconditioner: Option<&mut BlockJacobian>,
         tangents: &mut TangentFields,
     ) -> TangentReport {
+        let LinearisedFlow {
+            disc,
+            state,
+            time_term,
+        } = flow;
         let area = &disc.metrics.area;
         let c_time = time.map_or(0.0, |t| t.coefficient);
         let steady = time.is_none();
@@ -262,12 +279,21 @@ impl TangentSolver {
         } else {
             self.settings.steady_tolerance
         };
-        self.jacobian.use_coarse_levels(steady);
-        // A steady solve sweeps the whole ring of lines: split into one arc per thread, the
-        // sweep leaves out the arcs' coupling, and the five steady tangents on 300 x 100 then
-        // need 700 GMRES iterations instead of 359. A time step's sweep loses nothing by it.
-        self.jacobian.sweep_whole_ring(steady);
-        self.jacobian.assemble(disc, state, kin, time_term);
+        // A time step's tangents may be preconditioned by the flow's Jacobian of the step,
+        // assembled at the step's predicted state: one assembly saved per step.
+        let jacobian = match preconditioner {
+            Some(shared) => shared,
+            None => {
+                self.jacobian.use_coarse_levels(steady);
+                // A steady solve sweeps the whole ring of lines: split into one arc per
+                // thread, the sweep leaves out the arcs' coupling, and the five steady tangents
+                // on 300 x 100 then need 700 GMRES iterations instead of 359. A time step's
+                // sweep loses nothing by it.
+                self.jacobian.sweep_whole_ring(steady);
+                self.jacobian.assemble(disc, state, kin, time_term);
+                &mut self.jacobian
+            }
+        };
         let plain_kin = constant_kinematics(kin);
         // A steady solve makes hundreds of products with one Jacobian: assembled, each costs
         // a sixth of a dual evaluation; a time step makes a few dozen, fewer than assembling
@@ -341,7 +367,6 @@ impl TangentSolver {
                     plain,
                     dual_state,
                     dual_res,
-                    jacobian,
                     gmres,
                     correction,
                     area_weighted,
@@ -387,6 +412,15 @@ impl TangentSolver {
                     for c in 0..4 {
                         x[c] += d[c];
                     }
+                }
+                // The equation is linear in the tangent and a time step's products are the
+                // exact dual ones, so GMRES's residual estimate is the new defect: a cycle that
+                // meets the tolerance ends the solve without evaluating it again. A steady
+                // solve's long cycles lose orthogonality; it evaluates.
+                let estimate = k.relative_residual * relative;
+                if !steady && estimate <= tolerance {
+                    report.relative_defect = report.relative_defect.max(estimate);
+                    break;
                 }
             }
             report.cycles += cycles;

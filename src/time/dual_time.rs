@@ -92,8 +92,9 @@ impl Sensitivities {
         self.previous = previous;
     }
 
-    /// Advances the tangents to the converged flow of `flow` at `kin`.
-    fn step(&mut self, flow: &SteadySolver, kin: &Kinematics, dt: f64) -> TangentReport {
+    /// Advances the tangents to the converged flow of `flow` at `kin`, preconditioned by the
+    /// flow's block Jacobian of the step where it sweeps as the tangents' settings ask.
+    fn step(&mut self, flow: &mut SteadySolver, kin: &Kinematics, dt: f64) -> TangentReport {
         let (coefficient, history, mut guess) = match &self.previous {
             None => (
                 1.0 / dt,
@@ -112,12 +113,13 @@ impl Sensitivities {
             coefficient,
             history,
         };
+        let relaxation = self.solver.settings().relaxation;
+        let (flow, jacobian) = flow.with_block_jacobian();
         let report = self.solver.solve(
-            flow.discretisation(),
-            flow.state(),
+            flow,
             kin,
             Some(&time),
-            flow.time_term(),
+            jacobian.filter(|j| j.relaxation() == relaxation),
             &mut guess,
         );
         self.previous = Some(std::mem::replace(&mut self.current, guess));
@@ -265,7 +267,7 @@ impl Bdf2 {
         self.previous = current;
         report.coefficients = self.solver.current_coefficients();
         if let Some(s) = &mut self.sensitivities {
-            report.tangents = Some(s.step(&self.solver, kin, dt));
+            report.tangents = Some(s.step(&mut self.solver, kin, dt));
         }
         Ok(report)
     }

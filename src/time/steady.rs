@@ -36,6 +36,7 @@ use crate::flow::residual::{Discretisation, Workspace};
 use crate::kinematics::Kinematics;
 use crate::linalg::Gmres;
 use crate::loads::ForceCoefficients;
+use crate::sensitivity::tangent::LinearisedFlow;
 
 /// Largest relative drop of density or pressure in any cell in one iteration; a larger one
 /// damps the whole increment ([`SteadySolver::iterate`]). Measured on NACA 0012 at M = 0.8,
@@ -419,6 +420,27 @@ impl SteadySolver {
     /// iteration (the diagonal added to the block Jacobian).
     pub fn time_term(&self) -> &[f64] {
         &self.time_term
+    }
+
+    /// The discretisation, the state and the time term, borrowed together with the block
+    /// Jacobian that preconditions the iteration, when it has one (within a time step, the one
+    /// assembled at the step's first inner iteration).
+    pub fn with_block_jacobian(&mut self) -> (LinearisedFlow<'_>, Option<&mut BlockJacobian>) {
+        let flow = LinearisedFlow {
+            disc: &self.disc,
+            state: &self.state,
+            time_term: &self.time_term,
+        };
+        (flow, self.jacobian.as_mut())
+    }
+
+    /// The discretisation, the state and the time term, for a tangent solve about them.
+    pub fn linearised(&self) -> LinearisedFlow<'_> {
+        LinearisedFlow {
+            disc: &self.disc,
+            state: &self.state,
+            time_term: &self.time_term,
+        }
     }
 
     /// The settings.

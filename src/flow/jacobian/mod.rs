@@ -209,6 +209,11 @@ impl<S: SystemScalar> BlockJacobian<S> {
         }
     }
 
+    /// How the sweep groups the unknowns.
+    pub fn relaxation(&self) -> Relaxation {
+        self.relaxation
+    }
+
     /// The same with up to `levels` coarser levels below it, each merging the cells of the
     /// one above two by two ([`apply`](Self::apply) is then a multigrid V-cycle).
     pub fn with_coarse_levels(mut self, levels: usize) -> Self {
