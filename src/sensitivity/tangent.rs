@@ -416,7 +416,8 @@ impl TangentSolver {
                 // The equation is linear in the tangent and a time step's products are the
                 // exact dual ones, so GMRES's residual estimate is the new defect: a cycle that
                 // meets the tolerance ends the solve without evaluating it again. A steady
-                // solve's long cycles lose orthogonality; it evaluates.
+                // solve still evaluates it: one evaluation beside hundreds of products, it checks
+                // the estimate of cycles that run to 1e-8.
                 let estimate = k.relative_residual * relative;
                 if !steady && estimate <= tolerance {
                     report.relative_defect = report.relative_defect.max(estimate);
