@@ -14,8 +14,9 @@
 //! `U + sum_g eps_g U_g` and `p_g + eps_g`: nothing is differentiated by hand, so the tangents
 //! are the exact derivatives of the discrete solution. The defect of each equation is one
 //! evaluation with a one-direction dual (`U + eps U_g`, `p_g + eps`); each equation is solved
-//! in turn, a lagging tangent after the one it lags, by restarted GMRES with the exact
-//! Jacobian-vector product (the same evaluation with unseeded parameters) preconditioned by
+//! in turn, a lagging tangent after the one it lags, by restarted GMRES (Jacobian-vector
+//! products by the assembled Jacobian in a steady solve, by differences of the real residual
+//! in a time step) preconditioned by
 //! the block Gauss-Seidel sweep of the first-order block Jacobian; a steady solve adds the
 //! flow's last pseudo-time term to the operator GMRES inverts (pseudo-transient continuation,
 //! as the flow itself converges), which leaves its solution unchanged. The force-coefficient
@@ -97,10 +98,9 @@ pub struct TangentTime {
 pub struct TangentReport {
     /// GMRES cycles (restarts) used.
     pub cycles: usize,
-    /// GMRES iterations, each one dual residual evaluation.
+    /// GMRES iterations, each one Jacobian-vector product.
     pub krylov_iterations: usize,
-    /// Largest defect of the five equations relative to its forcing, at the end (in a time
-    /// step, GMRES's estimate of it where the last cycle met the tolerance).
+    /// Largest defect of the five equations relative to its forcing, at the end.
     pub relative_defect: f64,
     /// Derivatives of Cl, Cd, Cm in solver units (per radian, per `a_inf / c` for rates).
     pub coefficient_tangents: ForceCoefficients<[f64; 5]>,
@@ -143,11 +143,6 @@ pub fn seeded_kinematics(kin: &Kinematics) -> Kinematics<Dual5> {
     kinematics_with(kin, |g, x| Dual5::from_re(x).derivative(g.index()))
 }
 
-/// Kinematics as duals with no tangent.
-pub(crate) fn constant_kinematics(kin: &Kinematics) -> Kinematics<Dual64> {
-    kinematics_with(kin, |_, x| Dual64::from(x))
-}
-
 /// Fills `out` with `U + sum_g eps_g V_g` (cell-major `V[g][k]`).
 fn seed_state(state: &[[f64; 4]], fields: [&[[f64; 4]]; 5], out: &mut [[Dual5; 4]]) {
     out.par_iter_mut().enumerate().for_each(|(k, d)| {
@@ -169,6 +164,13 @@ fn norm(v: &[[f64; 4]]) -> f64 {
     chunks.iter().sum::<f64>().sqrt()
 }
 
+/// The largest absolute component.
+fn max_norm(v: &[[f64; 4]]) -> f64 {
+    v.par_iter()
+        .map(|x| x.iter().fold(0.0f64, |m, y| m.max(y.abs())))
+        .reduce(|| 0.0, f64::max)
+}
+
 /// The flow a tangent solve linearises about.
 #[derive(Clone, Copy)]
 pub struct LinearisedFlow<'a> {
@@ -186,7 +188,12 @@ pub struct TangentSolver {
     settings: TangentSettings,
     /// One workspace per parameter: each caches the background correction of its own seed.
     seeded: Vec<Workspace<Dual64>>,
-    plain: Workspace<Dual64>,
+    /// The real residual at the flow state and its scratch space, for the difference
+    /// products of a time step's GMRES.
+    real: Workspace<f64>,
+    base_res: Vec<[f64; 4]>,
+    perturbed: Vec<[f64; 4]>,
+    perturbed_res: Vec<[f64; 4]>,
     dual_state: Vec<[Dual64; 4]>,
     dual_res: Vec<[Dual64; 4]>,
     jacobian: BlockJacobian,
@@ -216,7 +223,10 @@ impl TangentSolver {
         Self {
             settings,
             seeded: (0..5).map(|_| disc.workspace()).collect(),
-            plain: disc.workspace(),
+            real: disc.workspace(),
+            base_res: vec![[0.0; 4]; n],
+            perturbed: vec![[0.0; 4]; n],
+            perturbed_res: vec![[0.0; 4]; n],
             dual_state: vec![zero; n],
             dual_res: vec![zero; n],
             jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
@@ -241,9 +251,10 @@ impl TangentSolver {
     /// otherwise the solver assembles its own at `flow`.
     ///
     /// The five equations are solved one after the other, each lagging tangent after the one
-    /// it lags (whose term is then known), by restarted GMRES with the exact
-    /// Jacobian-vector product (a one-direction dual evaluation in a time step, the
-    /// assembled [`ExactJacobian`] in a steady solve), preconditioned by the
+    /// it lags (whose term is then known), by restarted GMRES with the Jacobian-vector
+    /// product of the assembled [`ExactJacobian`] in a steady solve and a difference of the
+    /// real residual in a time step, each cycle started from the exact (dual) defect,
+    /// preconditioned by the
     /// block Gauss-Seidel sweep of the first-order Jacobian in a time step and by a
     /// multigrid V-cycle of it in a steady solve (on 300 x 100, 700 GMRES iterations for the
     /// five steady tangents against 2224 with the sweep; in a time step the physical-time
@@ -294,11 +305,19 @@ impl TangentSolver {
                 &mut self.jacobian
             }
         };
-        let plain_kin = constant_kinematics(kin);
         // A steady solve makes hundreds of products with one Jacobian: assembled, each costs
         // a sixth of a dual evaluation; a time step makes a few dozen, fewer than assembling
         // it would cost.
         let exact = steady.then(|| ExactJacobian::new(disc, state, kin));
+        // A time step's GMRES products are differences of the real residual, half the cost
+        // of a dual evaluation; every cycle starts from and is judged by the exact dual
+        // defect, so only the Krylov iterates are inexact. With the step below, on the
+        // reference grid, the exact defect after a cycle was within 11 % of GMRES's estimate
+        // (1e-10: 55 %, round-off; 1e-6: 48 times, truncation).
+        let state_norm = max_norm(state);
+        if !steady {
+            disc.residual(state, kin, &mut self.real, &mut self.base_res);
+        }
         let mut report = TangentReport {
             cycles: 0,
             krylov_iterations: 0,
@@ -364,9 +383,10 @@ impl TangentSolver {
                 }
                 let target = (tolerance / relative).min(0.5);
                 let Self {
-                    plain,
-                    dual_state,
-                    dual_res,
+                    real,
+                    base_res,
+                    perturbed,
+                    perturbed_res,
                     gmres,
                     correction,
                     area_weighted,
@@ -378,11 +398,24 @@ impl TangentSolver {
                     match &exact {
                         Some(jacobian) => jacobian.multiply(z, out),
                         None => {
-                            seed_one(state, z, dual_state);
-                            disc.residual(dual_state, &plain_kin, plain, dual_res);
+                            let z_norm = max_norm(z);
+                            let eps = if z_norm > 0.0 {
+                                1e-9 * (1.0 + state_norm) / z_norm
+                            } else {
+                                1.0
+                            };
+                            perturbed
+                                .par_iter_mut()
+                                .zip(state.par_iter().zip(z.par_iter()))
+                                .for_each(|(p, (u, z))| {
+                                    *p = std::array::from_fn(|c| u[c] + eps * z[c]);
+                                });
+                            disc.residual(perturbed, kin, real, perturbed_res);
                             out.par_iter_mut()
-                                .zip(dual_res.par_iter())
-                                .for_each(|(o, r)| *o = r.map(|x| x.eps));
+                                .zip(perturbed_res.par_iter().zip(base_res.par_iter()))
+                                .for_each(|(o, (r, b))| {
+                                    *o = std::array::from_fn(|c| (r[c] - b[c]) / eps);
+                                });
                         }
                     }
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
@@ -412,16 +445,6 @@ impl TangentSolver {
                     for c in 0..4 {
                         x[c] += d[c];
                     }
-                }
-                // The equation is linear in the tangent and a time step's products are the
-                // exact dual ones, so GMRES's residual estimate is the new defect: a cycle that
-                // meets the tolerance ends the solve without evaluating it again. A steady
-                // solve still evaluates it: one evaluation beside hundreds of products, it checks
-                // the estimate of cycles that run to 1e-8.
-                let estimate = k.relative_residual * relative;
-                if !steady && estimate <= tolerance {
-                    report.relative_defect = report.relative_defect.max(estimate);
-                    break;
                 }
             }
             report.cycles += cycles;
