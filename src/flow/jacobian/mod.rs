@@ -70,16 +70,20 @@ fn real_mul<S: SystemScalar>(m: &Matrix4<f64>, x: Vector4<S>) -> Vector4<S> {
 /// batch of right-hand sides.
 pub type Cell<S, const B: usize> = [[S; 4]; B];
 
-/// [`real_mul`] of each vector of a cell.
+/// [`real_mul`] of each vector of a cell, the block held in `f64` or, where it only
+/// preconditions, `f32`.
 #[inline]
-fn real_mul_cell<S: SystemScalar, const B: usize>(m: &Matrix4<f64>, x: &Cell<S, B>) -> Cell<S, B> {
+fn real_mul_cell<S: SystemScalar, T: nalgebra::Scalar + Copy + Into<f64>, const B: usize>(
+    m: &Matrix4<T>,
+    x: &Cell<S, B>,
+) -> Cell<S, B> {
     std::array::from_fn(|b| {
         let x = &x[b];
         std::array::from_fn(|r| {
-            x[0].scale(m[(r, 0)])
-                + x[1].scale(m[(r, 1)])
-                + x[2].scale(m[(r, 2)])
-                + x[3].scale(m[(r, 3)])
+            x[0].scale(m[(r, 0)].into())
+                + x[1].scale(m[(r, 1)].into())
+                + x[2].scale(m[(r, 2)].into())
+                + x[3].scale(m[(r, 3)].into())
         })
     })
 }
@@ -140,6 +144,21 @@ pub enum Relaxation {
     Line,
 }
 
+/// The face blocks a line sweep reads at one cell, stored line by line so that the sweep, which
+/// is bound by memory traffic, reads them in order instead of a grid row apart. The couplings
+/// to the neighbouring lines are held in `f32`: they only precondition, and the sweep then
+/// reads a quarter less, with the same GMRES iterations (docs/results.md section 4.3). The
+/// coupling within the line stays `f64`, so that each line is solved exactly.
+#[derive(Debug, Clone, Copy)]
+struct LineFaces {
+    /// `dF/dU_left` of the cell's i-face: the coupling to the west line.
+    west: Matrix4<f32>,
+    /// `dF/dU_right` of the next i-face: the coupling to the east line.
+    east: Matrix4<f32>,
+    /// `dF/dU_left` of the cell's j-face: the coupling to the cell below (zero at the wall).
+    south: Matrix4<f64>,
+}
+
 /// The lines one thread sweeps: positions `p0 ..` of the order turned by `shift`
 /// (`i = (p + shift) mod ni`); `closed` couples its first and last line (one arc around the
 /// whole body).
@@ -170,6 +189,9 @@ pub struct BlockJacobian<S = f64> {
     j_faces: Vec<[Matrix4<f64>; 2]>,
     /// `dR/dU` of the second cell row in the first, through the extrapolated wall pressure.
     wall_north: Vec<Matrix4<f64>>,
+    /// Line: the face blocks the sweep reads at each cell, line by line (`i nj + j`) like the
+    /// factors.
+    line_faces: Vec<LineFaces>,
     /// Line-ordered work space of the line sweep: the solution, and the coupling to the
     /// next line in the backward sweep.
     line_scratch: Vec<S>,
@@ -201,6 +223,14 @@ impl<S: SystemScalar> BlockJacobian<S> {
             i_faces: vec![[Matrix4::zeros(); 2]; ni * nj],
             j_faces: vec![[Matrix4::zeros(); 2]; ni * (nj + 1)],
             wall_north: vec![Matrix4::zeros(); ni],
+            line_faces: vec![
+                LineFaces {
+                    west: Matrix4::zeros(),
+                    east: Matrix4::zeros(),
+                    south: Matrix4::zeros(),
+                };
+                lines
+            ],
             line_scratch: Vec::with_capacity(4 * lines),
             line_coupling: Vec::with_capacity(4 * lines),
             coarse: None,
@@ -398,15 +428,29 @@ impl<S: SystemScalar> BlockJacobian<S> {
                     .for_each(|(k, p)| *p = invert(&diagonal[k], k));
             }
             Relaxation::Line => {
-                let (diagonal, j_faces, wall_north) =
-                    (&self.diagonal, &self.j_faces, &self.wall_north);
+                let (diagonal, i_faces, j_faces, wall_north) = (
+                    &self.diagonal,
+                    &self.i_faces,
+                    &self.j_faces,
+                    &self.wall_north,
+                );
                 self.pivot_inverse
                     .par_chunks_mut(nj)
                     .zip(self.pivot_upper.par_chunks_mut(nj))
+                    .zip(self.line_faces.par_chunks_mut(nj))
                     .enumerate()
-                    .for_each(|(i, (pivot_inverse, pivot_upper))| {
+                    .for_each(|(i, ((pivot_inverse, pivot_upper), faces))| {
                         for j in 0..nj {
                             let k = j * ni + i;
+                            faces[j] = LineFaces {
+                                west: i_faces[k][0].cast(),
+                                east: i_faces[j * ni + (i + 1) % ni][1].cast(),
+                                south: if j > 0 {
+                                    j_faces[k][0]
+                                } else {
+                                    Matrix4::zeros()
+                                },
+                            };
                             let mut pivot = diagonal[k];
                             if j > 0 {
                                 pivot += lift::<S>(&j_faces[k][0]) * pivot_upper[j - 1];
@@ -502,16 +546,17 @@ impl<S: SystemScalar> BlockJacobian<S> {
     /// Solves one line's block-tridiagonal system in place: `line` holds the right-hand
     /// side on entry and the solution on exit.
     fn solve_line<const B: usize>(&self, i: usize, line: &mut [Cell<S, B>]) {
-        let (ni, nj) = (self.ni, self.nj);
+        let nj = self.nj;
         let factors = i * nj..(i + 1) * nj;
-        let (pivot_inverse, pivot_upper) = (
+        let (pivot_inverse, pivot_upper, faces) = (
             &self.pivot_inverse[factors.clone()],
-            &self.pivot_upper[factors],
+            &self.pivot_upper[factors.clone()],
+            &self.line_faces[factors],
         );
         let mut below = [[S::zero(); 4]; B];
         for (j, y) in line.iter_mut().enumerate() {
             if j > 0 {
-                add(y, &real_mul_cell(&self.j_faces[j * ni + i][0], &below));
+                add(y, &real_mul_cell(&faces[j].south, &below));
             }
             below = mul_cell(&pivot_inverse[j], y);
             *y = below;
@@ -539,20 +584,16 @@ impl<S: SystemScalar> BlockJacobian<S> {
         // east neighbour of the last line.
         for p in 0..count {
             let i = line_of(p);
-            let east = (i + 1) % ni;
+            let faces = &self.line_faces[i * nj..(i + 1) * nj];
             let (done, rest) = lines.split_at_mut(p * nj);
             let line = &mut rest[..nj];
             for (j, r) in line.iter_mut().enumerate() {
-                let k = j * ni + i;
-                *r = b[k];
+                *r = b[j * ni + i];
                 if p > 0 {
-                    add(
-                        r,
-                        &real_mul_cell(&self.i_faces[k][0], &done[(p - 1) * nj + j]),
-                    );
+                    add(r, &real_mul_cell(&faces[j].west, &done[(p - 1) * nj + j]));
                 }
                 if closed && p + 1 == count && count > 1 {
-                    subtract(r, &real_mul_cell(&self.i_faces[j * ni + east][1], &done[j]));
+                    subtract(r, &real_mul_cell(&faces[j].east, &done[j]));
                 }
             }
             self.solve_line(i, line);
@@ -561,17 +602,16 @@ impl<S: SystemScalar> BlockJacobian<S> {
         // for a closed arc the west neighbour of the first line.
         for p in (0..count).rev() {
             let i = line_of(p);
-            let east = (i + 1) % ni;
+            let faces = &self.line_faces[i * nj..(i + 1) * nj];
             for (j, s) in upper.iter_mut().enumerate() {
-                let k = j * ni + i;
                 *s = [[S::zero(); 4]; B];
                 if p + 1 < count {
                     let x = &lines[(p + 1) * nj + j];
-                    add(s, &real_mul_cell(&self.i_faces[j * ni + east][1], x));
+                    add(s, &real_mul_cell(&faces[j].east, x));
                 }
                 if closed && p == 0 && count > 1 {
                     let x = &lines[(count - 1) * nj + j];
-                    subtract(s, &real_mul_cell(&self.i_faces[k][0], x));
+                    subtract(s, &real_mul_cell(&faces[j].west, x));
                 }
             }
             self.solve_line(i, upper);
@@ -750,6 +790,7 @@ mod tests {
         for faces in &mut jac.i_faces {
             *faces = [Matrix4::zeros(); 2];
         }
+        jac.factor(&vec![50.0; f.x.len()]);
         let mut solution = vec![[0.0; 4]; f.x.len()];
         jac.apply(&f.x, &mut solution);
         let back = multiply(&jac, &solution);
@@ -759,7 +800,9 @@ mod tests {
 
     /// On one thread, with the wall-normal coupling removed, every line is one cell and the
     /// line sweep is the point sweep, the coupling around the body (the periodic wrap at the
-    /// wake cut included) in the same order: both give the same vector to round-off.
+    /// wake cut included) in the same order: both give the same vector to the precision of
+    /// the line sweep's `f32` couplings ([`LineFaces`]); a wrong order or sign differs by
+    /// far more.
     #[test]
     fn line_sweep_of_single_cell_lines_is_the_point_sweep() {
         let f = fixture(2);
@@ -786,7 +829,7 @@ mod tests {
             .fold(0.0, f64::max);
         let error = largest_difference(&point, &line);
         assert!(
-            error < 1e-13 * scale,
+            error < 1e-6 * scale,
             "point and line sweeps differ by {error:e}"
         );
     }
