@@ -132,7 +132,7 @@ fn main() {
         );
     }
     println!(
-        "{steps} BDF2 steps at {per_period} steps/period: flow {:.2} s/step ({:.1} inner \
+        "{steps} BDF2 steps at {per_period} steps/period: flow {:.3} s/step ({:.1} inner \
          iterations)",
         flow / steps as f64,
         inner as f64 / steps as f64,
@@ -141,7 +141,7 @@ fn main() {
     for (r, tolerance) in tolerances.iter().enumerate().map(|(r, t)| (r + 1, t)) {
         let both = seconds[r];
         println!(
-            "  tangent tolerance {tolerance:e}: flow + tangents {:.2} s/step ({:.1} tangent GMRES \
+            "  tangent tolerance {tolerance:e}: flow + tangents {:.3} s/step ({:.1} tangent GMRES \
              iterations); (flow + tangents) / flow = {:.2}",
             both / steps as f64,
             krylov[r] as f64 / steps as f64,

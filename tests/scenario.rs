@@ -95,7 +95,7 @@ fn omitted_tables_take_the_documented_defaults() {
     assert!(solver.vortex_correction);
     assert_eq!(
         (solver.cfl, solver.cfl_max, solver.cfl_growth),
-        (10.0, 5000.0, 1.2)
+        (10.0, 5000.0, 1.5)
     );
     assert_eq!(solver.max_iterations, 5000);
     assert_eq!(solver.residual_drop_orders, 10.0);

@@ -55,7 +55,8 @@ pub struct SteadySettings {
     pub cfl: f64,
     /// Largest CFL number; default 5000.
     pub cfl_max: f64,
-    /// Factor the CFL grows by per iteration; default 1.2.
+    /// Factor the CFL grows by per iteration; default 1.5 (on the steady reference case 26
+    /// iterations to 10 orders, against 38 with 1.2, docs/results.md section 4.3).
     pub cfl_growth: f64,
     /// Iteration limit; default 5000.
     pub max_iterations: usize,
@@ -110,7 +111,7 @@ impl Default for SteadySettings {
         Self {
             cfl: 10.0,
             cfl_max: 5000.0,
-            cfl_growth: 1.2,
+            cfl_growth: 1.5,
             max_iterations: 5000,
             residual_drop_orders: 10.0,
             stall_iterations: 50,
