@@ -56,6 +56,12 @@ impl CfdModel {
         self.last_report.as_ref()
     }
 
+    /// Has the next step start as one restored to the current time levels would
+    /// ([`Bdf2::renew_jacobian`]): called where the levels are saved.
+    pub fn renew_jacobian(&mut self) {
+        self.bdf2.renew_jacobian();
+    }
+
     /// The time levels the next step starts from.
     pub fn time_levels(&self) -> TimeLevels {
         TimeLevels {

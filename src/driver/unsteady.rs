@@ -197,6 +197,14 @@ impl Integrator {
         }
     }
 
+    /// Has the next step start as a run resumed from the current state would
+    /// ([`Bdf2::renew_jacobian`]); the explicit scheme keeps nothing across steps.
+    fn renew_jacobian(&mut self) {
+        if let Integrator::Bdf2(b) = self {
+            b.renew_jacobian();
+        }
+    }
+
     /// One physical step from `t` to `t + dt`.
     fn step(&mut self, maneuver: &dyn Maneuver, t: f64, dt: f64) -> Result<Step, SolverError> {
         match self {
@@ -427,6 +435,7 @@ pub(super) fn run_unsteady(
             }
             .save(&checkpoint_path)
             .map_err(DriverError::Checkpoint)?;
+            integrator.renew_jacobian();
         }
         let vtk = unsteady.time.vtk_every;
         if scenario.output.vtk && vtk > 0 && (n + 1).is_multiple_of(vtk) {

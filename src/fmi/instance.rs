@@ -647,8 +647,13 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2GetFMUstate`: a copy of the flow and its tangents at the time reached.
-    pub fn snapshot(&self) -> Snapshot {
+    /// `fmi2GetFMUstate`: a copy of the flow and its tangents at the time reached. The flow's
+    /// next step then starts as it will after a restore to this copy, so that the two repeat
+    /// each other exactly.
+    pub fn snapshot(&mut self) -> Snapshot {
+        if let Some(Aero::Cfd { model, .. }) = self.running.as_mut().map(|r| &mut r.aero) {
+            model.renew_jacobian();
+        }
         Snapshot {
             phase: self.phase,
             time: self.time,
@@ -877,7 +882,8 @@ mod tests {
         for _ in 0..5 {
             step(&mut instance, 0.01);
         }
-        let bytes = instance.serialize(&instance.snapshot()).unwrap();
+        let snapshot = instance.snapshot();
+        let bytes = instance.serialize(&snapshot).unwrap();
         let ahead: Vec<f64> = (0..3).map(|_| step(&mut instance, 0.0)).collect();
         let restored = instance.deserialize(&bytes).unwrap();
         instance.restore(&restored).unwrap();

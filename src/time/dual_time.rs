@@ -139,6 +139,13 @@ fn combine(x: &[[f64; 4]], a: f64, y: &[[f64; 4]], b: f64) -> Vec<[f64; 4]> {
         .collect()
 }
 
+/// Time steps one assembly of the flow's block Jacobian preconditions, counting the step that
+/// assembles it. The state moves little over a few steps, and an assembly costs as much as
+/// five GMRES iterations: on the reference pitching case (`cargo bench --bench unsteady --
+/// 128`) 4 steps took a period from 28.3 and 29.7 s to 26.7 and 26.1 s with the same GMRES
+/// iterations (docs/results.md section 4.2).
+const STEPS_PER_JACOBIAN: usize = 4;
+
 /// BDF2 dual time stepping of the flow.
 pub struct Bdf2 {
     solver: SteadySolver,
@@ -146,6 +153,11 @@ pub struct Bdf2 {
     previous: Vec<[f64; 4]>,
     settings: DualTimeSettings,
     sensitivities: Option<Sensitivities>,
+    /// The steps preconditioned by the flow's block Jacobian so far and the physical-time
+    /// coefficient it was assembled with; `None` until the next step assembles one. A
+    /// restart starts with `None`, and so does the step after [`Bdf2::renew_jacobian`]: a run
+    /// renewed where it saves its state repeats exactly when resumed from that state.
+    jacobian_age: Option<(usize, f64)>,
 }
 
 impl Bdf2 {
@@ -158,7 +170,15 @@ impl Bdf2 {
             previous: Vec::new(),
             settings,
             sensitivities: None,
+            jacobian_age: None,
         }
+    }
+
+    /// Has the next step assemble the flow's block Jacobian afresh, as a run resumed from the
+    /// current time levels would: called where the state is saved (a checkpoint, an FMU
+    /// state), so that the resumed run repeats the uninterrupted one.
+    pub fn renew_jacobian(&mut self) {
+        self.jacobian_age = None;
     }
 
     /// Carries the tangents along with the flow from now on.
@@ -195,6 +215,7 @@ impl Bdf2 {
             previous: previous.to_vec(),
             settings,
             sensitivities: None,
+            jacobian_age: None,
         }
     }
 
@@ -237,6 +258,13 @@ impl Bdf2 {
             coefficient,
             history,
         }));
+        if self
+            .jacobian_age
+            .is_some_and(|(steps, c)| steps < STEPS_PER_JACOBIAN && c == coefficient)
+        {
+            self.solver.keep_block_jacobian();
+        }
+        let assemblies = self.solver.jacobian_assemblies();
         let mut report = StepReport {
             coefficients: self.solver.coefficients(),
             inner_iterations: 0,
@@ -264,6 +292,11 @@ impl Bdf2 {
                 break;
             }
         }
+        self.jacobian_age = if self.solver.jacobian_assemblies() > assemblies {
+            Some((1, coefficient))
+        } else {
+            self.jacobian_age.map(|(steps, c)| (steps + 1, c))
+        };
         self.previous = current;
         report.coefficients = self.solver.current_coefficients();
         if let Some(s) = &mut self.sensitivities {

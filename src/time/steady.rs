@@ -299,8 +299,11 @@ pub struct SteadySolver {
     workspace: Workspace<f64>,
     newton: Option<NewtonKrylov>,
     jacobian: Option<BlockJacobian>,
-    /// Whether the block Jacobian was assembled within the current physical time step.
+    /// Whether the block Jacobian preconditions the current physical time step as it is:
+    /// assembled within the step, or kept from an earlier one.
     jacobian_current: bool,
+    /// Assemblies of the block Jacobian so far.
+    jacobian_assemblies: usize,
     lambda_i: Vec<f64>,
     lambda_j: Vec<f64>,
     diagonal: Vec<f64>,
@@ -344,6 +347,7 @@ impl SteadySolver {
             kinematics,
             physical_time: None,
             jacobian_current: false,
+            jacobian_assemblies: 0,
             state,
             res: vec![[0.0; 4]; n],
             delta: vec![[0.0; 4]; n],
@@ -389,6 +393,17 @@ impl SteadySolver {
         self.physical_time = term;
         self.first_residual = None;
         self.jacobian_current = false;
+    }
+
+    /// Lets the current physical time step keep the block Jacobian assembled in an earlier
+    /// one, if there is one, instead of assembling its own at its first inner iteration.
+    pub fn keep_block_jacobian(&mut self) {
+        self.jacobian_current = self.jacobian_assemblies > 0;
+    }
+
+    /// Assemblies of the block Jacobian so far.
+    pub fn jacobian_assemblies(&self) -> usize {
+        self.jacobian_assemblies
     }
 
     /// The physical-time term in use.
@@ -557,11 +572,14 @@ impl SteadySolver {
             // iterations and the physical-time term dominates the diagonal. On the reference
             // pitching case (cargo bench --bench unsteady -- 128) that takes a period from
             // 58.9 and 55.9 s to 47.6 and 43.7 s with the same 4.1 inner and 39.9 GMRES
-            // iterations per step. A steady solve reassembles every iteration.
+            // iterations per step. A time step may also keep one from an earlier step
+            // ([`SteadySolver::keep_block_jacobian`]). A steady solve reassembles every
+            // iteration.
             let frozen = self.physical_time.is_some() && self.jacobian_current;
             if !frozen {
                 jacobian.assemble(&self.disc, &self.state, &self.kinematics, &self.time_term);
                 self.jacobian_current = true;
+                self.jacobian_assemblies += 1;
             }
         }
         report.krylov_iterations = self.solve_increment();
