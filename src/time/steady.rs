@@ -48,6 +48,13 @@ const MAX_DROP: f64 = 0.5;
 /// The CFL number a damped iteration cuts the CFL to at least.
 const MIN_CFL: f64 = 0.1;
 
+/// Iterations of a steady solve at the largest CFL number that one assembly of the block
+/// Jacobian preconditions. There the state moves little per iteration; on the steady
+/// reference case the iterations and GMRES iterations stay the same (26 and 358) and the run
+/// takes 2.64 to 2.71 s against 2.80 to 2.89 s reassembling every iteration
+/// (docs/results.md section 4.3).
+const STEADY_ITERATIONS_PER_JACOBIAN: usize = 4;
+
 /// Settings of the steady iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SteadySettings {
@@ -304,6 +311,9 @@ pub struct SteadySolver {
     jacobian_current: bool,
     /// Assemblies of the block Jacobian so far.
     jacobian_assemblies: usize,
+    /// In a steady solve, the iterations the block Jacobian, assembled at the largest CFL
+    /// number, has preconditioned; `None` when it was assembled otherwise.
+    steady_jacobian_uses: Option<usize>,
     lambda_i: Vec<f64>,
     lambda_j: Vec<f64>,
     diagonal: Vec<f64>,
@@ -348,6 +358,7 @@ impl SteadySolver {
             physical_time: None,
             jacobian_current: false,
             jacobian_assemblies: 0,
+            steady_jacobian_uses: None,
             state,
             res: vec![[0.0; 4]; n],
             delta: vec![[0.0; 4]; n],
@@ -375,6 +386,7 @@ impl SteadySolver {
     /// Replaces the conservative state (a restart).
     pub fn set_state(&mut self, state: &[[f64; 4]]) {
         self.state.copy_from_slice(state);
+        self.steady_jacobian_uses = None;
     }
 
     /// The kinematics the residual is evaluated with.
@@ -385,6 +397,7 @@ impl SteadySolver {
     /// Sets the kinematics of the next iterations.
     pub fn set_kinematics(&mut self, kinematics: Kinematics<f64>) {
         self.kinematics = kinematics;
+        self.steady_jacobian_uses = None;
     }
 
     /// Adds the physical-time term `area (coefficient U + history)` to the residual of the
@@ -574,12 +587,27 @@ impl SteadySolver {
             // 58.9 and 55.9 s to 47.6 and 43.7 s with the same 4.1 inner and 39.9 GMRES
             // iterations per step. A time step may also keep one from an earlier step
             // ([`SteadySolver::keep_block_jacobian`]). A steady solve reassembles every
-            // iteration.
-            let frozen = self.physical_time.is_some() && self.jacobian_current;
-            if !frozen {
+            // iteration until the CFL number reaches its largest value, and then every few.
+            let at_cfl_max = self.cfl == self.settings.cfl_max;
+            let frozen = match self.physical_time {
+                Some(_) => self.jacobian_current,
+                None => {
+                    at_cfl_max
+                        && self
+                            .steady_jacobian_uses
+                            .is_some_and(|n| n < STEADY_ITERATIONS_PER_JACOBIAN)
+                }
+            };
+            if frozen {
+                if let Some(n) = &mut self.steady_jacobian_uses {
+                    *n += 1;
+                }
+            } else {
                 jacobian.assemble(&self.disc, &self.state, &self.kinematics, &self.time_term);
                 self.jacobian_current = true;
                 self.jacobian_assemblies += 1;
+                self.steady_jacobian_uses =
+                    (self.physical_time.is_none() && at_cfl_max).then_some(1);
             }
         }
         report.krylov_iterations = self.solve_increment();
