@@ -142,8 +142,8 @@ fn combine(x: &[[f64; 4]], a: f64, y: &[[f64; 4]], b: f64) -> Vec<[f64; 4]> {
 /// Time steps one assembly of the flow's block Jacobian preconditions, counting the step that
 /// assembles it. The state moves little over a few steps, and an assembly costs as much as
 /// five GMRES iterations: on the reference pitching case (`cargo bench --bench unsteady --
-/// 128`) 4 steps took a period from 28.3 and 29.7 s to 26.7 and 26.1 s with the same GMRES
-/// iterations (docs/results.md section 4.2).
+/// 128`) 4 steps took a period from 26.6 and 24.4 s to 23.0 and 22.7 s, with 27.1 GMRES
+/// iterations per step against 27.0 (docs/results.md section 4.3).
 const STEPS_PER_JACOBIAN: usize = 4;
 
 /// BDF2 dual time stepping of the flow.
