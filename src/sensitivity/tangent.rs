@@ -14,7 +14,8 @@
 //! `U + sum_g eps_g U_g` and `p_g + eps_g`: nothing is differentiated by hand, so the tangents
 //! are the exact derivatives of the discrete solution. The defect of each equation is one
 //! evaluation with a one-direction dual (`U + eps U_g`, `p_g + eps`); each equation is solved
-//! in turn, a lagging tangent after the one it lags, by restarted GMRES (Jacobian-vector
+//! in turn, a lagging tangent after the one it lags, started from the corrections of the
+//! equations before it, by restarted GMRES (Jacobian-vector
 //! products by the assembled Jacobian in a steady solve, by differences of the real residual
 //! in a time step) preconditioned by
 //! the block Gauss-Seidel sweep of the first-order block Jacobian; a steady solve adds the
@@ -50,9 +51,10 @@ pub fn zero_tangents(n: usize) -> TangentFields {
 pub struct TangentSettings {
     /// The defect of every tangent equation of a time step, per unit area like the flow's
     /// residual, must fall below this fraction of the norm of its forcing (`dR/dp_g` and the
-    /// lag term); default 1e-2. From an extrapolated start each step needs little: on the
-    /// reference grid, after 32 steps at 128 per period, every derivative at 1e-2 was within
-    /// 7e-5 (relative) of a solve to 1e-9.
+    /// lag term); default 3e-3. On the reference grid, after 24 steps at 128 per period
+    /// (`cargo bench --bench sensitivities -- 24 128 1e-6`), every derivative at 3e-3 was
+    /// within 4.6e-5 (relative) of a solve to 1e-6; at 5e-3 within 1.6e-4, at 1e-2 3.6e-4
+    /// (docs/results.md section 4.4).
     pub tolerance: f64,
     /// The same for the steady tangents (d/dt = 0) that start a maneuver or are the result
     /// of a steady run, with the defect not scaled per unit area; default 1e-8. These start
@@ -74,7 +76,7 @@ pub struct TangentSettings {
 impl Default for TangentSettings {
     fn default() -> Self {
         Self {
-            tolerance: 1e-2,
+            tolerance: 3e-3,
             steady_tolerance: 1e-8,
             krylov_dimension: 60,
             max_cycles: 50,
@@ -204,6 +206,119 @@ pub struct TangentSolver {
     /// The vector the preconditioner sweeps: `area z` for a vector `z` of a system scaled per
     /// unit area, `z` itself otherwise.
     area_weighted: Vec<[f64; 4]>,
+    /// The corrections of the tangents already solved in this call, and what they did to
+    /// their defects.
+    recycled: Recycled,
+}
+
+/// Corrections `z_j` of tangents already solved about the same flow, with their images
+/// `q_j = A z_j` under the tangent operator `A` (the change each made to its exact defect),
+/// kept with the `q_j` orthonormal. The operator is the same for all five equations, and in a
+/// time step their start defects nearly share one shape: on the reference case, in the steps
+/// inspected, 90 % or more of each one's squared norm lay in the same four cells at the
+/// leading edge, split alike between the four equations. The corrections already found then
+/// remove most of the next equation's defect before its GMRES starts.
+struct Recycled {
+    z: Vec<Vec<[f64; 4]>>,
+    q: Vec<Vec<[f64; 4]>>,
+    count: usize,
+    start_tangent: Vec<[f64; 4]>,
+    start_defect: Vec<[f64; 4]>,
+}
+
+impl Recycled {
+    /// Room for `pairs` corrections of `n` cells.
+    fn new(n: usize, pairs: usize) -> Self {
+        Self {
+            z: vec![vec![[0.0; 4]; n]; pairs],
+            q: vec![vec![[0.0; 4]; n]; pairs],
+            count: 0,
+            start_tangent: vec![[0.0; 4]; n],
+            start_defect: vec![[0.0; 4]; n],
+        }
+    }
+
+    /// Forgets the corrections (a new operator).
+    fn clear(&mut self) {
+        self.count = 0;
+    }
+
+    /// Notes the tangent and its exact defect before the solve.
+    fn start(&mut self, v: &[[f64; 4]], defect: &[[f64; 4]]) {
+        self.start_tangent.copy_from_slice(v);
+        self.start_defect.copy_from_slice(defect);
+    }
+
+    /// Removes from `defect` its part in the span of the `q_j`, moving `v` by the same
+    /// combination of the `z_j`: the defect stays exact, as the defect is linear in `v`.
+    fn deflate(&self, v: &mut [[f64; 4]], defect: &mut [[f64; 4]]) {
+        for (z, q) in self.z.iter().zip(&self.q).take(self.count) {
+            let c = -dot(q, defect);
+            add_scaled(v, c, z);
+            add_scaled(defect, c, q);
+        }
+    }
+
+    /// Keeps the solve's whole correction `v - v_start` and its image `defect - defect_start`,
+    /// orthonormalised against those kept, when there is room and it adds a direction.
+    fn add(&mut self, v: &[[f64; 4]], defect: &[[f64; 4]]) {
+        let k = self.count;
+        if k == self.z.len() {
+            return;
+        }
+        let (kept_z, new_z) = self.z.split_at_mut(k);
+        let (kept_q, new_q) = self.q.split_at_mut(k);
+        let (z, q) = (&mut new_z[0], &mut new_q[0]);
+        for c in [
+            (z.as_mut_slice(), v, &self.start_tangent),
+            (q.as_mut_slice(), defect, &self.start_defect),
+        ] {
+            let (out, end, start) = c;
+            out.par_iter_mut()
+                .zip(end.par_iter().zip(start.par_iter()))
+                .for_each(|(o, (e, s))| *o = std::array::from_fn(|c| e[c] - s[c]));
+        }
+        let size = norm(q);
+        for (zj, qj) in kept_z.iter().zip(kept_q.iter()) {
+            let h = dot(qj, q);
+            add_scaled(q, -h, qj);
+            add_scaled(z, -h, zj);
+        }
+        let left = norm(q);
+        // A correction already in the span (the solve only applied the kept ones) adds
+        // nothing but round-off.
+        if left > 1e-8 * size {
+            for x in z.iter_mut().chain(q.iter_mut()) {
+                *x = x.map(|y| y / left);
+            }
+            self.count += 1;
+        }
+    }
+}
+
+/// `sum a b` over all components, summed in chunks like [`norm`], so that it does not depend
+/// on thread scheduling.
+fn dot(a: &[[f64; 4]], b: &[[f64; 4]]) -> f64 {
+    let chunks: Vec<f64> = a
+        .par_chunks(1024)
+        .zip(b.par_chunks(1024))
+        .map(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3])
+                .sum::<f64>()
+        })
+        .collect();
+    chunks.iter().sum()
+}
+
+/// `y += a x`.
+fn add_scaled(y: &mut [[f64; 4]], a: f64, x: &[[f64; 4]]) {
+    y.par_iter_mut().zip(x.par_iter()).for_each(|(y, x)| {
+        for c in 0..4 {
+            y[c] += a * x[c];
+        }
+    });
 }
 
 /// The order of the solves: each lagging tangent after the one it lags.
@@ -236,6 +351,7 @@ impl TangentSolver {
             rhs: vec![[0.0; 4]; n],
             correction: vec![[0.0; 4]; n],
             area_weighted: vec![[0.0; 4]; n],
+            recycled: Recycled::new(n, SOLVE_ORDER.len() - 1),
         }
     }
 
@@ -251,7 +367,11 @@ impl TangentSolver {
     /// otherwise the solver assembles its own at `flow`.
     ///
     /// The five equations are solved one after the other, each lagging tangent after the one
-    /// it lags (whose term is then known), by restarted GMRES with the Jacobian-vector
+    /// it lags (whose term is then known). Each starts by removing from its exact defect the
+    /// part the earlier equations' corrections can remove (`Recycled`: their images under
+    /// the common operator are the changes they made to their own exact defects, so this
+    /// costs no evaluation; on the reference case it halves the time step's GMRES
+    /// iterations). Then restarted GMRES with the Jacobian-vector
     /// product of the assembled [`ExactJacobian`] in a steady solve and a difference of the
     /// real residual in a time step, each cycle started from the exact (dual) defect,
     /// preconditioned by the
@@ -324,6 +444,7 @@ impl TangentSolver {
             relative_defect: 0.0,
             coefficient_tangents: ForceCoefficients::default(),
         };
+        self.recycled.clear();
         for g in SOLVE_ORDER {
             let i = g.index();
             let seeded_kin = one_parameter_kinematics(kin, g);
@@ -373,6 +494,10 @@ impl TangentSolver {
                     per_area,
                     &mut self.defect,
                 );
+                if cycles == 0 {
+                    self.recycled.start(&v, &self.defect);
+                    self.recycled.deflate(&mut v, &mut self.defect);
+                }
                 let relative = norm(&self.defect) / reference;
                 if relative <= tolerance || cycles >= self.settings.max_cycles {
                     report.relative_defect = report.relative_defect.max(relative);
@@ -448,6 +573,7 @@ impl TangentSolver {
                 }
             }
             report.cycles += cycles;
+            self.recycled.add(&v, &self.defect);
             tangents[i] = v;
         }
         let mut dual5 = vec![[Dual5::from(0.0); 4]; 2 * disc.ni()];
