@@ -361,7 +361,7 @@ pub struct SensitivityConfig {
     /// scheme `time.scheme = "bdf2"` in an unsteady run.
     pub enabled: bool,
     /// Defect of each tangent equation of a time step (per unit area) relative to its
-    /// forcing at which a solve stops; default 3e-3, in `(0, 1)`.
+    /// forcing at which a solve stops; default 1e-3, in `(0, 1)`.
     pub tolerance: f64,
     /// The same for the steady tangents that start a maneuver or end a steady run
     /// (`sensitivities.steady_tolerance`); default 1e-8, in `(0, 1)`.

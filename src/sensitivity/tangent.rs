@@ -51,9 +51,10 @@ pub fn zero_tangents(n: usize) -> TangentFields {
 pub struct TangentSettings {
     /// The defect of every tangent equation of a time step, per unit area like the flow's
     /// residual, must fall below this fraction of the norm of its forcing (`dR/dp_g` and the
-    /// lag term); default 3e-3. On the reference grid, after 24 steps at 128 per period
-    /// (`cargo bench --bench sensitivities -- 24 128 1e-6`), every derivative at 3e-3 was
-    /// within 4.6e-5 (relative) of a solve to 1e-6; at 5e-3 within 1.6e-4, at 1e-2 3.6e-4
+    /// lag term); default 1e-3. Over the first half period of `scenarios/paper_k0814.toml`
+    /// (64 steps), every derivative at 1e-3 stayed within 1.1e-4 of a solve to 1e-6 (relative
+    /// to its largest value); at 3e-3 the `q_dot` derivatives drifted to 4.3e-4, and the
+    /// solver before the deflation of [`TangentSolver::solve`] was 3.0e-4 off at its 1e-2
     /// (docs/results.md section 4.4).
     pub tolerance: f64,
     /// The same for the steady tangents (d/dt = 0) that start a maneuver or are the result
@@ -76,7 +77,7 @@ pub struct TangentSettings {
 impl Default for TangentSettings {
     fn default() -> Self {
         Self {
-            tolerance: 3e-3,
+            tolerance: 1e-3,
             steady_tolerance: 1e-8,
             krylov_dimension: 60,
             max_cycles: 50,
@@ -370,11 +371,10 @@ impl TangentSolver {
     /// it lags (whose term is then known). Each starts by removing from its exact defect the
     /// part the earlier equations' corrections can remove (`Recycled`: their images under
     /// the common operator are the changes they made to their own exact defects, so this
-    /// costs no evaluation; on the reference case it halves the time step's GMRES
-    /// iterations). Then restarted GMRES with the Jacobian-vector
-    /// product of the assembled [`ExactJacobian`] in a steady solve and a difference of the
-    /// real residual in a time step, each cycle started from the exact (dual) defect,
-    /// preconditioned by the
+    /// costs no evaluation; on the reference case, at the same tolerance, it halves the time
+    /// step's GMRES iterations). Then restarted GMRES with the Jacobian-vector product of the
+    /// assembled [`ExactJacobian`] in a steady solve and a difference of the real residual in
+    /// a time step, each cycle started from the exact (dual) defect, preconditioned by the
     /// block Gauss-Seidel sweep of the first-order Jacobian in a time step and by a
     /// multigrid V-cycle of it in a steady solve (on 300 x 100, 700 GMRES iterations for the
     /// five steady tangents against 2224 with the sweep; in a time step the physical-time
