@@ -217,7 +217,8 @@ pub struct TangentSolver {
 /// kept with the `q_j` orthonormal. The operator is the same for all five equations, and in a
 /// time step their start defects nearly share one shape: on the reference case, in the steps
 /// inspected, 90 % or more of each one's squared norm lay in the same four cells at the
-/// leading edge, split alike between the four equations. The corrections already found then
+/// leading edge, split alike between the four conservation equations. The corrections already
+/// found then
 /// remove most of the next equation's defect before its GMRES starts.
 struct Recycled {
     z: Vec<Vec<[f64; 4]>>,
@@ -270,11 +271,10 @@ impl Recycled {
         let (kept_z, new_z) = self.z.split_at_mut(k);
         let (kept_q, new_q) = self.q.split_at_mut(k);
         let (z, q) = (&mut new_z[0], &mut new_q[0]);
-        for c in [
+        for (out, end, start) in [
             (z.as_mut_slice(), v, &self.start_tangent),
             (q.as_mut_slice(), defect, &self.start_defect),
         ] {
-            let (out, end, start) = c;
             out.par_iter_mut()
                 .zip(end.par_iter().zip(start.par_iter()))
                 .for_each(|(o, (e, s))| *o = std::array::from_fn(|c| e[c] - s[c]));
@@ -633,4 +633,93 @@ fn defect(
             if per_area { d / area[k] } else { d }
         });
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A non-symmetric operator on `n` cells coupling neighbours, and `A v + b`.
+    fn operator(v: &[[f64; 4]]) -> Vec<[f64; 4]> {
+        let n = v.len();
+        (0..n)
+            .map(|k| {
+                let left = v[(k + n - 1) % n];
+                std::array::from_fn(|c| {
+                    (2.0 + 0.1 * (k + c) as f64) * v[k][c] - 0.7 * left[c] + 0.2 * v[k][(c + 1) % 4]
+                })
+            })
+            .collect()
+    }
+
+    fn defect_of(v: &[[f64; 4]], b: &[[f64; 4]]) -> Vec<[f64; 4]> {
+        operator(v)
+            .iter()
+            .zip(b)
+            .map(|(a, b)| std::array::from_fn(|c| a[c] + b[c]))
+            .collect()
+    }
+
+    fn field(n: usize, seed: f64) -> Vec<[f64; 4]> {
+        (0..n)
+            .map(|k| std::array::from_fn(|c| (seed * (k * 4 + c + 1) as f64).sin()))
+            .collect()
+    }
+
+    /// Deflating by the corrections of earlier solves keeps the defect that of the moved
+    /// tangent, never raises its norm, and removes a defect that lies in their span entirely.
+    #[test]
+    fn deflation_keeps_the_defect_exact_and_removes_the_span() {
+        let n = 3000;
+        let mut recycled = Recycled::new(n, 4);
+        let mut directions = Vec::new();
+        for s in 0..3 {
+            let b = field(n, 0.3 + s as f64);
+            let start = field(n, 1.7 + s as f64);
+            let start_defect = defect_of(&start, &b);
+            recycled.start(&start, &start_defect);
+            let end: Vec<[f64; 4]> = start
+                .iter()
+                .zip(field(n, 2.9 + s as f64))
+                .map(|(a, d)| std::array::from_fn(|c| a[c] + 0.1 * d[c]))
+                .collect();
+            directions.push(operator(
+                &end.iter()
+                    .zip(&start)
+                    .map(|(e, a)| std::array::from_fn(|c| e[c] - a[c]))
+                    .collect::<Vec<[f64; 4]>>(),
+            ));
+            recycled.add(&end, &defect_of(&end, &b));
+        }
+        assert_eq!(recycled.count, 3);
+
+        let b = field(n, 5.1);
+        let mut v = field(n, 6.3);
+        let mut defect = defect_of(&v, &b);
+        let before = norm(&defect);
+        recycled.deflate(&mut v, &mut defect);
+        let exact = defect_of(&v, &b);
+        let gap = defect
+            .iter()
+            .zip(&exact)
+            .flat_map(|(a, e)| (0..4).map(move |c| (a[c] - e[c]).abs()))
+            .fold(0.0, f64::max);
+        assert!(gap < 1e-12 * before, "deflated defect off by {gap:e}");
+        assert!(norm(&defect) <= before);
+
+        // A defect made of the kept images alone: deflation leaves round-off.
+        let mut v = field(n, 7.7);
+        let shift: Vec<[f64; 4]> = defect_of(&v, &vec![[0.0; 4]; n])
+            .iter()
+            .zip(&directions[0])
+            .zip(&directions[2])
+            .map(|((a, d0), d2)| std::array::from_fn(|c| 0.5 * d0[c] - 2.0 * d2[c] - a[c]))
+            .collect();
+        let mut defect = defect_of(&v, &shift);
+        let size = norm(&defect);
+        recycled.deflate(&mut v, &mut defect);
+        assert!(norm(&defect) < 1e-12 * size, "{:e}", norm(&defect) / size);
+        let exact = defect_of(&v, &shift);
+        assert!(norm(&exact) < 1e-11 * size, "{:e}", norm(&exact) / size);
+    }
 }
