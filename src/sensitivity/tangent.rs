@@ -156,15 +156,9 @@ fn seed_state(state: &[[f64; 4]], fields: [&[[f64; 4]]; 5], out: &mut [[Dual5; 4
     });
 }
 
-/// The 2-norm, summed in chunks in parallel and the chunks in order, so the result (and every
-/// convergence decision) does not depend on thread scheduling: a resumed run repeats an
-/// uninterrupted one exactly.
+/// The 2-norm.
 fn norm(v: &[[f64; 4]]) -> f64 {
-    let chunks: Vec<f64> = v
-        .par_chunks(1024)
-        .map(|c| c.iter().flatten().map(|y| y * y).sum::<f64>())
-        .collect();
-    chunks.iter().sum::<f64>().sqrt()
+    dot(v, v).sqrt()
 }
 
 /// The largest absolute component.
@@ -297,8 +291,9 @@ impl Recycled {
     }
 }
 
-/// `sum a b` over all components, summed in chunks like [`norm`], so that it does not depend
-/// on thread scheduling.
+/// `sum a b` over all components, summed in chunks in parallel and the chunks in order, so
+/// the result (and every convergence decision) does not depend on thread scheduling: a
+/// resumed run repeats an uninterrupted one exactly.
 fn dot(a: &[[f64; 4]], b: &[[f64; 4]]) -> f64 {
     let chunks: Vec<f64> = a
         .par_chunks(1024)
