@@ -626,8 +626,14 @@ pub fn build_options(scenario: &Scenario) -> BuildOptions {
     let (alpha_ref_deg, alpha_range_deg, reduced_frequency_range) =
         match scenario.unsteady.as_ref().map(|u| &u.motion) {
             None => {
+                // A frequency response's steady points span the angles its model has seen.
                 let a = scenario.flow.alpha_deg;
-                (Some(a), Some([a, a]), None)
+                let range = scenario
+                    .frequency_response
+                    .iter()
+                    .flat_map(|f| &f.static_alpha_deg)
+                    .fold([a, a], |[lo, hi], &p| [lo.min(p), hi.max(p)]);
+                (Some(a), Some(range), None)
             }
             Some(MotionConfig::Pitch(h) | MotionConfig::Plunge(h)) => {
                 let amplitude = h.alpha1_deg.abs();
@@ -697,5 +703,20 @@ mod tests {
         assert_eq!(options.reduced_frequency_range, Some([0.0814, 0.0814]));
         assert_eq!(options.pivot, Some([0.25, 0.0]));
         assert_eq!(options.grid, Some([300, 100]));
+    }
+
+    /// A frequency response's model holds between its steady points: the range spans them
+    /// and the reference angle.
+    #[test]
+    fn a_frequency_response_ranges_over_its_steady_points() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_frequency.toml");
+        let range = |points: &str| {
+            let set = format!("frequency_response.static_alpha_deg={points}");
+            let scenario = Scenario::from_file_with_overrides(&path, &[set]).unwrap();
+            build_options(&scenario).alpha_range_deg
+        };
+        assert_eq!(range("[4.5, 5.5]"), Some([4.5, 5.5]));
+        assert_eq!(range("[5.25, 5.75]"), Some([5.0, 5.75]));
+        assert_eq!(range("[]"), Some([5.0, 5.0]));
     }
 }
