@@ -285,25 +285,18 @@ fn a_model_built_from_a_run_holds_its_summary_values() {
         "sensitivities.plunge_cross_check=false",
     ]);
     assert_success(&run("scenarios/paper_k0814.toml", &pitch, &overrides));
-    // A steady scenario has no pivot; the pitching one names its own.
-    for (run_dir, suffix, conditions) in [
-        (&steady, "", &["--pivot", "0.25,0"][..]),
-        (
-            &pitch,
-            "_mean",
-            &["--scenario", "scenarios/paper_k0814.toml"],
-        ),
-    ] {
+    // Each run's folder holds its scenario as run, which gives the pivot and the reference
+    // angle: without it both builds fail for want of a pivot.
+    for (run_dir, suffix) in [(&steady, ""), (&pitch, "_mean")] {
+        assert!(run_dir.join("scenario.toml").is_file());
         let model = dir.path().join(format!("model{suffix}.toml"));
-        let mut args = vec![
+        let built = aerosens(&[
             "model",
             "build",
             run_dir.to_str().unwrap(),
             "--out",
             model.to_str().unwrap(),
-        ];
-        args.extend(conditions);
-        let built = aerosens(&args);
+        ]);
         assert_success(&built);
         let s = summary(run_dir);
         let m: toml::Table = std::fs::read_to_string(&model).unwrap().parse().unwrap();

@@ -407,6 +407,8 @@ pub fn run(
     }
     let grid = setup::read_inputs(scenario)?;
     prepare_output_folder(out_dir)?;
+    let echo = out_dir.join(crate::scenario::SCENARIO_ECHO_FILE);
+    fs::write(&echo, scenario.as_run_toml()).map_err(|e| io_error(&echo, e))?;
     let Some(grid) = grid else {
         // A free response with the reduced-order model alone: no grid, no flow.
         let free = scenario

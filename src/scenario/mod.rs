@@ -49,6 +49,9 @@ pub const EMBEDDED_DEFAULT_TOML: &str = include_str!("../../scenarios/paper_k081
 /// The origin named in errors about [`EMBEDDED_DEFAULT_TOML`].
 pub const EMBEDDED_DEFAULT_ORIGIN: &str = "<embedded default>";
 
+/// The file of a results folder that holds the scenario as run ([`Scenario::as_run_toml`]).
+pub const SCENARIO_ECHO_FILE: &str = "scenario.toml";
+
 /// A validated scenario: one field per table, except [`Scenario::unsteady`], which holds
 /// `[motion]` and `[time]` together.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,6 +80,8 @@ pub struct Scenario {
     /// [`scenario_digest`](crate::checkpoint::scenario_digest) of the scenario table with the
     /// overrides applied: what a checkpoint records to refuse a resume of another scenario.
     pub digest: String,
+    /// The scenario's table as run: the file's, with the overrides applied.
+    table: toml::Table,
 }
 
 /// A scenario file as written: [`Scenario`] before `[time]` is resolved against `[motion]`.
@@ -107,7 +112,7 @@ struct ScenarioFile {
 
 impl ScenarioFile {
     /// The scenario, with `[time]` checked against and completed for `[motion]`.
-    fn resolve(self, digest: String) -> Result<Scenario, ScenarioErrorKind> {
+    fn resolve(self, digest: String, table: toml::Table) -> Result<Scenario, ScenarioErrorKind> {
         if self.frequency_response.is_some() {
             for (table, present) in [
                 ("motion", self.motion.is_some()),
@@ -157,6 +162,7 @@ impl ScenarioFile {
             free_response,
             frequency_response: self.frequency_response,
             digest,
+            table,
         })
     }
 }
@@ -245,9 +251,56 @@ impl Scenario {
         let digest = crate::checkpoint::scenario_digest(&table.to_string());
         de::from_table::<ScenarioFile>(&table)
             .map_err(ScenarioErrorKind::from)
-            .and_then(|file| file.resolve(digest))
+            .and_then(|file| file.resolve(digest, table.clone()))
             .and_then(|scenario| scenario.validate().map(|()| scenario).map_err(Into::into))
             .map_err(|kind| error(locate(text, &set_keys, &kind), kind))
+    }
+
+    /// The scenario as run, as TOML that [`Scenario::from_file`] reads back from any folder
+    /// into the same scenario: the table with the overrides applied, and every input file it
+    /// names as an absolute path. A run writes it into its results folder
+    /// ([`SCENARIO_ECHO_FILE`]), where `aerosens model build` finds it.
+    pub fn as_run_toml(&self) -> String {
+        let mut table = self.table.clone();
+        let absolute = |path: &Path| {
+            let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+            toml::Value::String(path.display().to_string())
+        };
+        let mut set = |section: &str, key: &str, value: toml::Value| {
+            if let Some(toml::Value::Table(t)) = table.get_mut(section) {
+                t.insert(key.to_owned(), value);
+            }
+        };
+        if let GridConfig::File(file) = &self.grid {
+            set("grid", "file", absolute(file));
+        }
+        if let Some(Unsteady {
+            motion: MotionConfig::History(history),
+            ..
+        }) = &self.unsteady
+        {
+            set("motion", "file", absolute(&history.file));
+        }
+        if let Some(frequency) = &self.frequency_response {
+            let runs = frequency.time_domain.iter().map(|r| absolute(r)).collect();
+            set(
+                "frequency_response",
+                "time_domain",
+                toml::Value::Array(runs),
+            );
+        }
+        if let Some(free) = &self.free_response {
+            set("dynamics", "model", absolute(&free.dynamics.model));
+            if let Some(rom) = &free.dynamics.rom_model {
+                set("dynamics", "rom_model", absolute(rom));
+            }
+        }
+        format!(
+            "# The scenario `{}` as run by aerosens {}: the overrides applied, the input files \
+             named by absolute paths.\n\n{table}",
+            self.case.name,
+            env!("CARGO_PKG_VERSION")
+        )
     }
 
     /// The embedded default scenario, [`EMBEDDED_DEFAULT_TOML`].
@@ -368,4 +421,57 @@ fn locate(text: &str, set_keys: &[String], kind: &ScenarioErrorKind) -> Location
         }
     }
     found.map_or(Location::Unknown, |offset| Location::in_text(text, offset))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn motion_file(scenario: &Scenario) -> &Path {
+        match &scenario.unsteady {
+            Some(Unsteady {
+                motion: MotionConfig::History(history),
+                ..
+            }) => &history.file,
+            _ => panic!("a tabulated motion"),
+        }
+    }
+
+    /// The scenario as run reads back, from another folder, as the same scenario: the
+    /// overrides kept, a relative input file found, and without input files even the same
+    /// digest, so that a resume accepts it.
+    #[test]
+    fn the_scenario_as_run_reads_back_as_the_same_scenario() {
+        let dir = tempfile::tempdir().unwrap();
+        let echo = dir.path().join(SCENARIO_ECHO_FILE);
+        let overrides = ["grid.ni=64", "solver.flux=hllc", "time.dt=0.25"];
+
+        let original =
+            Scenario::from_file_with_overrides("scenarios/naca0012_multisine.toml", &overrides)
+                .unwrap();
+        assert!(motion_file(&original).is_relative());
+        fs::write(&echo, original.as_run_toml()).unwrap();
+        let back = Scenario::from_file(&echo).unwrap();
+        assert_eq!(
+            fs::read(motion_file(&back)).unwrap(),
+            fs::read(motion_file(&original)).unwrap()
+        );
+        let mut expected = original.clone();
+        if let Some(Unsteady {
+            motion: MotionConfig::History(history),
+            ..
+        }) = &mut expected.unsteady
+        {
+            history.file = std::path::absolute(&history.file).unwrap();
+        }
+        expected.digest.clone_from(&back.digest);
+        expected.table.clone_from(&back.table);
+        assert_eq!(back, expected);
+
+        let original =
+            Scenario::from_file_with_overrides("scenarios/naca0012_steady.toml", &overrides[..2])
+                .unwrap();
+        fs::write(&echo, original.as_run_toml()).unwrap();
+        assert_eq!(Scenario::from_file(&echo).unwrap(), original);
+    }
 }
