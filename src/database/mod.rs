@@ -3,7 +3,7 @@
 //! frequencies; the plan ([`plan`]) fixes the points, their continuation lines and the array
 //! tasks; each point ([`point`]) converges its steady flow and solves the frequency-domain
 //! derivatives into its own folder; the points run on the local cores ([`local`]) or as a
-//! Slurm job array ([`slurm`]); [`collect`] merges them into `database.csv` and carpet plots,
+//! Slurm job array ([`slurm`]); [`collect`](mod@collect) merges them into `database.csv` and carpet plots,
 //! and `export::jsbsim_tables` writes the JSBSim tables.
 
 pub mod collect;

@@ -41,7 +41,8 @@ pub struct DatabaseTables {
     pub alphas_deg: Vec<f64>,
     /// Mach numbers of the columns, increasing.
     pub machs: Vec<f64>,
-    /// `values[c][t][row][column]`: coefficient `c` of [`COEFFICIENTS`], term `t` of [`TERMS`].
+    /// `values[c][t][row][column]`: coefficient `c` of CL, CD, Cm, term `t` of the basic
+    /// coefficient, its q and its alpha_dot derivative.
     pub values: [[Vec<Vec<f64>>; 3]; 3],
     /// One sentence per line left out, saying why.
     pub left_out: Vec<String>,
