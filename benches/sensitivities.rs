@@ -9,7 +9,7 @@
 //! Run with `cargo bench --bench sensitivities [-- STEPS STEPS_PER_PERIOD TOLERANCE
 //! KEY=VALUE ...]` (default 8 128, no comparison; each `KEY=VALUE` overrides the scenario,
 //! such as `grid.ni=600 grid.nj=200`). Prints the peak resident memory per cell, after the
-//! steady flow and at the end.
+//! steady flow and at the end, and where the time steps' tangents spent their time.
 
 use std::time::Instant;
 
@@ -18,7 +18,7 @@ use aerosens::kinematics::Kinematics;
 use aerosens::maneuver::{ForcedPitch, Maneuver};
 use aerosens::scenario::Scenario;
 use aerosens::sensitivity::tangent::zero_tangents;
-use aerosens::sensitivity::{TangentSettings, TangentSolver};
+use aerosens::sensitivity::{TangentSeconds, TangentSettings, TangentSolver};
 use aerosens::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver};
 
 fn main() {
@@ -100,6 +100,7 @@ fn main() {
         .collect();
     let mut seconds = vec![0.0; runs.len()];
     let mut krylov = vec![0; runs.len()];
+    let mut split = vec![TangentSeconds::default(); runs.len()];
     let mut inner = 0;
     let mut last = vec![None; runs.len()];
     for n in 1..=steps {
@@ -112,6 +113,9 @@ fn main() {
                 inner += report.inner_iterations;
             }
             krylov[r] += report.tangents.as_ref().map_or(0, |t| t.krylov_iterations);
+            if let Some(t) = &report.tangents {
+                split[r] += t.seconds;
+            }
             last[r] = report.tangents.map(|t| t.derivatives(v));
         }
     }
@@ -146,6 +150,18 @@ fn main() {
             both / steps as f64,
             krylov[r] as f64 / steps as f64,
             both / flow
+        );
+        let t = split[r];
+        let share = |x: f64| 100.0 * x / t.total;
+        println!(
+            "    the tangents' {:.3} s/step: forcings {:.0} %, defects {:.0} %, products {:.0} %, \
+             preconditioner {:.0} %, the rest of GMRES {:.0} %",
+            t.total / steps as f64,
+            share(t.forcing),
+            share(t.defects),
+            share(t.products),
+            share(t.preconditioner),
+            share(t.krylov)
         );
         let last = last[r].take().expect("tangents were solved");
         match reference {

@@ -12,7 +12,7 @@ pub use derivatives::{
     Coefficient, Parameter, StabilityDerivatives, non_dimensional_parameters, thin_airfoil_guide,
 };
 pub use frequency::{FrequencySettings, FrequencySolver, HarmonicResponse, TimeSymbol};
-pub use tangent::{TangentReport, TangentSettings, TangentSolver, TangentTime};
+pub use tangent::{TangentReport, TangentSeconds, TangentSettings, TangentSolver, TangentTime};
 pub use transfer::{
     HarmonicKind, MotionDerivatives, SeparatedDerivatives, TimeDomainPoint, TransferFunctions,
 };

@@ -23,6 +23,8 @@
 //! as the flow itself converges), which leaves its solution unchanged. The force-coefficient
 //! derivatives come from one five-direction evaluation of the force integral.
 
+use std::time::Instant;
+
 use nalgebra::{Const, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64};
 use rayon::prelude::*;
@@ -107,6 +109,37 @@ pub struct TangentReport {
     pub relative_defect: f64,
     /// Derivatives of Cl, Cd, Cm in solver units (per radian, per `a_inf / c` for rates).
     pub coefficient_tangents: ForceCoefficients<[f64; 5]>,
+    /// Where the solve's time went.
+    pub seconds: TangentSeconds,
+}
+
+/// Wall time of the parts of one tangent solve, seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TangentSeconds {
+    /// The forcing of each equation: one dual evaluation at a zero tangent, the first with
+    /// the seeded kinematics, so it includes the seeded background correction.
+    pub forcing: f64,
+    /// The exact dual defects, at the start and after each GMRES cycle.
+    pub defects: f64,
+    /// GMRES's Jacobian-vector products.
+    pub products: f64,
+    /// GMRES's preconditioner applications.
+    pub preconditioner: f64,
+    /// The rest of GMRES: orthogonalisation and updates.
+    pub krylov: f64,
+    /// The whole solve.
+    pub total: f64,
+}
+
+impl std::ops::AddAssign for TangentSeconds {
+    fn add_assign(&mut self, other: Self) {
+        self.forcing += other.forcing;
+        self.defects += other.defects;
+        self.products += other.products;
+        self.preconditioner += other.preconditioner;
+        self.krylov += other.krylov;
+        self.total += other.total;
+    }
 }
 
 impl TangentReport {
@@ -429,6 +462,8 @@ impl TangentSolver {
         // defect, so only the Krylov iterates are inexact. With the step below, on the
         // reference grid, the exact defect after a cycle was within 11 % of GMRES's estimate
         // (1e-10: 55 %, round-off; 1e-6: 48 times, truncation).
+        let started = Instant::now();
+        let mut seconds = TangentSeconds::default();
         let state_norm = max_norm(state);
         if !steady {
             disc.residual(state, kin, &mut self.real, &mut self.base_res);
@@ -438,6 +473,7 @@ impl TangentSolver {
             krylov_iterations: 0,
             relative_defect: 0.0,
             coefficient_tangents: ForceCoefficients::default(),
+            seconds: TangentSeconds::default(),
         };
         self.recycled.clear();
         for g in SOLVE_ORDER {
@@ -450,6 +486,7 @@ impl TangentSolver {
             // defect of the steady equation at a zero tangent. The history term is left
             // out: it is of the size of the tangent over the step and would let the part that
             // changes within a step go unconverged.
+            let clock = Instant::now();
             self.correction.fill([0.0; 4]);
             seed_one(state, &self.correction, &mut self.dual_state);
             disc.residual(
@@ -469,9 +506,11 @@ impl TangentSolver {
                 &mut self.defect,
             );
             let forcing = norm(&self.defect);
+            seconds.forcing += clock.elapsed().as_secs_f64();
             let reference = if forcing > 0.0 { forcing } else { 1.0 };
             let mut cycles = 0;
             loop {
+                let clock = Instant::now();
                 seed_one(state, &v, &mut self.dual_state);
                 disc.residual(
                     &self.dual_state,
@@ -494,6 +533,7 @@ impl TangentSolver {
                     self.recycled.deflate(&mut v, &mut self.defect);
                 }
                 let relative = norm(&self.defect) / reference;
+                seconds.defects += clock.elapsed().as_secs_f64();
                 if relative <= tolerance || cycles >= self.settings.max_cycles {
                     report.relative_defect = report.relative_defect.max(relative);
                     break;
@@ -512,7 +552,9 @@ impl TangentSolver {
                     area_weighted,
                     ..
                 } = self;
+                let (mut products, mut preconditioner) = (0.0, 0.0);
                 let apply = |z: &[f64], out: &mut [f64]| {
+                    let clock = Instant::now();
                     let z = z.as_chunks::<4>().0;
                     let out = out.as_chunks_mut::<4>().0;
                     match &exact {
@@ -544,14 +586,18 @@ impl TangentSolver {
                             o[c] = if per_area { d / area[k] } else { d };
                         }
                     });
+                    products += clock.elapsed().as_secs_f64();
                 };
                 let precondition = |z: &[f64], out: &mut [f64]| {
+                    let clock = Instant::now();
                     for ((w, z), a) in area_weighted.iter_mut().zip(z.as_chunks::<4>().0).zip(area)
                     {
                         *w = if per_area { z.map(|x| x * a) } else { *z };
                     }
                     jacobian.apply(area_weighted, out.as_chunks_mut::<4>().0);
+                    preconditioner += clock.elapsed().as_secs_f64();
                 };
+                let clock = Instant::now();
                 let k = gmres.solve(
                     self.rhs.as_flattened(),
                     correction.as_flattened_mut(),
@@ -559,6 +605,9 @@ impl TangentSolver {
                     apply,
                     precondition,
                 );
+                seconds.krylov += clock.elapsed().as_secs_f64() - products - preconditioner;
+                seconds.products += products;
+                seconds.preconditioner += preconditioner;
                 cycles += 1;
                 report.krylov_iterations += k.iterations;
                 for (x, d) in v.iter_mut().zip(correction.iter()) {
@@ -580,6 +629,8 @@ impl TangentSolver {
             cd: parts(&dual.cd),
             cm: parts(&dual.cm),
         };
+        seconds.total = started.elapsed().as_secs_f64();
+        report.seconds = seconds;
         report
     }
 }
