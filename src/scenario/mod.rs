@@ -281,7 +281,11 @@ impl Scenario {
         {
             set("motion", "file", absolute(&history.file));
         }
-        if let Some(frequency) = &self.frequency_response {
+        if let Some(frequency) = self
+            .frequency_response
+            .as_ref()
+            .filter(|f| !f.time_domain.is_empty())
+        {
             let runs = frequency.time_domain.iter().map(|r| absolute(r)).collect();
             set(
                 "frequency_response",
@@ -471,6 +475,10 @@ mod tests {
         let original =
             Scenario::from_file_with_overrides("scenarios/naca0012_steady.toml", &overrides[..2])
                 .unwrap();
+        fs::write(&echo, original.as_run_toml()).unwrap();
+        assert_eq!(Scenario::from_file(&echo).unwrap(), original);
+
+        let original = Scenario::from_file("scenarios/pitch_plunge_frequency.toml").unwrap();
         fs::write(&echo, original.as_run_toml()).unwrap();
         assert_eq!(Scenario::from_file(&echo).unwrap(), original);
     }
