@@ -28,7 +28,7 @@ mod summary;
 mod validate;
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
@@ -51,6 +51,25 @@ pub const EMBEDDED_DEFAULT_ORIGIN: &str = "<embedded default>";
 
 /// The file of a results folder that holds the scenario as run ([`Scenario::as_run_toml`]).
 pub const SCENARIO_ECHO_FILE: &str = "scenario.toml";
+
+/// The value of a key that names input files.
+enum InputFiles<'a> {
+    One(&'a mut PathBuf),
+    List(&'a mut Vec<PathBuf>),
+}
+
+impl<'a> IntoIterator for InputFiles<'a> {
+    type Item = &'a mut PathBuf;
+    type IntoIter = std::vec::IntoIter<&'a mut PathBuf>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        match self {
+            InputFiles::One(file) => vec![file],
+            InputFiles::List(files) => files.iter_mut().collect(),
+        }
+        .into_iter()
+    }
+}
 
 /// A validated scenario: one field per table, except [`Scenario::unsteady`], which holds
 /// `[motion]` and `[time]` together.
@@ -191,25 +210,9 @@ impl Scenario {
         })?;
         let mut scenario = Self::from_toml_str_with_overrides(&text, &origin, overrides)?;
         if let Some(folder) = path.parent() {
-            if let GridConfig::File(file) = &mut scenario.grid {
-                *file = folder.join(&*file);
-            }
-            if let Some(Unsteady {
-                motion: MotionConfig::History(history),
-                ..
-            }) = &mut scenario.unsteady
-            {
-                history.file = folder.join(&history.file);
-            }
-            if let Some(frequency) = &mut scenario.frequency_response {
-                for run in &mut frequency.time_domain {
-                    *run = folder.join(&*run);
-                }
-            }
-            if let Some(free) = &mut scenario.free_response {
-                free.dynamics.model = folder.join(&free.dynamics.model);
-                if let Some(rom) = &mut free.dynamics.rom_model {
-                    *rom = folder.join(&*rom);
+            for (_, _, files) in scenario.input_files_mut() {
+                for file in files {
+                    *file = folder.join(&*file);
                 }
             }
         }
@@ -262,41 +265,22 @@ impl Scenario {
     /// ([`SCENARIO_ECHO_FILE`]), where `aerosens model build` finds it.
     pub fn as_run_toml(&self) -> String {
         let mut table = self.table.clone();
-        let absolute = |path: &Path| {
-            let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-            toml::Value::String(path.display().to_string())
-        };
-        let mut set = |section: &str, key: &str, value: toml::Value| {
+        let mut scenario = self.clone();
+        for (section, key, files) in scenario.input_files_mut() {
+            let absolute = |path: &mut PathBuf| {
+                let path = std::path::absolute(&*path).unwrap_or_else(|_| path.clone());
+                toml::Value::String(path.display().to_string())
+            };
+            let value = match files {
+                InputFiles::One(file) => absolute(file),
+                // An empty list stays as written (or absent), and the digest with it.
+                InputFiles::List(files) if files.is_empty() => continue,
+                InputFiles::List(files) => {
+                    toml::Value::Array(files.iter_mut().map(absolute).collect())
+                }
+            };
             if let Some(toml::Value::Table(t)) = table.get_mut(section) {
                 t.insert(key.to_owned(), value);
-            }
-        };
-        if let GridConfig::File(file) = &self.grid {
-            set("grid", "file", absolute(file));
-        }
-        if let Some(Unsteady {
-            motion: MotionConfig::History(history),
-            ..
-        }) = &self.unsteady
-        {
-            set("motion", "file", absolute(&history.file));
-        }
-        if let Some(frequency) = self
-            .frequency_response
-            .as_ref()
-            .filter(|f| !f.time_domain.is_empty())
-        {
-            let runs = frequency.time_domain.iter().map(|r| absolute(r)).collect();
-            set(
-                "frequency_response",
-                "time_domain",
-                toml::Value::Array(runs),
-            );
-        }
-        if let Some(free) = &self.free_response {
-            set("dynamics", "model", absolute(&free.dynamics.model));
-            if let Some(rom) = &free.dynamics.rom_model {
-                set("dynamics", "rom_model", absolute(rom));
             }
         }
         format!(
@@ -305,6 +289,36 @@ impl Scenario {
             self.case.name,
             env!("CARGO_PKG_VERSION")
         )
+    }
+
+    /// The input files the scenario names, each with the table and key that name it.
+    fn input_files_mut(&mut self) -> Vec<(&'static str, &'static str, InputFiles<'_>)> {
+        let mut files = Vec::new();
+        if let GridConfig::File(file) = &mut self.grid {
+            files.push(("grid", "file", InputFiles::One(file)));
+        }
+        if let Some(Unsteady {
+            motion: MotionConfig::History(history),
+            ..
+        }) = &mut self.unsteady
+        {
+            files.push(("motion", "file", InputFiles::One(&mut history.file)));
+        }
+        if let Some(frequency) = &mut self.frequency_response {
+            let runs = InputFiles::List(&mut frequency.time_domain);
+            files.push(("frequency_response", "time_domain", runs));
+        }
+        if let Some(free) = &mut self.free_response {
+            files.push((
+                "dynamics",
+                "model",
+                InputFiles::One(&mut free.dynamics.model),
+            ));
+            if let Some(rom) = &mut free.dynamics.rom_model {
+                files.push(("dynamics", "rom_model", InputFiles::One(rom)));
+            }
+        }
+        files
     }
 
     /// The embedded default scenario, [`EMBEDDED_DEFAULT_TOML`].
