@@ -254,7 +254,7 @@ impl Scenario {
         let digest = crate::checkpoint::scenario_digest(&table.to_string());
         de::from_table::<ScenarioFile>(&table)
             .map_err(ScenarioErrorKind::from)
-            .and_then(|file| file.resolve(digest, table.clone()))
+            .and_then(|file| file.resolve(digest, table))
             .and_then(|scenario| scenario.validate().map(|()| scenario).map_err(Into::into))
             .map_err(|kind| error(locate(text, &set_keys, &kind), kind))
     }
