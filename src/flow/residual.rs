@@ -94,8 +94,17 @@ pub struct Workspace<T> {
     /// subtracted from the residual (see [`Discretisation::residual`]).
     background: Vec<[T; 4]>,
     /// The kinematics (real parts) `background` was computed for. Dual kinematics with the
-    /// same real parts are taken to carry the same seeds, as they do within one time step.
+    /// same real parts are taken to carry the same seeds, until
+    /// [`Workspace::forget_background`].
     background_kinematics: Option<[f64; 7]>,
+}
+
+impl<T> Workspace<T> {
+    /// Has the next evaluation recompute the background correction: for a caller that seeds
+    /// other directions of the same kinematics.
+    pub fn forget_background(&mut self) {
+        self.background_kinematics = None;
+    }
 }
 
 impl Discretisation {

@@ -216,8 +216,9 @@ pub struct LinearisedFlow<'a> {
 /// Solves the tangent equations of one flow state; owns its scratch space.
 pub struct TangentSolver {
     settings: TangentSettings,
-    /// One workspace per parameter: each caches the background correction of its own seed.
-    seeded: Vec<Workspace<Dual64>>,
+    /// The workspace of the one-direction dual evaluations; its cached background correction
+    /// is that of the parameter being solved.
+    seeded: Workspace<Dual64>,
     /// The real residual at the flow state and its scratch space, for the difference
     /// products of a time step's GMRES.
     real: Workspace<f64>,
@@ -226,7 +227,9 @@ pub struct TangentSolver {
     perturbed_res: Vec<[f64; 4]>,
     dual_state: Vec<[Dual64; 4]>,
     dual_res: Vec<[Dual64; 4]>,
-    jacobian: BlockJacobian,
+    /// The block Jacobian of a solve that is handed none, made on first use: a time step's
+    /// tangents are preconditioned by the flow's.
+    jacobian: Option<BlockJacobian>,
     gmres: Gmres,
     defect: Vec<[f64; 4]>,
     rhs: Vec<[f64; 4]>,
@@ -366,15 +369,14 @@ impl TangentSolver {
         let zero = [Dual64::from(0.0); 4];
         Self {
             settings,
-            seeded: (0..5).map(|_| disc.workspace()).collect(),
+            seeded: disc.workspace(),
             real: disc.workspace(),
             base_res: vec![[0.0; 4]; n],
             perturbed: vec![[0.0; 4]; n],
             perturbed_res: vec![[0.0; 4]; n],
             dual_state: vec![zero; n],
             dual_res: vec![zero; n],
-            jacobian: BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
-                .with_coarse_levels(settings.coarse_levels),
+            jacobian: None,
             gmres: Gmres::new(4 * n, settings.krylov_dimension),
             defect: vec![[0.0; 4]; n],
             rhs: vec![[0.0; 4]; n],
@@ -443,14 +445,19 @@ impl TangentSolver {
         let jacobian = match preconditioner {
             Some(shared) => shared,
             None => {
-                self.jacobian.use_coarse_levels(steady);
+                let settings = &self.settings;
+                let jacobian = self.jacobian.get_or_insert_with(|| {
+                    BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
+                        .with_coarse_levels(settings.coarse_levels)
+                });
+                jacobian.use_coarse_levels(steady);
                 // A steady solve sweeps the whole ring of lines: split into one arc per
                 // thread, the sweep leaves out the arcs' coupling, and the five steady tangents
                 // on 300 x 100 then need 700 GMRES iterations instead of 359. A time step's
                 // sweep loses nothing by it.
-                self.jacobian.sweep_whole_ring(steady);
-                self.jacobian.assemble(disc, state, kin, time_term);
-                &mut self.jacobian
+                jacobian.sweep_whole_ring(steady);
+                jacobian.assemble(disc, state, kin, time_term);
+                jacobian
             }
         };
         // A steady solve makes hundreds of products with one Jacobian: assembled, each costs
@@ -479,6 +486,7 @@ impl TangentSolver {
         for g in SOLVE_ORDER {
             let i = g.index();
             let seeded_kin = one_parameter_kinematics(kin, g);
+            self.seeded.forget_background();
             let history = time.map(|t| &t.history[i][..]);
             let mut v = std::mem::take(&mut tangents[i]);
             let lag = g.lag().map(|l| &tangents[l.index()][..]);
@@ -492,7 +500,7 @@ impl TangentSolver {
             disc.residual(
                 &self.dual_state,
                 &seeded_kin,
-                &mut self.seeded[i],
+                &mut self.seeded,
                 &mut self.dual_res,
             );
             defect(
@@ -515,7 +523,7 @@ impl TangentSolver {
                 disc.residual(
                     &self.dual_state,
                     &seeded_kin,
-                    &mut self.seeded[i],
+                    &mut self.seeded,
                     &mut self.dual_res,
                 );
                 defect(
