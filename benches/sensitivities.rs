@@ -8,8 +8,8 @@
 //! cheaper tolerance costs in accuracy, measured in the same run.
 //! Run with `cargo bench --bench sensitivities [-- STEPS STEPS_PER_PERIOD TOLERANCE
 //! KEY=VALUE ...]` (default 8 128, no comparison; each `KEY=VALUE` overrides the scenario,
-//! such as `grid.ni=600 grid.nj=200`). Prints the peak resident memory per cell, after the
-//! steady flow and at the end, and where the time steps' tangents spent their time.
+//! such as `grid.ni=600 grid.nj=200`). Prints the resident memory per cell of the steady flow
+//! solver and of each time-stepping run, and where the time steps' tangents spent their time.
 
 use std::time::Instant;
 
@@ -22,6 +22,14 @@ use aerosens::sensitivity::{TangentSeconds, TangentSettings, TangentSolver};
 use aerosens::time::{Bdf2, DualTimeSettings, Sensitivities, SteadySolver};
 
 fn main() {
+    // Every large block in a mapping of its own, returned to the system when freed (a fixed
+    // threshold turns off glibc's raising it after frees): the growth of the resident memory
+    // while a run is made and stepped is then what that run holds, not pages of the heap
+    // left resident by earlier frees.
+    // SAFETY: called before any other thread exists, as mallopt requires.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 17);
+    }
     let (overrides, args): (Vec<String>, Vec<String>) = std::env::args()
         .skip(1)
         .filter(|a| a != "--bench")
@@ -44,6 +52,7 @@ fn main() {
         ..Kinematics::steady(k0.v, k0.alpha)
     };
 
+    let before_flow = resident_bytes();
     let t0 = Instant::now();
     let mut steady = SteadySolver::new(disc, start, steady_settings(&scenario));
     loop {
@@ -53,7 +62,7 @@ fn main() {
         }
     }
     let steady_seconds = t0.elapsed().as_secs_f64();
-    let flow_memory = peak_resident_bytes();
+    let flow_memory = resident_bytes() - before_flow;
     let t0 = Instant::now();
     let disc = steady.discretisation();
     let mut fields = zero_tangents(steady.state().len());
@@ -66,6 +75,7 @@ fn main() {
         &mut fields,
     );
     let tangent_seconds = t0.elapsed().as_secs_f64();
+    drop(solver);
     println!(
         "steady start: flow {steady_seconds:.1} s, five tangents {tangent_seconds:.1} s \
          ({} GMRES iterations); (flow + tangents) / flow = {:.2}",
@@ -80,6 +90,8 @@ fn main() {
     let tolerances: Vec<f64> = std::iter::once(settings.tolerance)
         .chain(compared)
         .collect();
+    // Each run's resident memory: what making it and its steps add to the process.
+    let mut memory = Vec::new();
     let mut runs: Vec<Bdf2> = std::iter::once(None)
         .chain(tolerances.iter().map(|&tolerance| {
             Some(TangentSettings {
@@ -88,14 +100,17 @@ fn main() {
             })
         }))
         .map(|tangents| {
+            let before = resident_bytes();
             let bdf2 = Bdf2::new(steady.clone(), DualTimeSettings::default());
-            match tangents {
+            let run = match tangents {
                 None => bdf2,
                 Some(t) => {
                     let solver = TangentSolver::new(steady.discretisation(), t);
                     bdf2.with_sensitivities(Sensitivities::new(solver, fields.clone()))
                 }
-            }
+            };
+            memory.push(resident_bytes() - before);
+            run
         })
         .collect();
     let mut seconds = vec![0.0; runs.len()];
@@ -106,9 +121,10 @@ fn main() {
     for n in 1..=steps {
         let kin = maneuver.kinematics(n as f64 * dt);
         for (r, bdf2) in runs.iter_mut().enumerate() {
-            let t = Instant::now();
+            let (t, before) = (Instant::now(), resident_bytes());
             let report = bdf2.step(&kin, dt).expect("step");
             seconds[r] += t.elapsed().as_secs_f64();
+            memory[r] += resident_bytes() - before;
             if r == 0 {
                 inner += report.inner_iterations;
             }
@@ -121,20 +137,21 @@ fn main() {
     }
     let flow = seconds[0];
     let cells = (grid.ni * grid.nj) as f64;
-    if let (Some(flow_memory), Some(all)) = (flow_memory, peak_resident_bytes()) {
-        println!(
-            "{} x {} cells, {} threads: peak resident memory {:.0} MB after the steady flow \
-             ({:.0} bytes per cell), {:.0} MB at the end with the flow-only and the \
-             flow + tangents runs side by side ({:.0} bytes per cell)",
-            grid.ni,
-            grid.nj,
-            rayon::current_num_threads(),
-            flow_memory / 1e6,
-            flow_memory / cells,
-            all / 1e6,
-            all / cells
-        );
-    }
+    println!(
+        "{} x {} cells, {} threads: resident memory of the steady flow solver {:.0} MB ({:.0} \
+         bytes per cell), of the flow's time stepping {:.0} MB ({:.0} bytes per cell), of flow \
+         + tangents {:.0} MB ({:.0} bytes per cell); peak of the process {:.0} MB",
+        grid.ni,
+        grid.nj,
+        rayon::current_num_threads(),
+        flow_memory / 1e6,
+        flow_memory / cells,
+        memory[0] / 1e6,
+        memory[0] / cells,
+        memory[1] / 1e6,
+        memory[1] / cells,
+        status_bytes("VmHWM:") / 1e6,
+    );
     println!(
         "{steps} BDF2 steps at {per_period} steps/period: flow {:.3} s/step ({:.1} inner \
          iterations)",
@@ -185,11 +202,22 @@ fn main() {
     }
 }
 
-/// The peak resident memory of this process so far (`VmHWM`), bytes; `None` where
-/// `/proc/self/status` is not there.
-fn peak_resident_bytes() -> Option<f64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kilobytes: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kilobytes * 1024.0)
+/// The resident memory of this process now (`VmRSS`), bytes.
+fn resident_bytes() -> f64 {
+    status_bytes("VmRSS:")
+}
+
+/// A memory figure of `/proc/self/status`, bytes (Linux).
+fn status_bytes(key: &str) -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").expect("Linux /proc/self/status");
+    let line = status
+        .lines()
+        .find(|l| l.starts_with(key))
+        .expect("the memory figure is in /proc/self/status");
+    let kilobytes: f64 = line
+        .split_whitespace()
+        .nth(1)
+        .and_then(|k| k.parse().ok())
+        .expect("a number of kilobytes");
+    kilobytes * 1024.0
 }
