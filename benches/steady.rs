@@ -50,23 +50,22 @@ fn main() {
         per_thread[1] / per_thread[0]
     );
 
+    // The solve a run makes: `converge` stops on the first state that meets the drop, without
+    // a linear solve for it.
     let start = Instant::now();
     let mut solver = SteadySolver::new(disc, fs, steady_settings(&scenario));
     let mut gmres = 0;
-    loop {
-        let report = solver.iterate().expect("converges");
-        gmres += report.krylov_iterations;
-        if solver.converged(&report) {
-            println!(
-                "10-order convergence on {} x {}, {cores} cores: {:.1} s, {} Newton iterations, \
-                 {gmres} GMRES iterations, Cl = {:.6}",
-                grid.ni,
-                grid.nj,
-                start.elapsed().as_secs_f64(),
-                report.iteration,
-                report.coefficients.cl
-            );
-            break;
-        }
-    }
+    let convergence = solver
+        .converge(|report| gmres += report.krylov_iterations)
+        .expect("converges");
+    assert!(convergence.converged(), "{}", convergence.shortfall());
+    println!(
+        "10-order convergence on {} x {}, {cores} cores: {:.1} s, {} Newton iterations, \
+         {gmres} GMRES iterations, Cl = {:.6}",
+        grid.ni,
+        grid.nj,
+        start.elapsed().as_secs_f64(),
+        convergence.last.iteration,
+        convergence.last.coefficients.cl
+    );
 }
