@@ -95,8 +95,9 @@ fn omitted_tables_take_the_documented_defaults() {
     assert!(solver.vortex_correction);
     assert_eq!(
         (solver.cfl, solver.cfl_max, solver.cfl_growth),
-        (10.0, 5000.0, 1.5)
+        (10.0, 5000.0, 3.0)
     );
+    assert_eq!(solver.coarse_levels, 2);
     assert_eq!(solver.max_iterations, 5000);
     assert_eq!(solver.residual_drop_orders, 10.0);
     assert!(scenario.output.vtk && scenario.output.plots);

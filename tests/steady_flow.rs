@@ -201,10 +201,11 @@ fn published_lift_is_approached_on_fine_grids() {
     assert!(((extrapolated - PUBLISHED) / PUBLISHED).abs() < 0.01);
 }
 
-/// A Newton step with one Krylov vector cannot converge the coarse case (its residual falls
-/// 3.3 orders and stays there): the iteration stops as stalled 50 iterations after its last
-/// gain of 0.1 orders, naming the linear solve, instead of running to the iteration limit.
-/// With two vectors the same case converges, so the rule does not stop slow progress.
+/// A Newton step with one Krylov vector, preconditioned by the sweep alone, cannot converge
+/// the coarse case: the iteration stops as stalled 50 iterations after its last gain of 0.1
+/// orders, naming the linear solve, instead of running to the iteration limit. With two
+/// vectors the same case converges, so the rule does not stop slow progress. (With the
+/// default V-cycle one vector converges it.)
 #[test]
 fn a_stalled_steady_iteration_stops_and_says_why() {
     use aerosens::time::Stop;
@@ -213,6 +214,7 @@ fn a_stalled_steady_iteration_stops_and_says_why() {
             "grid.ni=48",
             "grid.nj=16",
             "flow.alpha_deg=5.0",
+            "solver.coarse_levels=0",
             &format!("solver.krylov_dimension={krylov}"),
         ]);
         let grid = build_grid(&s).expect("grid");

@@ -270,6 +270,7 @@ pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
         stall_iterations: s.stall_iterations,
         first_order_iterations: s.first_order_iterations,
         krylov_dimension: s.krylov_dimension,
+        coarse_levels: s.coarse_levels,
         preconditioner: match s.preconditioner {
             scenario::Preconditioner::LineGaussSeidel => {
                 crate::time::Preconditioner::LineGaussSeidel

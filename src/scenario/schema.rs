@@ -253,7 +253,7 @@ pub struct SolverConfig {
     pub cfl: f64,
     /// Largest CFL number the ramp reaches; default 5000, `>= cfl`.
     pub cfl_max: f64,
-    /// Factor the CFL number grows by per iteration; default 1.2, `>= 1`.
+    /// Factor the CFL number grows by per iteration; default 3, `>= 1`.
     pub cfl_growth: f64,
     /// Iteration limit; default 5000, `> 0`.
     pub max_iterations: usize,
@@ -270,6 +270,10 @@ pub struct SolverConfig {
     pub krylov_dimension: usize,
     /// Preconditioner of the Newton-GMRES steps; default [`Preconditioner::LineGaussSeidel`].
     pub preconditioner: Preconditioner,
+    /// Coarse levels of the multigrid V-cycle of that preconditioner in a steady solve, at
+    /// most (0: the sweep alone; time steps always sweep alone; not used by LU-SGS);
+    /// default 2.
+    pub coarse_levels: usize,
     /// Worker threads; default 0, meaning all cores.
     pub threads: usize,
 }
@@ -296,6 +300,7 @@ impl Default for SolverConfig {
                 crate::time::Preconditioner::BlockGaussSeidel => Preconditioner::BlockGaussSeidel,
                 crate::time::Preconditioner::LuSgs => Preconditioner::LuSgs,
             },
+            coarse_levels: steady.coarse_levels,
             threads: 0,
         }
     }

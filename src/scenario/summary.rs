@@ -124,9 +124,13 @@ fn write_solver(f: &mut fmt::Formatter<'_>, solver: &SolverConfig) -> fmt::Resul
                 super::Preconditioner::BlockGaussSeidel => "block Gauss-Seidel",
                 super::Preconditioner::LuSgs => "LU-SGS",
             };
+            let cycle = match (solver.preconditioner, solver.coarse_levels) {
+                (super::Preconditioner::LuSgs, _) | (_, 0) => String::new(),
+                (_, levels) => format!(" (steady: in a V-cycle over up to {levels} coarse levels)"),
+            };
             match solver.krylov_dimension {
                 0 => format!("{sweeps} sweeps"),
-                m => format!("Newton-GMRES({m}) preconditioned by {sweeps}"),
+                m => format!("Newton-GMRES({m}) preconditioned by {sweeps}{cycle}"),
             }
         }
     )?;

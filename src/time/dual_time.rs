@@ -164,7 +164,8 @@ impl Bdf2 {
     /// Starts from the current state of `solver` (normally a converged steady flow); the
     /// first step is an implicit Euler step, which keeps the scheme second order whatever
     /// `dU/dt` is at the start.
-    pub fn new(solver: SteadySolver, settings: DualTimeSettings) -> Self {
+    pub fn new(mut solver: SteadySolver, settings: DualTimeSettings) -> Self {
+        solver.drop_coarse_levels();
         Self {
             solver,
             previous: Vec::new(),
@@ -209,6 +210,7 @@ impl Bdf2 {
         previous: &[[f64; 4]],
         settings: DualTimeSettings,
     ) -> Self {
+        solver.drop_coarse_levels();
         solver.set_state(state);
         Self {
             solver,

@@ -50,7 +50,8 @@ const MIN_CFL: f64 = 0.1;
 
 /// Iterations of a steady solve at the largest CFL number that one assembly of the block
 /// Jacobian preconditions. There the state moves little per iteration; on the steady
-/// reference case the iterations and GMRES iterations stay the same (26 and 358) and the run
+/// reference case, then preconditioned by the sweep alone, the iterations and GMRES
+/// iterations stay the same (26 and 358) and the run
 /// takes 2.64 to 2.71 s against 2.80 to 2.89 s reassembling every iteration
 /// (docs/results.md section 4.3).
 const STEADY_ITERATIONS_PER_JACOBIAN: usize = 4;
@@ -62,8 +63,9 @@ pub struct SteadySettings {
     pub cfl: f64,
     /// Largest CFL number; default 5000.
     pub cfl_max: f64,
-    /// Factor the CFL grows by per iteration; default 1.5 (on the steady reference case 26
-    /// iterations to 10 orders, against 38 with 1.2, docs/results.md section 4.3).
+    /// Factor the CFL grows by per iteration; default 3 (with the V-cycle of
+    /// `coarse_levels`, on the steady reference case 16 iterations to 10 orders against 22
+    /// with 1.5, docs/results.md section 4.7).
     pub cfl_growth: f64,
     /// Iteration limit; default 5000.
     pub max_iterations: usize,
@@ -84,8 +86,13 @@ pub struct SteadySettings {
     /// term); default 0.1.
     pub krylov_tolerance: f64,
     /// The preconditioner (and, without Krylov vectors, the stationary iteration); default
-    /// [`Preconditioner::BlockGaussSeidel`].
+    /// [`Preconditioner::LineGaussSeidel`].
     pub preconditioner: Preconditioner,
+    /// Coarse levels of the multigrid V-cycle of the block Jacobian that preconditions a
+    /// steady solve's GMRES, at most (0: the Gauss-Seidel sweep alone); default 2. Time steps,
+    /// conditioned by their physical-time term, and iterations without GMRES take the sweep
+    /// alone.
+    pub coarse_levels: usize,
 }
 
 /// How the implicit operator is approximately inverted.
@@ -118,7 +125,7 @@ impl Default for SteadySettings {
         Self {
             cfl: 10.0,
             cfl_max: 5000.0,
-            cfl_growth: 1.5,
+            cfl_growth: 3.0,
             max_iterations: 5000,
             residual_drop_orders: 10.0,
             stall_iterations: 50,
@@ -127,6 +134,7 @@ impl Default for SteadySettings {
             krylov_dimension: 20,
             krylov_tolerance: 0.1,
             preconditioner: Preconditioner::default(),
+            coarse_levels: 2,
         }
     }
 }
@@ -347,7 +355,7 @@ impl SteadySolver {
         let jacobian = settings
             .preconditioner
             .relaxation()
-            .map(|r| BlockJacobian::new(ni, nj, r));
+            .map(|r| BlockJacobian::new(ni, nj, r).with_coarse_levels(settings.coarse_levels));
         Self {
             newton,
             jacobian,
@@ -406,6 +414,14 @@ impl SteadySolver {
         self.physical_time = term;
         self.first_residual = None;
         self.jacobian_current = false;
+    }
+
+    /// Frees the coarse levels of the steady preconditioner's V-cycle: a solver that goes on
+    /// to time steps, which sweep alone, does not use them.
+    pub fn drop_coarse_levels(&mut self) {
+        if let Some(jacobian) = &mut self.jacobian {
+            jacobian.drop_coarse_levels();
+        }
     }
 
     /// Lets the current physical time step keep the block Jacobian assembled in an earlier
@@ -603,6 +619,14 @@ impl SteadySolver {
                     *n += 1;
                 }
             } else {
+                // At a CFL number of thousands a steady solve's system is nearly the steady
+                // Newton system, whose smooth error the sweep alone damps slowly. With the
+                // V-cycle over the whole ring of lines the steady reference case takes 16
+                // Newton steps and 119 GMRES iterations (CFL growing by 3) against 26 and 358
+                // (by 1.5) with the sweep (docs/results.md section 4.7).
+                let cycle = self.physical_time.is_none() && self.newton.is_some();
+                jacobian.use_coarse_levels(cycle);
+                jacobian.sweep_whole_ring(cycle && self.settings.coarse_levels > 0);
                 jacobian.assemble(&self.disc, &self.state, &self.kinematics, &self.time_term);
                 self.jacobian_current = true;
                 self.jacobian_assemblies += 1;

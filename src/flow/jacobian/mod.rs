@@ -279,6 +279,12 @@ impl<S: SystemScalar> BlockJacobian<S> {
         self.cycling = on && self.coarse.is_some();
     }
 
+    /// Frees the coarse levels, for a solver that will not cycle again.
+    pub fn drop_coarse_levels(&mut self) {
+        self.coarse = None;
+        self.cycling = false;
+    }
+
     /// Assembles the Jacobian of `disc` at `state` and `kin`, with `time_term[k] I` (the
     /// pseudo- and physical-time terms, complex for a harmonic time dependence) added to each
     /// diagonal block.
