@@ -51,9 +51,8 @@ const MIN_CFL: f64 = 0.1;
 /// Iterations of a steady solve at the largest CFL number that one assembly of the block
 /// Jacobian preconditions. There the state moves little per iteration; on the steady
 /// reference case, then preconditioned by the sweep alone, the iterations and GMRES
-/// iterations stay the same (26 and 358) and the run
-/// takes 2.64 to 2.71 s against 2.80 to 2.89 s reassembling every iteration
-/// (docs/results.md section 4.3).
+/// iterations stay the same (26 and 358) and the run takes 2.64 to 2.71 s against 2.80 to
+/// 2.89 s reassembling every iteration (docs/results.md section 4.3).
 const STEADY_ITERATIONS_PER_JACOBIAN: usize = 4;
 
 /// Settings of the steady iteration.
