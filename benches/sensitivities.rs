@@ -121,7 +121,9 @@ fn main() {
     for n in 1..=steps {
         let kin = maneuver.kinematics(n as f64 * dt);
         for (r, bdf2) in runs.iter_mut().enumerate() {
-            let (t, before) = (Instant::now(), resident_bytes());
+            // Read before the clock starts: the timed step holds no file I/O.
+            let before = resident_bytes();
+            let t = Instant::now();
             let report = bdf2.step(&kin, dt).expect("step");
             seconds[r] += t.elapsed().as_secs_f64();
             memory[r] += resident_bytes() - before;
