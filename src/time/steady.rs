@@ -351,10 +351,14 @@ impl SteadySolver {
             pseudo_time: vec![0.0; n],
             area_weighted: vec![[0.0; 4]; n],
         });
-        let jacobian = settings
-            .preconditioner
-            .relaxation()
-            .map(|r| BlockJacobian::new(ni, nj, r).with_coarse_levels(settings.coarse_levels));
+        let jacobian = settings.preconditioner.relaxation().map(|r| {
+            let mut jacobian =
+                BlockJacobian::new(ni, nj, r).with_coarse_levels(settings.coarse_levels);
+            // A Newton step's GMRES needs only a tenth of the defect gone: a cycle half as
+            // costly pays for the few more iterations (docs/results.md section 4.8).
+            jacobian.pre_smooth(false);
+            jacobian
+        });
         Self {
             newton,
             jacobian,

@@ -144,19 +144,17 @@ pub enum Relaxation {
     Line,
 }
 
-/// The face blocks a line sweep reads at one cell, stored line by line so that the sweep, which
-/// is bound by memory traffic, reads them in order instead of a grid row apart. The couplings
-/// to the neighbouring lines are held in `f32`: they only precondition, and the sweep then
-/// reads a quarter less, with the same GMRES iterations (docs/results.md section 4.3). The
-/// coupling within the line stays `f64`, so that each line is solved exactly.
+/// The face blocks a line sweep reads at one cell to couple it to the neighbouring lines,
+/// stored line by line so that the sweep reads them in order instead of a grid row apart.
+/// They are held in `f32`: they only precondition, and the sweep then reads a quarter less,
+/// with the same GMRES iterations (docs/results.md section 4.3). The coupling within the
+/// line is in the line's `f64` factors, so that each line is solved exactly.
 #[derive(Debug, Clone, Copy)]
 struct LineFaces {
     /// `dF/dU_left` of the cell's i-face: the coupling to the west line.
     west: Matrix4<f32>,
     /// `dF/dU_right` of the next i-face: the coupling to the east line.
     east: Matrix4<f32>,
-    /// `dF/dU_left` of the cell's j-face: the coupling to the cell below (zero at the wall).
-    south: Matrix4<f64>,
 }
 
 /// The lines one thread sweeps: positions `p0 ..` of the order turned by `shift`
@@ -183,6 +181,8 @@ pub struct BlockJacobian<S = f64> {
     pivot_inverse: Vec<Matrix4<S>>,
     /// Line: `P_j^-1 U_j`, with `U_j` the block of the outer neighbour (`i nj + j`).
     pivot_upper: Vec<Matrix4<S>>,
+    /// Line: `-P_j^-1 L_j`, with `L_j` the block of the inner neighbour (zero at the wall).
+    pivot_lower: Vec<Matrix4<S>>,
     /// `[dF/dU_left, dF/dU_right]` of each i-face.
     i_faces: Vec<[Matrix4<f64>; 2]>,
     /// The same for each j-face (`ni (nj + 1)`; the boundary rows are not used).
@@ -203,6 +203,8 @@ pub struct BlockJacobian<S = f64> {
     /// Whether each sweep runs around the whole ring of lines on one thread (for a caller
     /// that keeps the threads busy with other vectors) instead of one arc per thread.
     whole_ring: bool,
+    /// Whether the V-cycle sweeps before its coarse-level correction as well as after it.
+    pre_smoothing: bool,
 }
 
 impl<S: SystemScalar> BlockJacobian<S> {
@@ -220,6 +222,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
             diagonal: vec![zero; ni * nj],
             pivot_inverse: vec![zero; ni * nj],
             pivot_upper: vec![zero; lines],
+            pivot_lower: vec![zero; lines],
             i_faces: vec![[Matrix4::zeros(); 2]; ni * nj],
             j_faces: vec![[Matrix4::zeros(); 2]; ni * (nj + 1)],
             wall_north: vec![Matrix4::zeros(); ni],
@@ -227,7 +230,6 @@ impl<S: SystemScalar> BlockJacobian<S> {
                 LineFaces {
                     west: Matrix4::zeros(),
                     east: Matrix4::zeros(),
-                    south: Matrix4::zeros(),
                 };
                 lines
             ],
@@ -236,6 +238,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
             coarse: None,
             cycling: false,
             whole_ring: false,
+            pre_smoothing: true,
         }
     }
 
@@ -260,6 +263,20 @@ impl<S: SystemScalar> BlockJacobian<S> {
         self.whole_ring = on;
         if let Some(coarse) = self.coarse.as_deref_mut() {
             coarse.sweep_whole_ring(on);
+        }
+    }
+
+    /// Makes the V-cycle sweep before its coarse-level correction as well as after it
+    /// (`true`, the default), or only after it (`false`: the cycle then starts from the
+    /// coarse-level correction of the right-hand side). Without the first sweep and the
+    /// defect after it a cycle costs about half as much; the steady reference case then
+    /// takes 139 GMRES iterations instead of 119 in less time, the frequency-domain and
+    /// steady tangents about 40 % more iterations in about the same time
+    /// (docs/results.md section 4.8).
+    pub fn pre_smooth(&mut self, on: bool) {
+        self.pre_smoothing = on;
+        if let Some(coarse) = self.coarse.as_deref_mut() {
+            coarse.pre_smooth(on);
         }
     }
 
@@ -443,34 +460,35 @@ impl<S: SystemScalar> BlockJacobian<S> {
                 self.pivot_inverse
                     .par_chunks_mut(nj)
                     .zip(self.pivot_upper.par_chunks_mut(nj))
+                    .zip(self.pivot_lower.par_chunks_mut(nj))
                     .zip(self.line_faces.par_chunks_mut(nj))
                     .enumerate()
-                    .for_each(|(i, ((pivot_inverse, pivot_upper), faces))| {
-                        for j in 0..nj {
-                            let k = j * ni + i;
-                            faces[j] = LineFaces {
-                                west: i_faces[k][0].cast(),
-                                east: i_faces[j * ni + (i + 1) % ni][1].cast(),
-                                south: if j > 0 {
-                                    j_faces[k][0]
-                                } else {
-                                    Matrix4::zeros()
-                                },
-                            };
-                            let mut pivot = diagonal[k];
-                            if j > 0 {
-                                pivot += lift::<S>(&j_faces[k][0]) * pivot_upper[j - 1];
-                            }
-                            pivot_inverse[j] = invert(&pivot, k);
-                            if j + 1 < nj {
-                                let mut upper = j_faces[k + ni][1];
-                                if j == 0 {
-                                    upper += wall_north[i];
+                    .for_each(
+                        |(i, (((pivot_inverse, pivot_upper), pivot_lower), faces))| {
+                            for j in 0..nj {
+                                let k = j * ni + i;
+                                faces[j] = LineFaces {
+                                    west: i_faces[k][0].cast(),
+                                    east: i_faces[j * ni + (i + 1) % ni][1].cast(),
+                                };
+                                let mut pivot = diagonal[k];
+                                if j > 0 {
+                                    pivot += lift::<S>(&j_faces[k][0]) * pivot_upper[j - 1];
                                 }
-                                pivot_upper[j] = pivot_inverse[j] * lift(&upper);
+                                pivot_inverse[j] = invert(&pivot, k);
+                                if j > 0 {
+                                    pivot_lower[j] = pivot_inverse[j] * lift(&j_faces[k][0]);
+                                }
+                                if j + 1 < nj {
+                                    let mut upper = j_faces[k + ni][1];
+                                    if j == 0 {
+                                        upper += wall_north[i];
+                                    }
+                                    pivot_upper[j] = pivot_inverse[j] * lift(&upper);
+                                }
                             }
-                        }
-                    });
+                        },
+                    );
             }
         }
     }
@@ -554,18 +572,21 @@ impl<S: SystemScalar> BlockJacobian<S> {
     fn solve_line<const B: usize>(&self, i: usize, line: &mut [Cell<S, B>]) {
         let nj = self.nj;
         let factors = i * nj..(i + 1) * nj;
-        let (pivot_inverse, pivot_upper, faces) = (
+        let (pivot_inverse, pivot_upper, pivot_lower) = (
             &self.pivot_inverse[factors.clone()],
             &self.pivot_upper[factors.clone()],
-            &self.line_faces[factors],
+            &self.pivot_lower[factors],
         );
+        // `P_j^-1 b_j` does not wait for the cell below: only one product per cell is on the
+        // recurrence's chain.
         let mut below = [[S::zero(); 4]; B];
         for (j, y) in line.iter_mut().enumerate() {
+            let mut g = mul_cell(&pivot_inverse[j], y);
             if j > 0 {
-                add(y, &real_mul_cell(&faces[j].south, &below));
+                add(&mut g, &mul_cell(&pivot_lower[j], &below));
             }
-            below = mul_cell(&pivot_inverse[j], y);
-            *y = below;
+            *y = g;
+            below = g;
         }
         for j in (0..nj - 1).rev() {
             let above = mul_cell(&pivot_upper[j], &line[j + 1]);

@@ -68,6 +68,11 @@ impl<S: SystemScalar> CoarseLevel<S> {
         self.jacobian.sweep_whole_ring(on);
     }
 
+    /// [`BlockJacobian::pre_smooth`] on this level and below.
+    pub(super) fn pre_smooth(&mut self, on: bool) {
+        self.jacobian.pre_smooth(on);
+    }
+
     /// Fills this level's blocks from the finer level's and factors them, then the levels
     /// below.
     pub(super) fn coarsen(&mut self, fine: &BlockJacobian<S>, fine_time_term: &[S]) {
@@ -156,8 +161,8 @@ impl<S: SystemScalar> CoarseLevel<S> {
         }
     }
 
-    /// One V-cycle on `fine` for a batch of `B` vectors: sweep, correct from this level,
-    /// sweep again.
+    /// One V-cycle on `fine` for a batch of `B` vectors: sweep (unless the fine level skips
+    /// it), correct from this level, sweep again.
     pub(super) fn cycle<const B: usize>(
         &mut self,
         fine: &mut BlockJacobian<S>,
@@ -170,9 +175,14 @@ impl<S: SystemScalar> CoarseLevel<S> {
         let correction = cells::<S, B>(&mut self.correction, ni * nj);
         let rhs = cells::<S, B>(&mut self.rhs, nic * njc);
         let solution = cells::<S, B>(&mut self.solution, nic * njc);
-        fine.sweep(b, x);
-        defect(fine, b, x, residual);
-        let fine_residual = &*residual;
+        let pre_smoothing = fine.pre_smoothing;
+        let fine_residual = if pre_smoothing {
+            fine.sweep(b, x);
+            defect(fine, b, x, residual);
+            &*residual
+        } else {
+            b
+        };
         rhs.par_chunks_mut(nic).enumerate().for_each(|(jc, row)| {
             for (ic, r) in row.iter_mut().enumerate() {
                 *r = [[S::zero(); 4]; B];
@@ -187,7 +197,12 @@ impl<S: SystemScalar> CoarseLevel<S> {
         let coarse = &*solution;
         x.par_chunks_mut(ni).enumerate().for_each(|(j, row)| {
             for (i, x) in row.iter_mut().enumerate() {
-                add(x, &coarse[(j / 2) * nic + i / 2]);
+                let e = &coarse[(j / 2) * nic + i / 2];
+                if pre_smoothing {
+                    add(x, e);
+                } else {
+                    *x = *e;
+                }
             }
         });
         defect(fine, b, x, residual);
@@ -299,7 +314,9 @@ mod tests {
 
     /// The V-cycle is a closer inverse of the first-order Jacobian than the sweep alone, for
     /// the real system and for the complex one of a harmonic time dependence: the defect
-    /// `|b - P M^-1 b|` it leaves is at most half the sweep's (measured: a third and a fifth).
+    /// `|b - P M^-1 b|` it leaves is at most half the sweep's (measured: 0.31 and 0.19 of
+    /// it). Without its first sweep, at the cost of one sweep, it is still the closer
+    /// (measured: 0.49 and 0.41).
     #[test]
     fn the_cycle_leaves_a_smaller_defect_than_the_sweep() {
         let (ni, nj) = (32, 24);
@@ -308,9 +325,11 @@ mod tests {
             f: &super::super::tests::Fixture,
             time_term: S,
             levels: usize,
+            pre_smoothing: bool,
         ) -> f64 {
             let (ni, nj) = (f.disc.ni(), f.disc.nj());
             let mut jac = BlockJacobian::new(ni, nj, Relaxation::Line).with_coarse_levels(levels);
+            jac.pre_smooth(pre_smoothing);
             jac.assemble(&f.disc, &f.state, &f.kin, &vec![time_term; ni * nj]);
             let b: Vec<[S; 4]> = f.x.iter().map(|x| x.map(S::from_real)).collect();
             let mut x = vec![[S::zero(); 4]; b.len()];
@@ -326,29 +345,42 @@ mod tests {
             };
             norm(&r) / norm(&b)
         }
-        for (name, sweep, cycle) in [
-            ("real", defect_ratio(&f, 1e-3, 0), defect_ratio(&f, 1e-3, 4)),
-            (
-                "complex",
-                defect_ratio(&f, Complex::new(1e-3, 0.05), 0),
-                defect_ratio(&f, Complex::new(1e-3, 0.05), 4),
-            ),
-        ] {
-            assert!(
-                cycle < 0.5 * sweep,
-                "{name}: cycle {cycle:e}, sweep {sweep:e}"
-            );
+        let complex = Complex::new(1e-3, 0.05);
+        for (pre_smoothing, bound) in [(true, 0.5), (false, 1.0)] {
+            for (name, sweep, cycle) in [
+                (
+                    "real",
+                    defect_ratio(&f, 1e-3, 0, true),
+                    defect_ratio(&f, 1e-3, 4, pre_smoothing),
+                ),
+                (
+                    "complex",
+                    defect_ratio(&f, complex, 0, true),
+                    defect_ratio(&f, complex, 4, pre_smoothing),
+                ),
+            ] {
+                assert!(
+                    cycle < bound * sweep,
+                    "{name}, pre-smoothing {pre_smoothing}: cycle {cycle:e}, sweep {sweep:e}"
+                );
+            }
         }
     }
 
-    /// A batch of vectors goes through the cycle, point or line, as each of them alone.
+    /// A batch of vectors goes through the cycle, point or line, with or without its first
+    /// sweep, as each of them alone.
     #[test]
     fn a_batch_is_preconditioned_as_its_vectors_one_by_one() {
         let (ni, nj) = (32, 24);
         let f = fixture_of(ni, nj);
         let time_term = vec![Complex::new(1e-3, 0.05); ni * nj];
-        for relaxation in [Relaxation::Line, Relaxation::Point] {
+        for (relaxation, pre_smoothing) in [
+            (Relaxation::Line, true),
+            (Relaxation::Point, true),
+            (Relaxation::Line, false),
+        ] {
             let mut jac = BlockJacobian::new(ni, nj, relaxation).with_coarse_levels(4);
+            jac.pre_smooth(pre_smoothing);
             jac.assemble(&f.disc, &f.state, &f.kin, &time_term);
             let vectors: [Vec<[Complex<f64>; 4]>; 3] = std::array::from_fn(|b| {
                 f.x.iter()
