@@ -60,10 +60,11 @@ fn main() {
         .expect("converges");
     assert!(convergence.converged(), "{}", convergence.shortfall());
     println!(
-        "10-order convergence on {} x {}, {cores} cores: {:.1} s, {} Newton iterations, \
+        "10-order convergence on {} x {}, {} thread(s): {:.1} s, {} Newton iterations, \
          {gmres} GMRES iterations, Cl = {:.6}",
         grid.ni,
         grid.nj,
+        rayon::current_num_threads(),
         start.elapsed().as_secs_f64(),
         convergence.last.iteration,
         convergence.last.coefficients.cl
