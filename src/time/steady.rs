@@ -625,8 +625,8 @@ impl SteadySolver {
                 // At a CFL number of thousands a steady solve's system is nearly the steady
                 // Newton system, whose smooth error the sweep alone damps slowly. With the
                 // V-cycle over the whole ring of lines the steady reference case takes 16
-                // Newton steps and 119 GMRES iterations (CFL growing by 3) against 26 and 358
-                // (by 1.5) with the sweep (docs/results.md section 4.7).
+                // Newton steps and 139 GMRES iterations (CFL growing by 3) against 26 and 358
+                // (by 1.5) with the sweep (docs/results.md sections 4.7 and 4.8).
                 let cycle = self.physical_time.is_none() && self.newton.is_some();
                 jacobian.use_coarse_levels(cycle);
                 jacobian.sweep_whole_ring(cycle && self.settings.coarse_levels > 0);
