@@ -173,7 +173,7 @@ fn main() {
         let t = split[r];
         let share = |x: f64| 100.0 * x / t.total;
         println!(
-            "    the tangents' {:.3} s/step: forcings {:.0} %, defects {:.0} %, products {:.0} %, \
+            "    the tangents' {:.3} s/step: forcings and start defects {:.0} %, defects after cycles {:.0} %, products {:.0} %, \
              preconditioner {:.0} %, the rest of GMRES {:.0} %",
             t.total / steps as f64,
             share(t.forcing),

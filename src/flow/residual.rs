@@ -14,6 +14,8 @@
 //! reconstruction of the first interior j-faces; the wall face itself carries the pressure-only
 //! wall flux) and two rows beyond the far field (the characteristic state).
 
+use nalgebra::{Const, U1};
+use num_dual::{Dual64, DualSVec64};
 use rayon::prelude::*;
 
 use crate::flow::boundary::{
@@ -107,6 +109,30 @@ impl<T> Workspace<T> {
     }
 }
 
+impl Workspace<Dual64> {
+    /// Takes direction `direction` of the background correction of a many-direction
+    /// workspace, for evaluations at the same kinematics with that direction's parameters
+    /// seeded alone: the correction depends on the kinematics only, and linearly on their
+    /// seeds, so the one evaluation of all directions serves each of them.
+    pub fn adopt_background<const N: usize>(
+        &mut self,
+        from: &Workspace<DualSVec64<N>>,
+        direction: usize,
+    ) {
+        self.background_kinematics = from.background_kinematics;
+        if from.background_kinematics.is_some() {
+            self.background
+                .par_iter_mut()
+                .zip(from.background.par_iter())
+                .for_each(|(b, f)| {
+                    *b = f.map(|x| {
+                        Dual64::new(x.re, x.eps.unwrap_generic(Const::<N>, U1)[direction])
+                    });
+                });
+        }
+    }
+}
+
 impl Discretisation {
     /// Builds the discretisation on given metrics.
     pub fn new(
@@ -187,7 +213,7 @@ impl Discretisation {
     pub fn free_stream<T: Real>(&self, kin: &Kinematics<T>) -> Vec<[T; 4]> {
         self.metrics
             .centroid
-            .iter()
+            .par_iter()
             .map(|c| {
                 let r = [c[0] - self.pivot[0], c[1] - self.pivot[1]];
                 self.gas.conservative(&undisturbed_state(&self.gas, kin, r))
@@ -268,7 +294,7 @@ impl Discretisation {
             w[0] * kin.v_dot + n[0] * kin.alpha_dot * kin.v,
             w[1] * kin.v_dot + n[1] * kin.alpha_dot * kin.v,
         ];
-        for (k, b) in background.iter_mut().enumerate() {
+        background.par_iter_mut().enumerate().for_each(|(k, b)| {
             let c = self.metrics.centroid[k];
             let r = [c[0] - self.pivot[0], c[1] - self.pivot[1]];
             let u = kin.local_relative_wind(r);
@@ -277,7 +303,7 @@ impl Discretisation {
             b[1] += du[0] * area;
             b[2] += du[1] * area;
             b[3] += (u[0] * du[0] + u[1] * du[1]) * area;
-        }
+        });
         ws.background = background;
         ws.background_kinematics = Some(key);
     }

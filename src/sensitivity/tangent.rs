@@ -12,8 +12,10 @@
 //! `dR/dU U_g + dR/dp_g` for all five parameters at once is the dual part of one evaluation
 //! of the generic residual with the five-direction dual number `DualSVec64<5>`, seeded with
 //! `U + sum_g eps_g U_g` and `p_g + eps_g`: nothing is differentiated by hand, so the tangents
-//! are the exact derivatives of the discrete solution. The defect of each equation is one
-//! evaluation with a one-direction dual (`U + eps U_g`, `p_g + eps`); each equation is solved
+//! are the exact derivatives of the discrete solution. Two such evaluations, at zero and at
+//! the start tangents, give every equation's forcing and start defect; the defect after a
+//! GMRES cycle is one evaluation with a one-direction dual (`U + eps U_g`, `p_g + eps`),
+//! which takes its background correction from them. Each equation is solved
 //! in turn, a lagging tangent after the one it lags, started from the corrections of the
 //! equations before it, by restarted GMRES (Jacobian-vector
 //! products by the assembled Jacobian in a steady solve, by differences of the real residual
@@ -116,10 +118,10 @@ pub struct TangentReport {
 /// Wall time of the parts of one tangent solve, seconds.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TangentSeconds {
-    /// The forcing of each equation: one dual evaluation at a zero tangent, the first with
-    /// the seeded kinematics, so it includes the seeded background correction.
+    /// The forcings and start defects of the five equations: two five-direction evaluations,
+    /// the first of which computes the seeded background correction.
     pub forcing: f64,
-    /// The exact dual defects, at the start and after each GMRES cycle.
+    /// The exact dual defects after each GMRES cycle.
     pub defects: f64,
     /// GMRES's Jacobian-vector products.
     pub products: f64,
@@ -189,6 +191,16 @@ fn seed_state(state: &[[f64; 4]], fields: [&[[f64; 4]]; 5], out: &mut [[Dual5; 4
     });
 }
 
+/// The dual parts of `res`, one field per direction.
+fn split_parts(res: &[[Dual5; 4]], out: &mut TangentFields) {
+    for (g, field) in out.iter_mut().enumerate() {
+        field
+            .par_iter_mut()
+            .zip(res.par_iter())
+            .for_each(|(o, r)| *o = r.map(|x| parts(&x)[g]));
+    }
+}
+
 /// The 2-norm.
 fn norm(v: &[[f64; 4]]) -> f64 {
     dot(v, v).sqrt()
@@ -219,6 +231,16 @@ pub struct TangentSolver {
     /// The workspace of the one-direction dual evaluations; its cached background correction
     /// is that of the parameter being solved.
     seeded: Workspace<Dual64>,
+    /// The five-direction evaluations of a solve's start: its background correction serves
+    /// every one-direction evaluation of the solve.
+    batch: Workspace<Dual5>,
+    batch_state: Vec<[Dual5; 4]>,
+    batch_res: Vec<[Dual5; 4]>,
+    /// `dR/dp_g` at the flow state, and `dR/dU v_g + dR/dp_g` at each start tangent `v_g`.
+    forcing_parts: TangentFields,
+    start_parts: TangentFields,
+    /// The dual part of a one-direction evaluation.
+    dual_part: Vec<[f64; 4]>,
     /// The real residual at the flow state and its scratch space, for the difference
     /// products of a time step's GMRES.
     real: Workspace<f64>,
@@ -370,6 +392,12 @@ impl TangentSolver {
         Self {
             settings,
             seeded: disc.workspace(),
+            batch: disc.workspace(),
+            batch_state: vec![[Dual5::from(0.0); 4]; n],
+            batch_res: vec![[Dual5::from(0.0); 4]; n],
+            forcing_parts: zero_tangents(n),
+            start_parts: zero_tangents(n),
+            dual_part: vec![[0.0; 4]; n],
             real: disc.workspace(),
             base_res: vec![[0.0; 4]; n],
             perturbed: vec![[0.0; 4]; n],
@@ -483,10 +511,36 @@ impl TangentSolver {
             seconds: TangentSeconds::default(),
         };
         self.recycled.clear();
+        // Every equation's forcing and start defect from two five-direction evaluations, one
+        // at zero tangents and one at the start tangents, at the cost of four one-direction
+        // ones; each equation's evaluations after its GMRES cycles take their background
+        // correction from them.
+        let clock = Instant::now();
+        let batch_kin = seeded_kinematics(kin);
+        for (b, u) in self.batch_state.iter_mut().zip(state) {
+            *b = u.map(Dual5::from);
+        }
+        disc.residual(
+            &self.batch_state,
+            &batch_kin,
+            &mut self.batch,
+            &mut self.batch_res,
+        );
+        split_parts(&self.batch_res, &mut self.forcing_parts);
+        let starts: [&[[f64; 4]]; 5] = std::array::from_fn(|g| &tangents[g][..]);
+        seed_state(state, starts, &mut self.batch_state);
+        disc.residual(
+            &self.batch_state,
+            &batch_kin,
+            &mut self.batch,
+            &mut self.batch_res,
+        );
+        split_parts(&self.batch_res, &mut self.start_parts);
+        seconds.forcing += clock.elapsed().as_secs_f64();
         for g in SOLVE_ORDER {
             let i = g.index();
             let seeded_kin = one_parameter_kinematics(kin, g);
-            self.seeded.forget_background();
+            self.seeded.adopt_background(&self.batch, i);
             let history = time.map(|t| &t.history[i][..]);
             let mut v = std::mem::take(&mut tangents[i]);
             let lag = g.lag().map(|l| &tangents[l.index()][..]);
@@ -496,20 +550,13 @@ impl TangentSolver {
             // changes within a step go unconverged.
             let clock = Instant::now();
             self.correction.fill([0.0; 4]);
-            seed_one(state, &self.correction, &mut self.dual_state);
-            disc.residual(
-                &self.dual_state,
-                &seeded_kin,
-                &mut self.seeded,
-                &mut self.dual_res,
-            );
             defect(
                 area,
                 0.0,
                 &self.correction,
                 None,
                 lag,
-                &self.dual_res,
+                &self.forcing_parts[i],
                 per_area,
                 &mut self.defect,
             );
@@ -519,20 +566,28 @@ impl TangentSolver {
             let mut cycles = 0;
             loop {
                 let clock = Instant::now();
-                seed_one(state, &v, &mut self.dual_state);
-                disc.residual(
-                    &self.dual_state,
-                    &seeded_kin,
-                    &mut self.seeded,
-                    &mut self.dual_res,
-                );
+                let residual_part = if cycles == 0 {
+                    &self.start_parts[i]
+                } else {
+                    seed_one(state, &v, &mut self.dual_state);
+                    disc.residual(
+                        &self.dual_state,
+                        &seeded_kin,
+                        &mut self.seeded,
+                        &mut self.dual_res,
+                    );
+                    for (p, r) in self.dual_part.iter_mut().zip(&self.dual_res) {
+                        *p = r.map(|x| x.eps);
+                    }
+                    &self.dual_part
+                };
                 defect(
                     area,
                     c_time,
                     &v,
                     history,
                     lag,
-                    &self.dual_res,
+                    residual_part,
                     per_area,
                     &mut self.defect,
                 );
@@ -661,8 +716,8 @@ pub(crate) fn seed_one(state: &[[f64; 4]], v: &[[f64; 4]], out: &mut [[Dual64; 4
         .for_each(|(d, (u, v))| *d = std::array::from_fn(|c| Dual64::new(u[c], v[c])));
 }
 
-/// The defect of one tangent equation, `area (c v + h + v_lag) + eps-part of R`, into `out`,
-/// divided by the cell area when `per_area`.
+/// The defect of one tangent equation, `area (c v + h + v_lag) + r` with `r` the dual part of
+/// the residual, into `out`, divided by the cell area when `per_area`.
 #[allow(clippy::too_many_arguments)]
 fn defect(
     area: &[f64],
@@ -670,7 +725,7 @@ fn defect(
     v: &[[f64; 4]],
     history: Option<&[[f64; 4]]>,
     lag: Option<&[[f64; 4]]>,
-    res: &[[Dual64; 4]],
+    residual_part: &[[f64; 4]],
     per_area: bool,
     out: &mut [[f64; 4]],
 ) {
@@ -683,7 +738,7 @@ fn defect(
             if let Some(l) = lag {
                 t += l[k][c];
             }
-            let d = area[k] * t + res[k][c].eps;
+            let d = area[k] * t + residual_part[k][c];
             if per_area { d / area[k] } else { d }
         });
     });
