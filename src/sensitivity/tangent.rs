@@ -15,12 +15,12 @@
 //! are the exact derivatives of the discrete solution. Two such evaluations, at zero and at
 //! the start tangents, give every equation's forcing and start defect; the defect after a
 //! GMRES cycle is one evaluation with a one-direction dual (`U + eps U_g`, `p_g + eps`),
-//! which takes its background correction from them. Each equation is solved
-//! in turn, a lagging tangent after the one it lags, started from the corrections of the
-//! equations before it, by restarted GMRES (Jacobian-vector
-//! products by the assembled Jacobian in a steady solve, by differences of the real residual
-//! in a time step) preconditioned by
-//! the block Gauss-Seidel sweep of the first-order block Jacobian; a steady solve adds the
+//! which takes its background correction from them. The equations are solved in turn, a
+//! lagging tangent after the one it lags, each started from the corrections of the equations
+//! before it (a steady solve runs two such chains side by side), by restarted GMRES
+//! (Jacobian-vector products by the assembled Jacobian in a steady solve, by differences of
+//! the real residual in a time step) preconditioned by the block Gauss-Seidel sweep of the
+//! first-order block Jacobian; a steady solve adds the
 //! flow's last pseudo-time term to the operator GMRES inverts (pseudo-transient continuation,
 //! as the flow itself converges), which leaves its solution unchanged. The force-coefficient
 //! derivatives come from one five-direction evaluation of the force integral.
@@ -115,7 +115,8 @@ pub struct TangentReport {
     pub seconds: TangentSeconds,
 }
 
-/// Wall time of the parts of one tangent solve, seconds.
+/// Wall time of the parts of one tangent solve, seconds; in a steady solve, whose two chains
+/// of equations run side by side, the parts of both add up.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TangentSeconds {
     /// The forcings and start defects of the five equations: two five-direction evaluations,
@@ -228,9 +229,11 @@ pub struct LinearisedFlow<'a> {
 /// Solves the tangent equations of one flow state; owns its scratch space.
 pub struct TangentSolver {
     settings: TangentSettings,
-    /// The workspace of the one-direction dual evaluations; its cached background correction
-    /// is that of the parameter being solved.
-    seeded: Workspace<Dual64>,
+    /// The scratch space of the equations solved one after the other.
+    chain: Chain,
+    /// The real residual at the flow state and its scratch space, for the difference
+    /// products of a time step's GMRES.
+    differences: Differences,
     /// The five-direction evaluations of a solve's start: its background correction serves
     /// every one-direction evaluation of the solve.
     batch: Workspace<Dual5>,
@@ -239,19 +242,20 @@ pub struct TangentSolver {
     /// `dR/dp_g` at the flow state, and `dR/dU v_g + dR/dp_g` at each start tangent `v_g`.
     forcing_parts: TangentFields,
     start_parts: TangentFields,
-    /// The dual part of a one-direction evaluation.
-    dual_part: Vec<[f64; 4]>,
-    /// The real residual at the flow state and its scratch space, for the difference
-    /// products of a time step's GMRES.
-    real: Workspace<f64>,
-    base_res: Vec<[f64; 4]>,
-    perturbed: Vec<[f64; 4]>,
-    perturbed_res: Vec<[f64; 4]>,
-    dual_state: Vec<[Dual64; 4]>,
-    dual_res: Vec<[Dual64; 4]>,
     /// The block Jacobian of a solve that is handed none, made on first use: a time step's
     /// tangents are preconditioned by the flow's.
     jacobian: Option<BlockJacobian>,
+}
+
+/// The scratch space of tangent equations solved one after the other.
+struct Chain {
+    /// The workspace of the one-direction dual evaluations; its cached background correction
+    /// is that of the parameter being solved.
+    seeded: Workspace<Dual64>,
+    dual_state: Vec<[Dual64; 4]>,
+    dual_res: Vec<[Dual64; 4]>,
+    /// The dual part of a one-direction evaluation.
+    dual_part: Vec<[f64; 4]>,
     gmres: Gmres,
     defect: Vec<[f64; 4]>,
     rhs: Vec<[f64; 4]>,
@@ -259,9 +263,53 @@ pub struct TangentSolver {
     /// The vector the preconditioner sweeps: `area z` for a vector `z` of a system scaled per
     /// unit area, `z` itself otherwise.
     area_weighted: Vec<[f64; 4]>,
-    /// The corrections of the tangents already solved in this call, and what they did to
+    /// The corrections of the tangents already solved in this chain, and what they did to
     /// their defects.
     recycled: Recycled,
+}
+
+/// The real residual at the flow state and the scratch space of difference products.
+struct Differences {
+    real: Workspace<f64>,
+    base_res: Vec<[f64; 4]>,
+    perturbed: Vec<[f64; 4]>,
+    perturbed_res: Vec<[f64; 4]>,
+}
+
+/// How GMRES multiplies by the tangent operator's Jacobian part.
+enum Products<'a> {
+    /// By the assembled Jacobian.
+    Assembled(&'a ExactJacobian),
+    /// By differences of the real residual about the flow state.
+    Differences {
+        scratch: &'a mut Differences,
+        /// The largest component of the flow state, which sets the difference step.
+        state_norm: f64,
+    },
+}
+
+/// What the equations of one solve share: the linearised flow, the time term, the
+/// tolerance, and the forcings and start defects of the five-direction evaluations.
+struct Problem<'a> {
+    disc: &'a Discretisation,
+    state: &'a [[f64; 4]],
+    kin: &'a Kinematics,
+    time: Option<&'a TangentTime>,
+    per_area: bool,
+    tolerance: f64,
+    max_cycles: usize,
+    batch: &'a Workspace<Dual5>,
+    forcing_parts: &'a TangentFields,
+    start_parts: &'a TangentFields,
+}
+
+/// What the equations of one chain did.
+#[derive(Default)]
+struct ChainReport {
+    cycles: usize,
+    krylov_iterations: usize,
+    relative_defect: f64,
+    seconds: TangentSeconds,
 }
 
 /// Corrections `z_j` of tangents already solved about the same flow, with their images
@@ -375,42 +423,25 @@ fn add_scaled(y: &mut [[f64; 4]], a: f64, x: &[[f64; 4]]) {
     });
 }
 
-/// The order of the solves: each lagging tangent after the one it lags.
-const SOLVE_ORDER: [Parameter; 5] = [
-    Parameter::Alpha,
-    Parameter::Q,
-    Parameter::AlphaDot,
-    Parameter::QDot,
-    Parameter::AlphaDdot,
-];
-
 impl TangentSolver {
     /// Scratch space for `disc`.
     pub fn new(disc: &Discretisation, settings: TangentSettings) -> Self {
         let n = disc.metrics.area.len();
-        let zero = [Dual64::from(0.0); 4];
         Self {
             settings,
-            seeded: disc.workspace(),
+            chain: Chain::new(disc, &settings, 5),
+            differences: Differences {
+                real: disc.workspace(),
+                base_res: vec![[0.0; 4]; n],
+                perturbed: vec![[0.0; 4]; n],
+                perturbed_res: vec![[0.0; 4]; n],
+            },
             batch: disc.workspace(),
             batch_state: vec![[Dual5::from(0.0); 4]; n],
             batch_res: vec![[Dual5::from(0.0); 4]; n],
             forcing_parts: zero_tangents(n),
             start_parts: zero_tangents(n),
-            dual_part: vec![[0.0; 4]; n],
-            real: disc.workspace(),
-            base_res: vec![[0.0; 4]; n],
-            perturbed: vec![[0.0; 4]; n],
-            perturbed_res: vec![[0.0; 4]; n],
-            dual_state: vec![zero; n],
-            dual_res: vec![zero; n],
             jacobian: None,
-            gmres: Gmres::new(4 * n, settings.krylov_dimension),
-            defect: vec![[0.0; 4]; n],
-            rhs: vec![[0.0; 4]; n],
-            correction: vec![[0.0; 4]; n],
-            area_weighted: vec![[0.0; 4]; n],
-            recycled: Recycled::new(n, SOLVE_ORDER.len() - 1),
         }
     }
 
@@ -426,7 +457,9 @@ impl TangentSolver {
     /// otherwise the solver assembles its own at `flow`.
     ///
     /// The five equations are solved one after the other, each lagging tangent after the one
-    /// it lags (whose term is then known). Each starts by removing from its exact defect the
+    /// it lags (whose term is then known); a steady solve runs its two chains, alpha,
+    /// alpha_dot, alpha_ddot and q, q_dot, one per thread, since its multigrid cycle sweeps
+    /// the whole ring of lines on one thread. Each starts by removing from its exact defect the
     /// part the earlier equations' corrections can remove (`Recycled`: their images under
     /// the common operator are the changes they made to their own exact defects, so this
     /// costs no evaluation; on the reference case, at the same tolerance, it halves the time
@@ -454,20 +487,8 @@ impl TangentSolver {
             state,
             time_term,
         } = flow;
-        let area = &disc.metrics.area;
-        let c_time = time.map_or(0.0, |t| t.coefficient);
         let steady = time.is_none();
-        // Time steps measure their defects per unit area, like the flow's residual, so that
-        // the thin wall cells that carry the loads count as much as the far-field cells (the
-        // same accuracy for fewer iterations than unscaled). Steady solves do not: on the
-        // 600 x 200 grid the alpha tangent then stalled at 0.9 of its forcing, while unscaled
-        // it converges.
-        let per_area = !steady;
-        let tolerance = if time.is_some() {
-            self.settings.tolerance
-        } else {
-            self.settings.steady_tolerance
-        };
+        let started = Instant::now();
         // A time step's tangents may be preconditioned by the flow's Jacobian of the step,
         // assembled at the step's predicted state: one assembly saved per step.
         let jacobian = match preconditioner {
@@ -488,29 +509,6 @@ impl TangentSolver {
                 jacobian
             }
         };
-        // A steady solve makes hundreds of products with one Jacobian: assembled, each costs
-        // a sixth of a dual evaluation; a time step makes a few dozen, fewer than assembling
-        // it would cost.
-        let exact = steady.then(|| ExactJacobian::new(disc, state, kin));
-        // A time step's GMRES products are differences of the real residual, half the cost
-        // of a dual evaluation; every cycle starts from and is judged by the exact dual
-        // defect, so only the Krylov iterates are inexact. With the step below, on the
-        // reference grid, the exact defect after a cycle was within 11 % of GMRES's estimate
-        // (1e-10: 55 %, round-off; 1e-6: 48 times, truncation).
-        let started = Instant::now();
-        let mut seconds = TangentSeconds::default();
-        let state_norm = max_norm(state);
-        if !steady {
-            disc.residual(state, kin, &mut self.real, &mut self.base_res);
-        }
-        let mut report = TangentReport {
-            cycles: 0,
-            krylov_iterations: 0,
-            relative_defect: 0.0,
-            coefficient_tangents: ForceCoefficients::default(),
-            seconds: TangentSeconds::default(),
-        };
-        self.recycled.clear();
         // Every equation's forcing and start defect from two five-direction evaluations, one
         // at zero tangents and one at the start tangents, at the cost of four one-direction
         // ones; each equation's evaluations after its GMRES cycles take their background
@@ -536,14 +534,181 @@ impl TangentSolver {
             &mut self.batch_res,
         );
         split_parts(&self.batch_res, &mut self.start_parts);
-        seconds.forcing += clock.elapsed().as_secs_f64();
-        for g in SOLVE_ORDER {
+        let start_seconds = clock.elapsed().as_secs_f64();
+        let problem = Problem {
+            disc,
+            state,
+            kin,
+            time,
+            // Time steps measure their defects per unit area, like the flow's residual, so
+            // that the thin wall cells that carry the loads count as much as the far-field
+            // cells (the same accuracy for fewer iterations than unscaled). Steady solves do
+            // not: on the 600 x 200 grid the alpha tangent then stalled at 0.9 of its
+            // forcing, while unscaled it converges.
+            per_area: !steady,
+            tolerance: if steady {
+                self.settings.steady_tolerance
+            } else {
+                self.settings.tolerance
+            },
+            max_cycles: self.settings.max_cycles,
+            batch: &self.batch,
+            forcing_parts: &self.forcing_parts,
+            start_parts: &self.start_parts,
+        };
+        let [alpha, alpha_dot, alpha_ddot, q, q_dot] = tangents.each_mut();
+        let mut chain_report = if steady {
+            // A steady solve makes hundreds of products with one Jacobian: assembled, each
+            // costs a sixth of a dual evaluation; a time step makes a few dozen, fewer than
+            // assembling it would cost.
+            let exact = ExactJacobian::new(disc, state, kin);
+            let mut second = Chain::new(disc, &self.settings, 2);
+            let mut second_jacobian = jacobian.clone();
+            let (a, b) = rayon::join(
+                || {
+                    self.chain.solve(
+                        &problem,
+                        &mut [
+                            (Parameter::Alpha, alpha),
+                            (Parameter::AlphaDot, alpha_dot),
+                            (Parameter::AlphaDdot, alpha_ddot),
+                        ],
+                        Products::Assembled(&exact),
+                        jacobian,
+                    )
+                },
+                || {
+                    second.solve(
+                        &problem,
+                        &mut [(Parameter::Q, q), (Parameter::QDot, q_dot)],
+                        Products::Assembled(&exact),
+                        &mut second_jacobian,
+                    )
+                },
+            );
+            a.merge(b)
+        } else {
+            // A time step's GMRES products are differences of the real residual, half the
+            // cost of a dual evaluation; every cycle starts from and is judged by the exact
+            // dual defect, so only the Krylov iterates are inexact. With the step below, on
+            // the reference grid, the exact defect after a cycle was within 11 % of GMRES's
+            // estimate (1e-10: 55 %, round-off; 1e-6: 48 times, truncation).
+            let differences = &mut self.differences;
+            disc.residual(state, kin, &mut differences.real, &mut differences.base_res);
+            // One chain of all five, so that each equation starts from the corrections of
+            // all those before it.
+            self.chain.solve(
+                &problem,
+                &mut [
+                    (Parameter::Alpha, alpha),
+                    (Parameter::Q, q),
+                    (Parameter::AlphaDot, alpha_dot),
+                    (Parameter::QDot, q_dot),
+                    (Parameter::AlphaDdot, alpha_ddot),
+                ],
+                Products::Differences {
+                    scratch: differences,
+                    state_norm: max_norm(state),
+                },
+                jacobian,
+            )
+        };
+        chain_report.seconds.forcing += start_seconds;
+        let mut dual5 = vec![[Dual5::from(0.0); 4]; 2 * disc.ni()];
+        let fields: [&[[f64; 4]]; 5] = std::array::from_fn(|g| &tangents[g][..2 * disc.ni()]);
+        seed_state(&state[..2 * disc.ni()], fields, &mut dual5);
+        let dual = disc.coefficients(&dual5, &seeded_kinematics(kin));
+        let mut seconds = chain_report.seconds;
+        seconds.total = started.elapsed().as_secs_f64();
+        TangentReport {
+            cycles: chain_report.cycles,
+            krylov_iterations: chain_report.krylov_iterations,
+            relative_defect: chain_report.relative_defect,
+            coefficient_tangents: ForceCoefficients {
+                cl: parts(&dual.cl),
+                cd: parts(&dual.cd),
+                cm: parts(&dual.cm),
+            },
+            seconds,
+        }
+    }
+}
+
+impl ChainReport {
+    /// The report of two chains run side by side: their parts' times add up.
+    fn merge(self, other: Self) -> Self {
+        let mut seconds = self.seconds;
+        seconds += other.seconds;
+        Self {
+            cycles: self.cycles + other.cycles,
+            krylov_iterations: self.krylov_iterations + other.krylov_iterations,
+            relative_defect: self.relative_defect.max(other.relative_defect),
+            seconds,
+        }
+    }
+}
+
+impl Chain {
+    /// Scratch space for `disc`, for chains of at most `equations` equations.
+    fn new(disc: &Discretisation, settings: &TangentSettings, equations: usize) -> Self {
+        let n = disc.metrics.area.len();
+        let zero = [Dual64::from(0.0); 4];
+        Self {
+            seeded: disc.workspace(),
+            dual_state: vec![zero; n],
+            dual_res: vec![zero; n],
+            dual_part: vec![[0.0; 4]; n],
+            gmres: Gmres::new(4 * n, settings.krylov_dimension),
+            defect: vec![[0.0; 4]; n],
+            rhs: vec![[0.0; 4]; n],
+            correction: vec![[0.0; 4]; n],
+            area_weighted: vec![[0.0; 4]; n],
+            recycled: Recycled::new(n, equations - 1),
+        }
+    }
+
+    /// Solves `equations` in their order, each started from the tangent it holds, which
+    /// it overwrites with the solution; a lagging tangent comes after the one it lags.
+    fn solve(
+        &mut self,
+        problem: &Problem,
+        equations: &mut [(Parameter, &mut Vec<[f64; 4]>)],
+        mut products: Products,
+        jacobian: &mut BlockJacobian,
+    ) -> ChainReport {
+        let Problem {
+            disc,
+            state,
+            kin,
+            time,
+            per_area,
+            tolerance,
+            max_cycles,
+            batch,
+            forcing_parts,
+            start_parts,
+        } = *problem;
+        let area = &disc.metrics.area;
+        let c_time = time.map_or(0.0, |t| t.coefficient);
+        let mut report = ChainReport::default();
+        let seconds = &mut report.seconds;
+        self.recycled.clear();
+        for e in 0..equations.len() {
+            let (done, rest) = equations.split_at_mut(e);
+            let (g, tangent) = &mut rest[0];
+            let g = *g;
             let i = g.index();
             let seeded_kin = one_parameter_kinematics(kin, g);
-            self.seeded.adopt_background(&self.batch, i);
+            self.seeded.adopt_background(batch, i);
             let history = time.map(|t| &t.history[i][..]);
-            let mut v = std::mem::take(&mut tangents[i]);
-            let lag = g.lag().map(|l| &tangents[l.index()][..]);
+            let v: &mut Vec<[f64; 4]> = tangent;
+            let lag = g.lag().map(|l| {
+                let (_, lagged) = done
+                    .iter()
+                    .find(|(p, _)| *p == l)
+                    .expect("a lagging tangent comes after the one it lags");
+                &lagged[..]
+            });
             // The forcing the defect is measured against: `dR/dp_g + area v_lag`, the
             // defect of the steady equation at a zero tangent. The history term is left
             // out: it is of the size of the tangent over the step and would let the part that
@@ -556,7 +721,7 @@ impl TangentSolver {
                 &self.correction,
                 None,
                 lag,
-                &self.forcing_parts[i],
+                &forcing_parts[i],
                 per_area,
                 &mut self.defect,
             );
@@ -567,9 +732,9 @@ impl TangentSolver {
             loop {
                 let clock = Instant::now();
                 let residual_part = if cycles == 0 {
-                    &self.start_parts[i]
+                    &start_parts[i]
                 } else {
-                    seed_one(state, &v, &mut self.dual_state);
+                    seed_one(state, v, &mut self.dual_state);
                     disc.residual(
                         &self.dual_state,
                         &seeded_kin,
@@ -584,7 +749,7 @@ impl TangentSolver {
                 defect(
                     area,
                     c_time,
-                    &v,
+                    v,
                     history,
                     lag,
                     residual_part,
@@ -592,12 +757,12 @@ impl TangentSolver {
                     &mut self.defect,
                 );
                 if cycles == 0 {
-                    self.recycled.start(&v, &self.defect);
-                    self.recycled.deflate(&mut v, &mut self.defect);
+                    self.recycled.start(v, &self.defect);
+                    self.recycled.deflate(v, &mut self.defect);
                 }
                 let relative = norm(&self.defect) / reference;
                 seconds.defects += clock.elapsed().as_secs_f64();
-                if relative <= tolerance || cycles >= self.settings.max_cycles {
+                if relative <= tolerance || cycles >= max_cycles {
                     report.relative_defect = report.relative_defect.max(relative);
                     break;
                 }
@@ -606,38 +771,37 @@ impl TangentSolver {
                 }
                 let target = (tolerance / relative).min(0.5);
                 let Self {
-                    real,
-                    base_res,
-                    perturbed,
-                    perturbed_res,
                     gmres,
                     correction,
                     area_weighted,
                     ..
                 } = self;
-                let (mut products, mut preconditioner) = (0.0, 0.0);
+                let (mut product_seconds, mut preconditioner_seconds) = (0.0, 0.0);
                 let apply = |z: &[f64], out: &mut [f64]| {
                     let clock = Instant::now();
                     let z = z.as_chunks::<4>().0;
                     let out = out.as_chunks_mut::<4>().0;
-                    match &exact {
-                        Some(jacobian) => jacobian.multiply(z, out),
-                        None => {
+                    match &mut products {
+                        Products::Assembled(jacobian) => jacobian.multiply(z, out),
+                        Products::Differences {
+                            scratch: d,
+                            state_norm,
+                        } => {
                             let z_norm = max_norm(z);
                             let eps = if z_norm > 0.0 {
-                                1e-9 * (1.0 + state_norm) / z_norm
+                                1e-9 * (1.0 + *state_norm) / z_norm
                             } else {
                                 1.0
                             };
-                            perturbed
+                            d.perturbed
                                 .par_iter_mut()
                                 .zip(state.par_iter().zip(z.par_iter()))
                                 .for_each(|(p, (u, z))| {
                                     *p = std::array::from_fn(|c| u[c] + eps * z[c]);
                                 });
-                            disc.residual(perturbed, kin, real, perturbed_res);
+                            disc.residual(&d.perturbed, kin, &mut d.real, &mut d.perturbed_res);
                             out.par_iter_mut()
-                                .zip(perturbed_res.par_iter().zip(base_res.par_iter()))
+                                .zip(d.perturbed_res.par_iter().zip(d.base_res.par_iter()))
                                 .for_each(|(o, (r, b))| {
                                     *o = std::array::from_fn(|c| (r[c] - b[c]) / eps);
                                 });
@@ -649,7 +813,7 @@ impl TangentSolver {
                             o[c] = if per_area { d / area[k] } else { d };
                         }
                     });
-                    products += clock.elapsed().as_secs_f64();
+                    product_seconds += clock.elapsed().as_secs_f64();
                 };
                 let precondition = |z: &[f64], out: &mut [f64]| {
                     let clock = Instant::now();
@@ -658,7 +822,7 @@ impl TangentSolver {
                         *w = if per_area { z.map(|x| x * a) } else { *z };
                     }
                     jacobian.apply(area_weighted, out.as_chunks_mut::<4>().0);
-                    preconditioner += clock.elapsed().as_secs_f64();
+                    preconditioner_seconds += clock.elapsed().as_secs_f64();
                 };
                 let clock = Instant::now();
                 let k = gmres.solve(
@@ -668,9 +832,10 @@ impl TangentSolver {
                     apply,
                     precondition,
                 );
-                seconds.krylov += clock.elapsed().as_secs_f64() - products - preconditioner;
-                seconds.products += products;
-                seconds.preconditioner += preconditioner;
+                seconds.krylov +=
+                    clock.elapsed().as_secs_f64() - product_seconds - preconditioner_seconds;
+                seconds.products += product_seconds;
+                seconds.preconditioner += preconditioner_seconds;
                 cycles += 1;
                 report.krylov_iterations += k.iterations;
                 for (x, d) in v.iter_mut().zip(correction.iter()) {
@@ -680,20 +845,8 @@ impl TangentSolver {
                 }
             }
             report.cycles += cycles;
-            self.recycled.add(&v, &self.defect);
-            tangents[i] = v;
+            self.recycled.add(v, &self.defect);
         }
-        let mut dual5 = vec![[Dual5::from(0.0); 4]; 2 * disc.ni()];
-        let fields: [&[[f64; 4]]; 5] = std::array::from_fn(|g| &tangents[g][..2 * disc.ni()]);
-        seed_state(&state[..2 * disc.ni()], fields, &mut dual5);
-        let dual = disc.coefficients(&dual5, &seeded_kinematics(kin));
-        report.coefficient_tangents = ForceCoefficients {
-            cl: parts(&dual.cl),
-            cd: parts(&dual.cd),
-            cm: parts(&dual.cm),
-        };
-        seconds.total = started.elapsed().as_secs_f64();
-        report.seconds = seconds;
         report
     }
 }
