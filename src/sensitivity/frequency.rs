@@ -213,6 +213,8 @@ pub struct FrequencySolver {
     /// images.
     batch_in: [Vec<Cell<C64, 2>>; 2],
     batch_out: [Vec<Cell<C64, 2>>; 2],
+    /// `J z` of the four newest Krylov vectors, cell by cell.
+    products: Vec<Cell<C64, 4>>,
     shift: Vec<C64>,
 }
 
@@ -259,6 +261,7 @@ impl FrequencySolver {
             correction: std::array::from_fn(|_| zero.clone()),
             batch_in: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
             batch_out: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
+            products: vec![[[C64::new(0.0, 0.0); 4]; 4]; n],
             shift: vec![C64::new(0.0, 0.0); n],
         }
     }
@@ -349,15 +352,18 @@ impl FrequencySolver {
                 correction,
                 batch_in,
                 batch_out,
+                products,
                 ..
             } = self;
             let apply = |pairs: [(&[C64], &mut [C64]); 4]| {
-                for (z, out) in pairs {
+                let [p0, p1, p2, p3] = pairs;
+                let z = [&p0, &p1, &p2, &p3].map(|(z, _)| z.as_chunks::<4>().0);
+                exact.multiply_batch(z, products);
+                for (b, (z, out)) in [p0, p1, p2, p3].into_iter().enumerate() {
                     let (z, out) = (z.as_chunks::<4>().0, out.as_chunks_mut::<4>().0);
-                    exact.multiply(z, out);
                     out.par_iter_mut().enumerate().for_each(|(k, o)| {
                         for c in 0..4 {
-                            o[c] += s * area[k] * z[k][c];
+                            o[c] = products[k][b][c] + s * area[k] * z[k][c];
                         }
                     });
                 }

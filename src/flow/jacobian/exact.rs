@@ -12,11 +12,11 @@
 //! `c = dCl/dU` of the first two cell rows (the wall pressures), `g = dR/dCl` of the cells
 //! whose ghosts carry the vortex, obtained exactly as `(J - J_held) c / (c . c)`.
 
-use nalgebra::{Const, Matrix4, U1};
+use nalgebra::{Const, Matrix4, U1, Vector4};
 use num_dual::{Dual64, DualSVec64};
 use rayon::prelude::*;
 
-use super::{real_mul, rows, seeded, v};
+use super::{Cell, real_mul, rows, seeded, v};
 use crate::flow::residual::Discretisation;
 use crate::kinematics::Kinematics;
 use crate::linalg::SystemScalar;
@@ -151,32 +151,52 @@ impl ExactJacobian {
 
     /// `out = J x`.
     pub fn multiply<S: SystemScalar>(&self, x: &[[S; 4]], out: &mut [[S; 4]]) {
+        self.multiply_batch([x], out.as_chunks_mut::<1>().0);
+    }
+
+    /// `out_b = J x_b` for a batch of `B` vectors, the results cell by cell: each block is
+    /// read once for all of them, and reading the nine blocks of a cell (1152 bytes) is most
+    /// of the cost of a product.
+    pub fn multiply_batch<S: SystemScalar, const B: usize>(
+        &self,
+        x: [&[[S; 4]]; B],
+        out: &mut [Cell<S, B>],
+    ) {
         let (ni, nj) = (self.ni, self.nj);
         out.par_chunks_mut(ni).enumerate().for_each(|(j, row)| {
             for (i, o) in row.iter_mut().enumerate() {
-                let blocks = &self.blocks[j * ni + i];
-                let mut y = real_mul(&blocks[0], v(&x[j * ni + i]));
+                let k = j * ni + i;
+                let blocks = &self.blocks[k];
+                let mut y: [Vector4<S>; B] =
+                    std::array::from_fn(|b| real_mul(&blocks[0], v(&x[b][k])));
                 for (s, &offset) in STENCIL.iter().enumerate().skip(1) {
                     if let Some(m) = neighbour(ni, nj, i, j, offset) {
-                        y += real_mul(&blocks[s], v(&x[m]));
+                        for (y, x) in y.iter_mut().zip(&x) {
+                            *y += real_mul(&blocks[s], v(&x[m]));
+                        }
                     }
                 }
-                o.copy_from_slice(y.as_slice());
+                for (o, y) in o.iter_mut().zip(&y) {
+                    o.copy_from_slice(y.as_slice());
+                }
             }
         });
         if self.lift_response.is_empty() {
             return;
         }
-        let dcl = self
-            .lift_gradient
-            .iter()
-            .zip(x)
-            .fold(S::zero(), |sum, (c, x)| {
-                sum + x[0].scale(c[0]) + x[1].scale(c[1]) + x[2].scale(c[2]) + x[3].scale(c[3])
-            });
+        let dcl = x.map(|x| {
+            self.lift_gradient
+                .iter()
+                .zip(x)
+                .fold(S::zero(), |sum, (c, x)| {
+                    sum + x[0].scale(c[0]) + x[1].scale(c[1]) + x[2].scale(c[2]) + x[3].scale(c[3])
+                })
+        });
         for (k, g) in &self.lift_response {
-            for r in 0..4 {
-                out[*k][r] += dcl.scale(g[r]);
+            for (o, dcl) in out[*k].iter_mut().zip(&dcl) {
+                for r in 0..4 {
+                    o[r] += dcl.scale(g[r]);
+                }
             }
         }
     }
@@ -318,6 +338,38 @@ mod tests {
                 error < 1e-12 * scale,
                 "vortex {vortex}, held {held:?}: error {error:e} against {scale:e}"
             );
+        }
+    }
+
+    /// A batch of complex vectors gives each vector's own product, bit for bit, the lift's
+    /// coupling included.
+    #[test]
+    fn a_batch_is_multiplied_as_its_vectors_one_by_one() {
+        use nalgebra::Complex;
+        let mut f = fixture_of(20, 10);
+        f.disc.vortex_correction = true;
+        f.disc.held_lift = None;
+        let jacobian = ExactJacobian::new(&f.disc, &f.state, &f.kin);
+        assert!(!jacobian.lift_response.is_empty());
+        let n = f.state.len();
+        let vectors: [Vec<[Complex<f64>; 4]>; 3] = std::array::from_fn(|b| {
+            (0..n)
+                .map(|k| {
+                    std::array::from_fn(|r| {
+                        let t = (b * 4 * n + 4 * k + r) as f64;
+                        Complex::new((0.37 * t).sin(), (0.11 * t).cos())
+                    })
+                })
+                .collect()
+        });
+        let mut batch = vec![[[Complex::new(0.0, 0.0); 4]; 3]; n];
+        jacobian.multiply_batch(vectors.each_ref().map(|v| &v[..]), &mut batch);
+        for (b, x) in vectors.iter().enumerate() {
+            let mut alone = vec![[Complex::new(0.0, 0.0); 4]; n];
+            jacobian.multiply(x, &mut alone);
+            for k in 0..n {
+                assert_eq!(batch[k][b], alone[k], "vector {b}, cell {k}");
+            }
         }
     }
 }
