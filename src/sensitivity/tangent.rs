@@ -515,9 +515,10 @@ impl TangentSolver {
         // correction from them.
         let clock = Instant::now();
         let batch_kin = seeded_kinematics(kin);
-        for (b, u) in self.batch_state.iter_mut().zip(state) {
-            *b = u.map(Dual5::from);
-        }
+        self.batch_state
+            .par_iter_mut()
+            .zip(state.par_iter())
+            .for_each(|(b, u)| *b = u.map(Dual5::from));
         disc.residual(
             &self.batch_state,
             &batch_kin,
@@ -741,9 +742,10 @@ impl Chain {
                         &mut self.seeded,
                         &mut self.dual_res,
                     );
-                    for (p, r) in self.dual_part.iter_mut().zip(&self.dual_res) {
-                        *p = r.map(|x| x.eps);
-                    }
+                    self.dual_part
+                        .par_iter_mut()
+                        .zip(self.dual_res.par_iter())
+                        .for_each(|(p, r)| *p = r.map(|x| x.eps));
                     &self.dual_part
                 };
                 defect(
