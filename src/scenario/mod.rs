@@ -43,7 +43,7 @@ pub use schema::{
 
 /// The default scenario (`scenarios/paper_k0814_coarse.toml`): the reference forced pitching
 /// of NACA 0012 at M = 0.5, k = 0.0814, on a 64 x 24 O-grid, with the sensitivities, the
-/// reconstruction and the plunge cross-check; about a minute on two cores.
+/// reconstruction and the plunge cross-check; about 5 s on two cores.
 pub const EMBEDDED_DEFAULT_TOML: &str = include_str!("../../scenarios/paper_k0814_coarse.toml");
 
 /// The origin named in errors about [`EMBEDDED_DEFAULT_TOML`].
