@@ -45,7 +45,7 @@ fn taylor_lift(radius: u32, layers: u32) -> (f64, f64) {
 }
 
 /// Each doubling of R (25, 50, 100 chords) adds the same `-Cl_alpha^2 ln 2 / (2 pi beta)` to
-/// `Cl_alphadot`: measured within 0.5 % on this grid, 0.3 % on the reference grid
+/// `Cl_alphadot`: measured within 0.41 % on this grid, 0.32 % on the reference grid
 /// (docs/results.md section 1.17).
 #[test]
 fn taylor_alphadot_lift_grows_with_the_log_of_the_far_field_radius() {
