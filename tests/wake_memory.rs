@@ -40,7 +40,11 @@ fn taylor_lift(radius: u32, layers: u32) -> (f64, f64) {
     );
     assert_success(&output);
     let summary = summary(dir.path());
-    let value = |key: &str| summary[key].as_f64().unwrap();
+    let value = |key: &str| {
+        summary[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("summary.json has no number `{key}`"))
+    };
     (value("cl_alpha"), value("cl_alphadot"))
 }
 
