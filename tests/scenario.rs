@@ -221,7 +221,7 @@ fn wrong_type_names_the_field() {
 fn unknown_enum_variant_lists_the_choices() {
     let line = error_line(&format!("{MINIMAL}[solver]\nflux = \"roe\"\n"), &[]);
     assert!(line.contains("solver.flux"), "{line}");
-    assert!(line.contains("`hll` or `hllc`"), "{line}");
+    assert!(line.contains("`hll`, `hllc`, `hllem`"), "{line}");
 }
 
 #[test]

@@ -242,10 +242,10 @@ fn a_stalled_steady_iteration_stops_and_says_why() {
 /// The transonic AGARD case, M = 0.8 at 1.25 deg, on 128 x 40: a shock on each side. The
 /// undamped Newton step diverged there at iteration 24 with a negative pressure; with the
 /// positivity damping (docs/numerics.md section 3) the iteration cuts its CFL where the
-/// shock forms and then converges 10 orders. The lift is compared with the published grid
-/// sequence only loosely, as the reference's README says for this row: its fine-grid values
-/// are not in the asymptotic range, and this coarse grid smears the shocks (measured 0.3776
-/// for the unit chord, 0.3810 for the unscaled section: 6 % above its 256 x 256 value).
+/// shock forms and then converges 10 orders. The lift with the default HLL flux is 6 % above
+/// the published 256 x 256 value (measured 0.3776 for the unit chord, 0.3810 for the unscaled
+/// section), and this is not the grid's doing: HLL's missing contact wave is, as the test of
+/// HLLEM on 128 x 128 below shows (1.3 % above with the same start).
 #[test]
 fn the_transonic_case_converges_through_the_shock_formation() {
     let s = scenario(&["flow.mach=0.8", "grid.ni=128", "grid.nj=40"]);
@@ -267,4 +267,85 @@ fn the_transonic_case_converges_through_the_shock_formation() {
         cfl.len()
     );
     assert!((cl / published - 1.0).abs() < 0.1, "Cl {cl}");
+}
+
+/// Runs `s` from the free stream to its residual drop and returns every iteration's report.
+fn reports_of(s: &Scenario) -> Vec<aerosens::time::IterationReport> {
+    let grid = build_grid(s).expect("grid");
+    let fs = Kinematics::steady(s.flow.mach, s.flow.alpha_deg.to_radians());
+    let mut solver = SteadySolver::new(build_discretisation(s, &grid), fs, steady_settings(s));
+    let mut reports = Vec::new();
+    let convergence = solver
+        .converge(|report| reports.push(*report))
+        .expect("no divergence");
+    assert!(convergence.converged(), "{:?}", convergence.stop);
+    reports
+}
+
+/// The transonic case on a 128 x 128 O-grid with the far field at 150 chords, as in
+/// Vassberg and Jameson's study. HLL has no contact wave: it diffuses the slip line that the
+/// trailing edge sheds behind the upper shock (entropy 0.0143 and 0.0060 in the two cells
+/// across the wake at 300 x 100, against 0.0218 and 0.0030 with HLLC) and with it the
+/// Kutta condition (a trailing-edge Cp jump of 0.051 against 0.013), which moves both shocks
+/// and puts the lift 8-10 % above the published values on every grid (128 x 128 and 256 x 256). HLLEM restores the
+/// entropy and shear waves; its lift here is 1.3 % above the published 256 x 256 value
+/// (measured 0.36361 for the unscaled section), so a 2 % bound fails for the HLL error.
+#[test]
+fn the_transonic_lift_with_the_contact_restored_meets_the_published_value() {
+    let mut o = vec!["flow.mach=0.8", "grid.ni=128", "grid.nj=128"];
+    o.push("grid.far_field_radius=150");
+    o.push("solver.flux=hllem");
+    let reports = reports_of(&scenario(&o));
+    let cl = reports.last().expect("reports").coefficients.cl * 1.00893;
+    let published = 0.35907;
+    println!(
+        "Cl {cl:.5} (unscaled section) in {} iterations",
+        reports.len()
+    );
+    assert!((cl / published - 1.0).abs() < 0.02, "Cl {cl}");
+}
+
+/// On the same grid with HLL the start diverged at iteration 10: a non-finite residual where
+/// the shock forms, after the CFL number had grown to 2187 by the default factor 3. The
+/// positivity damping bounded the new pressure by its chord to the full Newton step, which
+/// bounds nothing where that step's density is negative; bounded on the density-safe step
+/// instead, the damped step keeps the state physical, the damping cuts the CFL number, and
+/// the start converges (in 29 iterations).
+#[test]
+fn the_start_converges_through_the_shock_formation_on_a_150_chord_far_field() {
+    let o = [
+        "flow.mach=0.8",
+        "grid.ni=128",
+        "grid.nj=128",
+        "grid.far_field_radius=150",
+    ];
+    let reports = reports_of(&scenario(&o));
+    let cuts = reports.windows(2).filter(|w| w[1].cfl < w[0].cfl).count();
+    assert!(cuts > 0, "the CFL was never cut");
+}
+
+/// A first-order phase that meets the residual drop by itself does not end the run: at
+/// M = 0.8 on 64 x 64 cells the first-order flow falls to round-off (15 orders) within 40
+/// iterations, and its lift is 42 % below the second-order one. The run goes on to the second-order
+/// solution, the same as without the phase.
+#[test]
+fn a_first_order_phase_never_ends_a_run_as_converged() {
+    let base = [
+        "flow.mach=0.8",
+        "grid.ni=64",
+        "grid.nj=64",
+        "grid.far_field_radius=150",
+    ];
+    let plain = reports_of(&scenario(&base));
+    let mut with_phase = base.to_vec();
+    with_phase.push("solver.first_order_iterations=40");
+    let phased = reports_of(&scenario(&with_phase));
+    let last = phased.last().expect("reports");
+    assert!(last.iteration > 40, "stopped at {}", last.iteration);
+    let cl = plain.last().expect("reports").coefficients.cl;
+    assert!(
+        (last.coefficients.cl - cl).abs() < 1e-6 * cl.abs(),
+        "{} against {cl}",
+        last.coefficients.cl
+    );
 }

@@ -246,6 +246,7 @@ pub fn build_discretisation(scenario: &Scenario, grid: &Grid) -> Discretisation 
         match solver.flux {
             scenario::Flux::Hll => FluxScheme::Hll,
             scenario::Flux::Hllc => FluxScheme::Hllc,
+            scenario::Flux::Hllem => FluxScheme::Hllem,
         },
         match solver.reconstruction {
             scenario::Reconstruction::Muscl => Reconstruction::VanAlbada {

@@ -32,6 +32,20 @@ pub enum FluxScheme {
     Hll,
     /// [`Hllc`].
     Hllc,
+    /// [`Hllem`].
+    Hllem,
+}
+
+impl FluxScheme {
+    /// The flux whose first-order block Jacobian preconditions this one's residual: HLL for
+    /// every scheme. The contact-resolving fluxes put no dissipation on the entropy and shear
+    /// waves where the normal velocity vanishes (the faces along the wall, the wake), so their
+    /// own first-order Jacobian has no diagonal weight there; preconditioned by it, Newton-GMRES
+    /// used all its Krylov vectors every step and stalled 2.3-2.4 orders down at M = 0.8 on
+    /// 256 x 256 (docs/numerics.md, the numerical flux).
+    pub fn preconditioning(self) -> FluxScheme {
+        FluxScheme::Hll
+    }
 }
 
 impl NumericalFlux for FluxScheme {
@@ -40,6 +54,7 @@ impl NumericalFlux for FluxScheme {
         match self {
             FluxScheme::Hll => Hll.flux(gas, wl, wr, n),
             FluxScheme::Hllc => Hllc.flux(gas, wl, wr, n),
+            FluxScheme::Hllem => Hllem.flux(gas, wl, wr, n),
         }
     }
 }
@@ -51,27 +66,57 @@ pub fn face_length(n: [f64; 2]) -> f64 {
     (n[0] * n[0] + n[1] * n[1]).sqrt()
 }
 
+/// Roe's averages of two primitive states (Roe 1981): the state whose flux Jacobian carries
+/// the jump between them exactly, and from which the wave speeds and waves are taken.
+#[derive(Debug, Clone, Copy)]
+struct RoeAverage<T> {
+    rho: T,
+    u: T,
+    v: T,
+    c: T,
+}
+
+impl<T: Real> RoeAverage<T> {
+    #[inline]
+    fn new(gas: &Gas, wl: &[T; 4], wr: &[T; 4], cl: T, cr: T) -> Self {
+        let g = gas.gamma;
+        let sl = wl[0].sqrt();
+        let sr = wr[0].sqrt();
+        let inv = (sl + sr).recip();
+        let u = (wl[1] * sl + wr[1] * sr) * inv;
+        let v = (wl[2] * sl + wr[2] * sr) * inv;
+        let hl = (cl * cl) / (g - 1.0) + (wl[1] * wl[1] + wl[2] * wl[2]) * 0.5;
+        let hr = (cr * cr) / (g - 1.0) + (wr[1] * wr[1] + wr[2] * wr[2]) * 0.5;
+        let h = (hl * sl + hr * sr) * inv;
+        let c = ((h - (u * u + v * v) * 0.5) * (g - 1.0)).sqrt();
+        Self {
+            rho: sl * sr,
+            u,
+            v,
+            c,
+        }
+    }
+}
+
 /// Einfeldt's wave-speed estimates (HLLE): `S_L = min(u_nL - c_L, u_n~ - c~)`,
 /// `S_R = max(u_nR + c_R, u_n~ + c~)` with Roe-averaged `u_n~`, `c~`. They bound the physical
-/// signal speeds, so HLL with them is positively conservative. Returned per unit normal.
+/// signal speeds, so HLL with them is positively conservative. Returned per unit normal, with
+/// the Roe average they came from.
 #[inline]
-fn einfeldt_speeds<T: Real>(gas: &Gas, wl: &[T; 4], wr: &[T; 4], nx: f64, ny: f64) -> (T, T) {
-    let g = gas.gamma;
+fn einfeldt_speeds<T: Real>(
+    gas: &Gas,
+    wl: &[T; 4],
+    wr: &[T; 4],
+    nx: f64,
+    ny: f64,
+) -> (T, T, RoeAverage<T>) {
     let unl = wl[1] * nx + wl[2] * ny;
     let unr = wr[1] * nx + wr[2] * ny;
     let cl = gas.sound_speed(wl[0], wl[3]);
     let cr = gas.sound_speed(wr[0], wr[3]);
-    let sl = wl[0].sqrt();
-    let sr = wr[0].sqrt();
-    let inv = (sl + sr).recip();
-    let u = (wl[1] * sl + wr[1] * sr) * inv;
-    let v = (wl[2] * sl + wr[2] * sr) * inv;
-    let hl = (cl * cl) / (g - 1.0) + (wl[1] * wl[1] + wl[2] * wl[2]) * 0.5;
-    let hr = (cr * cr) / (g - 1.0) + (wr[1] * wr[1] + wr[2] * wr[2]) * 0.5;
-    let h = (hl * sl + hr * sr) * inv;
-    let c = ((h - (u * u + v * v) * 0.5) * (g - 1.0)).sqrt();
-    let un = u * nx + v * ny;
-    (min(unl - cl, un - c), max(unr + cr, un + c))
+    let roe = RoeAverage::new(gas, wl, wr, cl, cr);
+    let un = roe.u * nx + roe.v * ny;
+    (min(unl - cl, un - roe.c), max(unr + cr, un + roe.c), roe)
 }
 
 /// The HLL flux of Harten, Lax and van Leer (1983) with Einfeldt's wave speeds:
@@ -84,7 +129,7 @@ impl NumericalFlux for Hll {
     #[inline]
     fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
         let len = face_length(n);
-        let (sl, sr) = einfeldt_speeds(gas, wl, wr, n[0] / len, n[1] / len);
+        let (sl, sr, _) = einfeldt_speeds(gas, wl, wr, n[0] / len, n[1] / len);
         let zero = T::cst(0.0);
         let sl = min(sl, zero) * len;
         let sr = max(sr, zero) * len;
@@ -109,7 +154,7 @@ impl NumericalFlux for Hllc {
     fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
         let len = face_length(n);
         let (nx, ny) = (n[0] / len, n[1] / len);
-        let (sl, sr) = einfeldt_speeds(gas, wl, wr, nx, ny);
+        let (sl, sr, _) = einfeldt_speeds(gas, wl, wr, nx, ny);
         if sl.value() >= 0.0 {
             return euler_flux(gas, wl, n);
         }
@@ -141,14 +186,59 @@ impl NumericalFlux for Hllc {
     }
 }
 
+/// The HLLEM flux of Einfeldt, Munz, Roe and Sjogreen (J. Comput. Phys. 92, 1991): HLL with the
+/// linearly degenerate waves restored. HLL's dissipation `S_L S_R (U_R - U_L) / (S_R - S_L)`
+/// acts on the whole jump; HLLEM takes from the jump the parts carried by the entropy wave,
+/// `alpha_e (1, u~, v~, |u~|^2 / 2)` with `alpha_e = d rho - d p / c~^2`, and by the shear
+/// wave, `alpha_s (0, t, u_t~)` with `alpha_s = rho~ d u_t` (t the face tangent), each scaled
+/// by `delta = c~ / (c~ + |u_n~|)`. A stationary contact or slip line is then kept exactly, as
+/// by HLLC, and the flux is a continuous function of the states with no switch on the contact
+/// speed. Without the restored waves HLL diffuses the slip line shed from the trailing edge
+/// of a lifting section with a shock, and with it the Kutta condition (docs/numerics.md,
+/// the numerical flux).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Hllem;
+
+impl NumericalFlux for Hllem {
+    #[inline]
+    fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
+        let len = face_length(n);
+        let (nx, ny) = (n[0] / len, n[1] / len);
+        let (sl, sr, roe) = einfeldt_speeds(gas, wl, wr, nx, ny);
+        let zero = T::cst(0.0);
+        let sl = min(sl, zero) * len;
+        let sr = max(sr, zero) * len;
+        let fl = euler_flux(gas, wl, n);
+        let fr = euler_flux(gas, wr, n);
+        let ul = gas.conservative(wl);
+        let ur = gas.conservative(wr);
+        let un = roe.u * nx + roe.v * ny;
+        let ut = roe.v * nx - roe.u * ny;
+        let delta = roe.c / (roe.c + un.abs());
+        let entropy = (wr[0] - wl[0] - (wr[3] - wl[3]) / (roe.c * roe.c)) * delta;
+        let shear = roe.rho * ((wr[2] - wl[2]) * nx - (wr[1] - wl[1]) * ny) * delta;
+        let degenerate = [
+            entropy,
+            entropy * roe.u - shear * ny,
+            entropy * roe.v + shear * nx,
+            entropy * (roe.u * roe.u + roe.v * roe.v) * 0.5 + shear * ut,
+        ];
+        let inv = (sr - sl).recip();
+        let slsr = sl * sr;
+        std::array::from_fn(|k| {
+            (fl[k] * sr - fr[k] * sl + (ur[k] - ul[k] - degenerate[k]) * slsr) * inv
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const GAS: Gas = Gas { gamma: 1.4 };
 
-    fn schemes() -> [FluxScheme; 2] {
-        [FluxScheme::Hll, FluxScheme::Hllc]
+    fn schemes() -> [FluxScheme; 3] {
+        [FluxScheme::Hll, FluxScheme::Hllc, FluxScheme::Hllem]
     }
 
     fn assert_close(a: &[f64; 4], b: &[f64; 4], tol: f64) {
@@ -207,16 +297,40 @@ mod tests {
         }
     }
 
-    /// HLLC resolves a stationary contact exactly (no mass flux), HLL smears it.
+    /// HLLC and HLLEM resolve a stationary contact with a shear jump exactly (the physical
+    /// flux: no mass, tangential momentum or energy flux, the pressure on the normal), on a
+    /// face of any orientation; HLL smears it.
     #[test]
-    fn hllc_keeps_a_stationary_contact() {
-        let wl = [1.0, 0.0, 0.3, 0.714];
-        let wr = [0.5, 0.0, -0.2, 0.714];
-        let n = [1.0, 0.0];
-        let f = Hllc.flux(&GAS, &wl, &wr, n);
-        assert!(f[0].abs() < 1e-15);
-        assert!((f[1] - 0.714).abs() < 1e-15);
+    fn contact_resolving_fluxes_keep_a_stationary_slip_line() {
+        let (s, c) = 0.4f64.sin_cos();
+        let n = [1.3 * c, 1.3 * s];
+        // Zero normal velocity, different tangential velocities and densities, equal pressure.
+        let along = |ut: f64| [-s * ut, c * ut];
+        let [ul, vl] = along(0.3);
+        let [ur, vr] = along(-0.2);
+        let wl = [1.0, ul, vl, 0.714];
+        let wr = [0.5, ur, vr, 0.714];
+        let exact = euler_flux(&GAS, &wl, n);
+        for scheme in [FluxScheme::Hllc, FluxScheme::Hllem] {
+            assert_close(&scheme.flux(&GAS, &wl, &wr, n), &exact, 1e-14);
+        }
         assert!(Hll.flux(&GAS, &wl, &wr, n)[0].abs() > 1e-3);
+    }
+
+    /// A contact moving through the face at speed `u_n`: HLL's mass flux misses the exact
+    /// upwind one `rho_L u_n` by `S_L d rho (S_R - u_n) / (S_R - S_L)`, HLLEM's by
+    /// `S_L d rho (S_R (1 - delta) - u_n) / (S_R - S_L)`, `delta = c~ / (c~ + |u_n|)`: here
+    /// about a fiftieth of HLL's.
+    #[test]
+    fn hllem_restores_a_moving_contact_in_proportion() {
+        let wl = [1.0, 0.1, 0.0, 0.714];
+        let wr = [0.6, 0.1, 0.0, 0.714];
+        let n = [1.0, 0.0];
+        let exact = wl[0] * wl[1];
+        let hll = Hll.flux(&GAS, &wl, &wr, n)[0] - exact;
+        let hllem = Hllem.flux(&GAS, &wl, &wr, n)[0] - exact;
+        assert!(hll.abs() > 1e-2, "{hll}");
+        assert!(hllem.abs() < 0.2 * hll.abs(), "{hllem} against {hll}");
     }
 
     /// Swapping left and right and reversing the normal reverses the flux (conservation).

@@ -327,6 +327,8 @@ pub enum Flux {
     Hll,
     /// HLL with the contact wave restored (Toro's HLLC).
     Hllc,
+    /// HLL with the entropy and shear waves restored (Einfeldt's HLLEM).
+    Hllem,
 }
 
 impl fmt::Display for Flux {
@@ -334,6 +336,7 @@ impl fmt::Display for Flux {
         f.write_str(match self {
             Self::Hll => "HLL",
             Self::Hllc => "HLLC",
+            Self::Hllem => "HLLEM",
         })
     }
 }

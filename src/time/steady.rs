@@ -48,6 +48,11 @@ const MAX_DROP: f64 = 0.5;
 /// The CFL number a damped iteration cuts the CFL to at least.
 const MIN_CFL: f64 = 0.1;
 
+/// Iterations taken back in a row after which the iteration is given up as diverged: an
+/// update that leaves a state that is not physical or a non-finite residual returns the
+/// state to the one before it, and the step is solved again at a tenth of its CFL number.
+const MAX_REJECTIONS: usize = 8;
+
 /// Iterations of a steady solve at the largest CFL number that one assembly of the block
 /// Jacobian preconditions. There the state moves little per iteration; on the steady
 /// reference case, then preconditioned by the sweep alone, the iterations and GMRES
@@ -142,7 +147,11 @@ impl Default for SteadySettings {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolverError {
     /// The update produced a non-physical or non-finite state.
-    #[error("diverged at iteration {iteration}: {what} in cell (i = {i}, j = {j})")]
+    #[error(
+        "diverged at iteration {iteration}: {what} in cell (i = {i}, j = {j}), also after \
+         {MAX_REJECTIONS} retries at a tenth of the CFL number each; start gentler with a \
+         smaller solver.cfl or solver.cfl_growth, or with solver.first_order_iterations"
+    )]
     Diverged {
         /// The iteration.
         iteration: usize,
@@ -328,6 +337,20 @@ pub struct SteadySolver {
     iteration: usize,
     first_residual: Option<f64>,
     cfl: f64,
+    /// The iteration before the last update, to return to if the update is taken back.
+    accepted: Option<Accepted>,
+    /// Iterations taken back since the last step that was kept.
+    rejections: usize,
+    /// Whether the last update was kept: it becomes a kept step once its residual is finite.
+    updated: bool,
+}
+
+/// What [`SteadySolver`] keeps of the iteration before an update: its state and the CFL
+/// number its step used.
+#[derive(Debug, Clone)]
+struct Accepted {
+    state: Vec<[f64; 4]>,
+    cfl: f64,
 }
 
 impl SteadySolver {
@@ -381,6 +404,9 @@ impl SteadySolver {
             iteration: 0,
             first_residual: None,
             cfl: settings.cfl,
+            accepted: None,
+            rejections: 0,
+            updated: false,
         }
     }
 
@@ -398,6 +424,7 @@ impl SteadySolver {
     pub fn set_state(&mut self, state: &[[f64; 4]]) {
         self.state.copy_from_slice(state);
         self.steady_jacobian_uses = None;
+        self.accepted = None;
     }
 
     /// The kinematics the residual is evaluated with.
@@ -409,6 +436,7 @@ impl SteadySolver {
     pub fn set_kinematics(&mut self, kinematics: Kinematics<f64>) {
         self.kinematics = kinematics;
         self.steady_jacobian_uses = None;
+        self.accepted = None;
     }
 
     /// Adds the physical-time term `area (coefficient U + history)` to the residual of the
@@ -417,6 +445,7 @@ impl SteadySolver {
         self.physical_time = term;
         self.first_residual = None;
         self.jacobian_current = false;
+        self.accepted = None;
     }
 
     /// Frees the coarse levels of the steady preconditioner's V-cycle: a solver that goes on
@@ -548,7 +577,10 @@ impl SteadySolver {
     /// Runs one iteration (LU-SGS, or Newton-GMRES with Krylov vectors). An increment that
     /// would drop a cell's density or pressure by more than `MAX_DROP` is scaled down to that,
     /// and the next CFL number cut by the same factor (at least tenfold less, not below
-    /// `MIN_CFL`); an undamped one lets the CFL grow.
+    /// `MIN_CFL`); an undamped one lets the CFL grow. An update that leaves a state that is
+    /// not physical or a non-finite residual is taken back: the next iteration starts again
+    /// from the state before it, at a tenth of its CFL number. `MAX_REJECTIONS` in a row
+    /// are a divergence.
     pub fn iterate(&mut self) -> Result<IterationReport, SolverError> {
         self.iterate_unless(|_| false).map(|(report, _)| report)
     }
@@ -556,27 +588,35 @@ impl SteadySolver {
     /// Evaluates the residual and, unless `done` finds its report good enough, runs the rest
     /// of the iteration as [`SteadySolver::iterate`] does. Returns the report and whether
     /// `done` held; the state is then the one the report measured, and no linear solve is
-    /// spent on a state already converged.
+    /// spent on a state already converged. An iteration of the first-order phase
+    /// ([`SteadySettings::first_order_iterations`]) is never done: the first-order flow is
+    /// not the solution asked for.
     pub fn iterate_unless(
         &mut self,
         done: impl FnOnce(&IterationReport) -> bool,
     ) -> Result<(IterationReport, bool), SolverError> {
         self.iteration += 1;
-        self.disc.reconstruction = if self.iteration <= self.settings.first_order_iterations {
+        let first_order = self.iteration <= self.settings.first_order_iterations;
+        self.disc.reconstruction = if first_order {
             Reconstruction::FirstOrder
         } else {
             self.target
         };
-        self.disc.residual(
-            &self.state,
-            &self.kinematics,
-            &mut self.workspace,
-            &mut self.res,
-        );
-        if let Some(term) = &self.physical_time {
-            term.add_to(&self.disc.metrics.area, &self.state, &mut self.res);
+        self.evaluate_residual();
+        let mut residual = self.rms_residual();
+        let finite = residual.iter().all(|r| r.is_finite());
+        if finite && self.updated {
+            self.rejections = 0;
         }
-        let residual = self.rms_residual();
+        if !finite {
+            let k = self
+                .res
+                .iter()
+                .position(|r| !r.iter().all(|x| x.is_finite()))
+                .unwrap_or(0);
+            self.reject(k, "non-finite residual")?;
+            residual = self.rms_residual();
+        }
         let first = *self.first_residual.get_or_insert(residual[0]);
         let mut report = IterationReport {
             iteration: self.iteration,
@@ -586,16 +626,20 @@ impl SteadySolver {
             cfl: self.cfl,
             krylov_iterations: 0,
         };
-        if !residual.iter().all(|r| r.is_finite()) {
-            let k = self
-                .res
-                .iter()
-                .position(|r| !r.iter().all(|x| x.is_finite()))
-                .unwrap_or(0);
-            return Err(self.diverged(k, "non-finite residual"));
-        }
-        if done(&report) {
+        if !first_order && done(&report) {
             return Ok((report, true));
+        }
+        match &mut self.accepted {
+            Some(accepted) => {
+                accepted.state.copy_from_slice(&self.state);
+                accepted.cfl = self.cfl;
+            }
+            None => {
+                self.accepted = Some(Accepted {
+                    state: self.state.clone(),
+                    cfl: self.cfl,
+                })
+            }
         }
         self.spectral_radii();
         if let Some(jacobian) = &mut self.jacobian {
@@ -638,15 +682,57 @@ impl SteadySolver {
             }
         }
         report.krylov_iterations = self.solve_increment();
-        let relaxation = self.update()?;
-        // A damped step means the CFL outran what the linearisation holds: cut it by the
-        // damping, else let it grow.
-        self.cfl = if relaxation < 1.0 {
-            (self.cfl * relaxation.max(0.1)).max(MIN_CFL)
-        } else {
-            (self.cfl * self.settings.cfl_growth).min(self.settings.cfl_max)
-        };
+        match self.update() {
+            // A damped step means the CFL outran what the linearisation holds: cut it by the
+            // damping, else let it grow.
+            Ok(relaxation) => {
+                self.updated = true;
+                self.cfl = if relaxation < 1.0 {
+                    (self.cfl * relaxation.max(0.1)).max(MIN_CFL)
+                } else {
+                    (self.cfl * self.settings.cfl_growth).min(self.settings.cfl_max)
+                };
+            }
+            Err((k, what)) => self.reject(k, what)?,
+        }
         Ok((report, false))
+    }
+
+    /// The residual of the current state into `self.res` (with the physical-time term), and
+    /// its wall pressure and loads into the workspace.
+    fn evaluate_residual(&mut self) {
+        self.disc.residual(
+            &self.state,
+            &self.kinematics,
+            &mut self.workspace,
+            &mut self.res,
+        );
+        if let Some(term) = &self.physical_time {
+            term.add_to(&self.disc.metrics.area, &self.state, &mut self.res);
+        }
+    }
+
+    /// Takes the last update back (the failure `what` in cell `k`): the state returns to the
+    /// one before it, its residual is evaluated again and the CFL number falls to a tenth of
+    /// the one that step used. A divergence once that has happened `MAX_REJECTIONS` times
+    /// without a kept step between, when that step already used the smallest CFL number, or
+    /// when there is no earlier state to return to.
+    fn reject(&mut self, k: usize, what: &'static str) -> Result<(), SolverError> {
+        self.rejections += 1;
+        self.updated = false;
+        let Some(accepted) = self
+            .accepted
+            .as_ref()
+            .filter(|a| self.rejections <= MAX_REJECTIONS && a.cfl > MIN_CFL)
+        else {
+            return Err(self.diverged(k, what));
+        };
+        self.cfl = (accepted.cfl * 0.1).max(MIN_CFL);
+        self.state.copy_from_slice(&accepted.state);
+        self.steady_jacobian_uses = None;
+        self.jacobian_current = false;
+        self.evaluate_residual();
+        Ok(())
     }
 
     fn diverged(&self, k: usize, what: &'static str) -> SolverError {
@@ -826,35 +912,43 @@ impl SteadySolver {
 
     /// Adds the increment to the state, scaled by the largest factor in (0, 1] that keeps
     /// every cell's density and pressure above `1 - MAX_DROP` of their values, and returns
-    /// the factor. Density is linear along the increment and pressure concave (the kinetic
-    /// energy `|m|^2 / (2 rho)` is convex), so the chord from the old value to the full step's
-    /// bounds the pressure from below. A non-finite increment, or a state that is not
-    /// physical after all, is a divergence.
-    fn update(&mut self) -> Result<f64, SolverError> {
+    /// the factor. Density is linear along the increment: its factor `r_rho` comes first.
+    /// Along the step scaled by `r_rho` the density stays positive, so the pressure is concave
+    /// there (the kinetic energy `|m|^2 / (2 rho)` is convex) and the chord from the old value
+    /// to its value at `r_rho` bounds it from below. (The chord to the full step, used before,
+    /// bounds nothing where the full step's density is negative: its pressure can then be any
+    /// number, and at M = 0.8 the damped state came out with a negative pressure.) A
+    /// non-finite increment, or a state that is not physical after all, fails with the first
+    /// cell concerned; the state is then partly updated and the caller takes it back.
+    fn update(&mut self) -> Result<f64, (usize, &'static str)> {
         let gas = self.disc.gas;
-        let full_step =
-            |u: &[f64; 4], du: &[f64; 4]| -> [f64; 4] { std::array::from_fn(|c| u[c] + du[c]) };
         if let Some(k) = self
             .delta
             .iter()
             .position(|du| !du.iter().all(|x| x.is_finite()))
         {
-            return Err(self.diverged(k, "non-finite state"));
+            return Err((k, "non-finite state"));
         }
         let relaxation = self
             .state
             .par_iter()
             .zip(self.delta.par_iter())
             .map(|(u, du)| {
-                let (old, new) = (gas.primitive(u), gas.primitive(&full_step(u, du)));
-                [0, 3].iter().fold(1.0f64, |r, &q| {
-                    let floor = (1.0 - MAX_DROP) * old[q];
-                    if new[q] < floor {
-                        r.min(MAX_DROP * old[q] / (old[q] - new[q]))
-                    } else {
-                        r
-                    }
-                })
+                let old = gas.primitive(u);
+                let density_floor = (1.0 - MAX_DROP) * old[0];
+                let new_density = u[0] + du[0];
+                let r = if new_density < density_floor {
+                    MAX_DROP * old[0] / (old[0] - new_density)
+                } else {
+                    1.0
+                };
+                let p = gas.primitive(&std::array::from_fn(|c| u[c] + r * du[c]))[3];
+                let pressure_floor = (1.0 - MAX_DROP) * old[3];
+                if p < pressure_floor {
+                    r * MAX_DROP * old[3] / (old[3] - p)
+                } else {
+                    r
+                }
             })
             .reduce(|| 1.0, f64::min);
         let bad = self
@@ -876,7 +970,7 @@ impl SteadySolver {
             })
             .min_by_key(|(k, _)| *k);
         match bad {
-            Some((k, what)) => Err(self.diverged(k, what)),
+            Some(failure) => Err(failure),
             None => Ok(relaxation),
         }
     }

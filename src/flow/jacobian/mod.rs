@@ -314,7 +314,7 @@ impl<S: SystemScalar> BlockJacobian<S> {
     ) {
         let (ni, nj) = (self.ni, self.nj);
         let gas = disc.gas;
-        let flux = disc.flux;
+        let flux = disc.flux.preconditioning();
         let m = &disc.metrics;
         let face_blocks = |ul: &[f64; 4], ur: &[f64; 4], n: [f64; 2]| {
             let wl = gas.primitive(&seeded::<8>(ul, 0));
