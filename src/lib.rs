@@ -53,6 +53,7 @@ pub mod flow;
 pub mod fmi;
 pub mod gas;
 pub mod geometry;
+pub mod grid_convergence;
 pub mod kinematics;
 pub mod linalg;
 pub mod loads;

@@ -14,7 +14,7 @@ use aerosens::geometry::plot3d::write_plot3d;
 use aerosens::geometry::quality::GridQuality;
 use aerosens::rom::{BuildOptions, FitSettings, FlutterSweep, ModelError, ModelFile};
 use aerosens::scenario::{
-    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, RomKind, Scenario, ScenarioError,
+    EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, GridConfig, RomKind, Scenario, ScenarioError,
 };
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -106,6 +106,25 @@ enum Command {
         /// file has a [lag] table].
         #[arg(long, value_name = "KIND", value_parser = parse_rom_kind, conflicts_with = "database")]
         rom_kind: Option<RomKind>,
+    },
+    /// Grid-convergence study: run a scenario on three or more grids of its family and give
+    /// every load and frequency-domain derivative its observed order, Richardson extrapolate
+    /// and grid-convergence index (convergence.csv, convergence.png, summary.json).
+    Convergence {
+        /// Scenario file (TOML) with a generated grid.
+        scenario: PathBuf,
+        /// Grid sizes, coarsest first, each twice the one before: `grid.n` of the square
+        /// family, or `grid.ni` of the O-grid (with `grid.nj` scaled alike).
+        #[arg(long, value_name = "N,N,N", value_delimiter = ',', required = true)]
+        sizes: Vec<usize>,
+        /// Study folder (each grid's run in `n<N>/`).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+        /// Print no progress.
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Package the aerodynamic model of a scenario as an FMI 2.0 Co-Simulation FMU.
     Fmu {
@@ -341,6 +360,28 @@ fn dispatch(command: Command) -> Result<(), Failure> {
                     resume,
                 },
             )
+        }
+        Command::Convergence {
+            scenario: path,
+            sizes,
+            out,
+            overrides,
+            quiet,
+        } => {
+            let (case, levels) = convergence_levels(&path, &overrides.set, &sizes)?;
+            let summary = driver::convergence::run_convergence(
+                &case,
+                &levels,
+                &out,
+                &RunOptions {
+                    progress: !quiet,
+                    resume: false,
+                },
+            )?;
+            let mut stdout = io::stdout().lock();
+            writeln!(stdout, "{}", summary.headline())?;
+            writeln!(stdout, "results in {}", out.display())?;
+            Ok(())
         }
         Command::Check {
             scenario: path,
@@ -647,6 +688,40 @@ fn model_command(action: ModelCommand) -> Result<(), Failure> {
 }
 
 /// Loads the scenario file at `path`, or the embedded default without one.
+/// The scenario at `path` on each grid of `sizes`: three or more, each twice the one before,
+/// set on the scenario's own grid family after the user's overrides.
+fn convergence_levels(
+    path: &Path,
+    overrides: &[String],
+    sizes: &[usize],
+) -> Result<(String, Vec<driver::convergence::Level>), Failure> {
+    let base = load(Some(path), overrides)?;
+    let origin = path.display();
+    if sizes.len() < 3 || sizes.windows(2).any(|w| w[1] != 2 * w[0]) {
+        return Err(Failure::Input(format!(
+            "--sizes {sizes:?}: a study needs three or more grid sizes, each twice the one \
+             before (e.g. 64,128,256)"
+        )));
+    }
+    let GridConfig::Generate(grid) = base.grid else {
+        return Err(Failure::Input(format!(
+            "{origin}: [grid] reads a file; a convergence study needs a generated grid family"
+        )));
+    };
+    let levels = sizes
+        .iter()
+        .map(|&n| {
+            let mut set = overrides.to_vec();
+            let nj = (n * grid.nj).div_ceil(grid.ni).max(2);
+            set.extend([format!("grid.ni={n}"), format!("grid.nj={nj}")]);
+            let mut scenario = load(Some(path), &set)?;
+            scenario.case.name = format!("{}_n{n}", base.case.name);
+            Ok(driver::convergence::Level { n, scenario })
+        })
+        .collect::<Result<_, Failure>>()?;
+    Ok((base.case.name, levels))
+}
+
 fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scenario, ScenarioError> {
     match path {
         Some(path) => Scenario::from_file_with_overrides(path, overrides),

@@ -297,8 +297,9 @@ fn run_writes_all_outputs() {
 /// A diverging run stops with exit status 1 and a message naming the iteration and the cell;
 /// the history file stays readable. The case is a Newton step at CFL 1e300, which leaves no
 /// pseudo-time term: the positivity damping keeps density and pressure positive, but the
-/// state ends non-finite (at iteration 29). An impulsive start at CFL 1e5, which diverged at
-/// iteration 1 before the damping, now converges.
+/// state ends non-finite. Each failed step is taken back and tried again at a tenth of the
+/// CFL number, eight times, before the run gives up naming the setting to change. An
+/// impulsive start at CFL 1e5, which diverged at iteration 1 before the damping, converges.
 #[test]
 fn diverging_run_names_the_iteration_and_the_cell() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -319,7 +320,24 @@ fn diverging_run_names_the_iteration_and_the_cell() {
         stderr.contains("diverged at iteration ") && stderr.contains("cell (i = "),
         "{stderr}"
     );
-    assert!(out.join("history.csv").is_file());
+    assert!(stderr.contains("solver.cfl"), "{stderr}");
+    // Before giving up, each failed step was taken back: the next iteration measured the
+    // state before it again, at a tenth of the CFL number.
+    let history = std::fs::read_to_string(out.join("history.csv")).expect("history");
+    let rows: Vec<Vec<f64>> = history
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let retried = rows
+        .windows(2)
+        .filter(|w| w[1][1] == w[0][1] && (w[1][6] / w[0][6] - 0.1).abs() < 1e-9)
+        .count();
+    assert_eq!(retried, 8, "{history}");
 }
 
 /// With the sensitivities on, a steady run writes the fifteen derivatives to summary.json
@@ -386,5 +404,80 @@ fn tangent_tolerances_outside_the_unit_interval_are_bad_input() {
         ("sensitivities.steady_tolerance", "1.5"),
     ] {
         assert_rejected(VALID, &[&format!("{key}={value}")], &[key]);
+    }
+}
+
+/// `aerosens convergence` runs the steady reference (M = 0.5, alpha = 1.25 deg) on three
+/// O-grids of 64, 128 and 256 cells around and writes each run, the table, the figure and
+/// the summary. The lift converges monotonically at an order between one and two (the
+/// limiter and the wall extrapolation are first order where they act), and its Richardson
+/// extrapolate lands within 0.2 % of Vassberg and Jameson's extrapolated value (0.179784
+/// for the unscaled section; measured 0.17968, 0.06 % below).
+#[test]
+fn convergence_study_gives_the_lift_its_order_and_error_bar() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("study");
+    let output = aerosens(&[
+        "convergence",
+        "scenarios/naca0012_steady.toml",
+        "--sizes",
+        "64,128,256",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "output.vtk=false",
+        "--set",
+        "output.plots=false",
+    ]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for file in [
+        "convergence.csv",
+        "convergence.png",
+        "summary.json",
+        "n64/summary.json",
+    ] {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("JSON");
+    let cl = summary["quantities"]
+        .as_array()
+        .and_then(|q| q.iter().find(|q| q["name"] == "cl"))
+        .expect("cl studied");
+    assert_eq!(cl["behaviour"], "monotone", "{cl}");
+    let order = cl["observed_order"].as_f64().expect("order");
+    assert!((1.0..2.2).contains(&order), "order {order}");
+    let extrapolated = cl["extrapolated"].as_f64().expect("extrapolate") * 1.00893;
+    assert!(
+        (extrapolated / 0.179784 - 1.0).abs() < 0.002,
+        "{extrapolated}"
+    );
+    assert!(cl["gci_fine"].as_f64().expect("GCI") > 0.0);
+}
+
+/// A study needs three sizes, each twice the one before: anything else is bad input.
+#[test]
+fn convergence_study_refuses_sizes_that_are_not_a_family() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("study");
+    for sizes in ["64,128", "64,128,200"] {
+        let output = aerosens(&[
+            "convergence",
+            "scenarios/naca0012_steady.toml",
+            "--sizes",
+            sizes,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(output.status.code(), Some(2), "{sizes}");
+        assert!(String::from_utf8_lossy(&output.stderr).contains("--sizes"));
+        assert!(!out.exists());
     }
 }

@@ -2,6 +2,7 @@
 //! step it along the maneuver (unsteady, [`unsteady`]) or couple it to a rigid body (free
 //! response, [`free`]), write the results (CSV, VTK, PNG, JSON) into the output folder.
 
+pub mod convergence;
 pub mod derivatives;
 pub mod free;
 pub mod frequency;
