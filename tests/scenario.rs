@@ -9,7 +9,7 @@ use aerosens::database::Sweep;
 use aerosens::scenario::{
     EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, HarmonicMotion,
     HistoryMotion, Location, MotionConfig, OGridSettings, RampMotion, Reconstruction, Scenario,
-    ScenarioErrorKind, TimeConfig, TimeScheme, TimeSpan, TrailingEdge,
+    ScenarioErrorKind, SquareGridSettings, TimeConfig, TimeScheme, TimeSpan, TrailingEdge,
 };
 
 const MINIMAL: &str = "[case]\nname = \"minimal\"\n[flow]\nmach = 0.5\nalpha_deg = 1.25\n";
@@ -245,6 +245,68 @@ fn only_symmetric_four_digit_sections_are_accepted() {
 fn ni_must_be_even() {
     let line = error_line(MINIMAL, &["grid.ni=101"]);
     assert!(line.contains("grid.ni = 101"), "{line}");
+}
+
+/// `grid.family = "square"` takes `n` and its own far-field default, also switched on from the
+/// command line over the steady reference scenario.
+#[test]
+fn square_family_takes_n_and_its_far_field_default() {
+    let square = Scenario::from_toml_str_with_overrides(
+        MINIMAL,
+        "test.toml",
+        &["grid.family=square", "grid.n=128"],
+    )
+    .expect("valid");
+    assert_eq!(
+        square.grid,
+        GridConfig::Square(SquareGridSettings {
+            n: 128,
+            far_field_radius: 150.0,
+        })
+    );
+    let reference = Scenario::from_file_with_overrides(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/naca0012_steady.toml"),
+        &[
+            "grid.family=square",
+            "grid.n=64",
+            "grid.far_field_radius=40",
+        ],
+    )
+    .expect("valid");
+    assert_eq!(
+        reference.grid,
+        GridConfig::Square(SquareGridSettings {
+            n: 64,
+            far_field_radius: 40.0,
+        })
+    );
+    let o_grid = Scenario::from_toml_str_with_overrides(
+        MINIMAL,
+        "test.toml",
+        &["grid.family=o-grid", "grid.ni=64"],
+    )
+    .expect("valid");
+    assert!(matches!(o_grid.grid, GridConfig::Generate(grid) if grid.ni == 64));
+}
+
+/// A key of the other family, or a square grid's odd `n`, is an error naming the key.
+#[test]
+fn keys_of_the_other_grid_family_are_named() {
+    for (overrides, key) in [
+        (&["grid.family=square", "grid.ni=64"][..], "`ni`"),
+        (
+            &["grid.family=square", "grid.wall_spacing=0.001"][..],
+            "`wall_spacing`",
+        ),
+        (&["grid.n=64"][..], "`n`"),
+        (&["grid.family=o-grid", "grid.n=64"][..], "`n`"),
+        (&["grid.family=square", "grid.n=101"][..], "grid.n = 101"),
+        (&["grid.family=square", "grid.n=4096"][..], "grid.n = 4096"),
+        (&["grid.family=squares"][..], "square"),
+    ] {
+        let line = error_line(MINIMAL, overrides);
+        assert!(line.contains(key), "{overrides:?}: {line}");
+    }
 }
 
 #[test]

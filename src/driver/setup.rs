@@ -18,6 +18,7 @@ use crate::dynamics::motion::SectionMotion;
 use crate::dynamics::{RigidBodyModel, Section, SectionState};
 use crate::flow::{Discretisation, FluxScheme, Reconstruction};
 use crate::gas::Gas;
+use crate::geometry::conformal::{self, SquareGridParams};
 use crate::geometry::naca::{NacaSection, TrailingEdge};
 use crate::geometry::ogrid::{self, OGridParams};
 use crate::geometry::plot3d::read_plot3d;
@@ -140,6 +141,10 @@ pub fn steady_start(k0: &Kinematics) -> Kinematics {
 /// Errors name the grid file, or the scenario's `[grid]` table and what to change there.
 pub fn build_grid(scenario: &Scenario) -> Result<Grid, DriverError> {
     let origin = || format!("scenario `{}` [grid]", scenario.case.name);
+    let grid_error = |error| DriverError::Grid {
+        origin: origin(),
+        error,
+    };
     let settings = match &scenario.grid {
         GridConfig::File(path) => {
             return read_plot3d(path).map_err(|error| match error {
@@ -151,18 +156,17 @@ pub fn build_grid(scenario: &Scenario) -> Result<Grid, DriverError> {
                 },
             });
         }
+        GridConfig::Square(square) => {
+            let params = SquareGridParams {
+                n: square.n,
+                far_field_radius: square.far_field_radius,
+            };
+            return conformal::generate(&naca_section(scenario).map_err(grid_error)?, &params)
+                .map_err(grid_error);
+        }
         GridConfig::Generate(settings) => settings,
     };
-    let grid_error = |error| DriverError::Grid {
-        origin: origin(),
-        error,
-    };
-    let trailing_edge = match scenario.geometry.trailing_edge {
-        scenario::TrailingEdge::Sharp => TrailingEdge::Sharp,
-        scenario::TrailingEdge::Closed => TrailingEdge::Closed,
-    };
-    let section = NacaSection::new(scenario.geometry.section.thickness_ratio(), trailing_edge)
-        .map_err(grid_error)?;
+    let section = naca_section(scenario).map_err(grid_error)?;
     let defaults = OGridParams::refined(settings.ni, settings.nj, settings.far_field_radius);
     let params = OGridParams {
         ni: settings.ni,
@@ -233,6 +237,15 @@ pub fn build_grid(scenario: &Scenario) -> Result<Grid, DriverError> {
             message,
         }
     })
+}
+
+/// The section of a scenario's `[geometry]`, for the grid generators.
+fn naca_section(scenario: &Scenario) -> Result<NacaSection, GridError> {
+    let trailing_edge = match scenario.geometry.trailing_edge {
+        scenario::TrailingEdge::Sharp => TrailingEdge::Sharp,
+        scenario::TrailingEdge::Closed => TrailingEdge::Closed,
+    };
+    NacaSection::new(scenario.geometry.section.thickness_ratio(), trailing_edge)
 }
 
 /// The spatial discretisation a scenario asks for, on a grid.
@@ -622,6 +635,7 @@ pub fn steady_record(
 pub fn build_options(scenario: &Scenario) -> BuildOptions {
     let grid = match &scenario.grid {
         GridConfig::Generate(settings) => Some([settings.ni, settings.nj]),
+        GridConfig::Square(settings) => Some([settings.n, settings.n]),
         GridConfig::File(_) => None,
     };
     let (alpha_ref_deg, alpha_range_deg, reduced_frequency_range) =

@@ -1,6 +1,8 @@
-//! Geometry: airfoil sections, the O-grid generator, grid file I/O, grid quality and the
+//! Geometry: airfoil sections, the O-grid generators (hyperbolic marching, and the conformal
+//! square grids of a grid-convergence family), grid file I/O, grid quality and the
 //! finite-volume metrics the solver reads.
 
+pub mod conformal;
 pub mod error;
 pub mod grid;
 pub mod metrics;
@@ -9,6 +11,7 @@ pub mod ogrid;
 pub mod plot3d;
 pub mod quality;
 
+pub use conformal::{ClosedSurface, SquareGridParams};
 pub use error::GridError;
 pub use grid::Grid;
 pub use metrics::Metrics;

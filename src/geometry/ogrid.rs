@@ -88,7 +88,7 @@ impl Default for OGridParams {
 /// Largest number of cells in either direction accepted.
 const MAX_CELLS_PER_DIRECTION: usize = 100_000;
 /// Largest total cell count accepted.
-const MAX_CELLS: usize = 100_000_000;
+pub(crate) const MAX_CELLS: usize = 100_000_000;
 /// Smallest far-field radius accepted, in chords about mid-chord.
 const MIN_FAR_FIELD_RADIUS: f64 = 2.0;
 /// Centre of the far-field circle: mid-chord.

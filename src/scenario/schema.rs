@@ -129,12 +129,17 @@ impl fmt::Display for TrailingEdge {
     }
 }
 
-/// `[grid]`: where the grid comes from, either the O-grid generator or a Plot3D file.
+/// `[grid]`: where the grid comes from: one of the two generated families (`grid.family`), or a
+/// Plot3D file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "GridTable")]
 pub enum GridConfig {
-    /// Generate an O-grid around the section (the table holds generator fields, or nothing).
+    /// Generate an O-grid around the section by hyperbolic marching (`family = "o-grid"`, the
+    /// default: the table holds its fields, or nothing).
     Generate(OGridSettings),
+    /// Generate the conformal square O-grid of a grid-convergence family (`family = "square"`,
+    /// with `n` and `far_field_radius`).
+    Square(SquareGridSettings),
     /// Read a Plot3D grid (the table holds `file` only). A relative path in a scenario file is
     /// resolved against the folder of that file when the scenario is loaded.
     File(PathBuf),
@@ -181,10 +186,44 @@ impl Default for OGridSettings {
     }
 }
 
+/// Settings of the conformal square grid (`grid.family = "square"`, see
+/// [`crate::geometry::conformal`]): `n x n` cells of aspect ratio about one, the grid of `n / 2`
+/// exactly every other line of the grid of `n`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SquareGridSettings {
+    /// Cells each way, around the airfoil and outward (`grid.n`); default 256, even, 16 to
+    /// 2048.
+    pub n: usize,
+    /// Mean distance of the far field from mid-chord in chords (`grid.far_field_radius`);
+    /// default 150, `>= 2`.
+    pub far_field_radius: f64,
+}
+
+impl Default for SquareGridSettings {
+    fn default() -> Self {
+        Self {
+            n: 256,
+            far_field_radius: 150.0,
+        }
+    }
+}
+
+/// The generated grid families of `grid.family`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum GridFamily {
+    /// `"o-grid"`: hyperbolic marching, [`OGridSettings`].
+    OGrid,
+    /// `"square"`: the conformal square grid, [`SquareGridSettings`].
+    Square,
+}
+
 /// The `[grid]` table as written, before the choice between generator and file is made.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GridTable {
+    family: Option<GridFamily>,
+    n: Option<usize>,
     ni: Option<usize>,
     nj: Option<usize>,
     far_field_radius: Option<f64>,
@@ -194,14 +233,20 @@ struct GridTable {
     file: Option<PathBuf>,
 }
 
+/// The names of the keys of `keys` that are present.
+fn present<'a>(keys: &[(&'a str, bool)]) -> Vec<&'a str> {
+    keys.iter()
+        .filter_map(|&(name, given)| given.then_some(name))
+        .collect()
+}
+
 impl TryFrom<GridTable> for GridConfig {
     type Error = String;
 
     fn try_from(table: GridTable) -> Result<Self, String> {
-        let generator_fields = [
+        let o_grid_fields = [
             ("ni", table.ni.is_some()),
             ("nj", table.nj.is_some()),
-            ("far_field_radius", table.far_field_radius.is_some()),
             ("wall_spacing", table.wall_spacing.is_some()),
             ("leading_edge_spacing", table.leading_edge_spacing.is_some()),
             (
@@ -209,18 +254,48 @@ impl TryFrom<GridTable> for GridConfig {
                 table.trailing_edge_spacing.is_some(),
             ),
         ];
-        let given: Vec<&str> = generator_fields
-            .iter()
-            .filter_map(|&(name, present)| present.then_some(name))
-            .collect();
-        match table.file {
-            Some(_) if !given.is_empty() => Err(format!(
-                "`file` cannot be combined with the generator fields `{}`: give either a grid \
-                 file or generator settings",
-                given.join("`, `")
-            )),
-            Some(file) => Ok(Self::File(file)),
-            None => {
+        let generator_fields: Vec<&str> = present(&[
+            ("family", table.family.is_some()),
+            ("n", table.n.is_some()),
+            ("far_field_radius", table.far_field_radius.is_some()),
+        ])
+        .into_iter()
+        .chain(present(&o_grid_fields))
+        .collect();
+        if let Some(file) = table.file {
+            if !generator_fields.is_empty() {
+                return Err(format!(
+                    "`file` cannot be combined with the generator fields `{}`: give either a \
+                     grid file or generator settings",
+                    generator_fields.join("`, `")
+                ));
+            }
+            return Ok(Self::File(file));
+        }
+        match table.family.unwrap_or(GridFamily::OGrid) {
+            GridFamily::Square => {
+                let given = present(&o_grid_fields);
+                if !given.is_empty() {
+                    return Err(format!(
+                        "`{}` applies to the o-grid family only; family = \"square\" takes `n` \
+                         (cells each way) and `far_field_radius`",
+                        given.join("`, `")
+                    ));
+                }
+                let defaults = SquareGridSettings::default();
+                Ok(Self::Square(SquareGridSettings {
+                    n: table.n.unwrap_or(defaults.n),
+                    far_field_radius: table.far_field_radius.unwrap_or(defaults.far_field_radius),
+                }))
+            }
+            GridFamily::OGrid => {
+                if table.n.is_some() {
+                    return Err(
+                        "`n` applies to family = \"square\" only; the o-grid family takes `ni` \
+                         and `nj`"
+                            .to_owned(),
+                    );
+                }
                 let defaults = OGridSettings::default();
                 Ok(Self::Generate(OGridSettings {
                     ni: table.ni.unwrap_or(defaults.ni),

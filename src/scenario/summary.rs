@@ -31,6 +31,14 @@ impl fmt::Display for Scenario {
         )?;
         match &self.grid {
             GridConfig::Generate(settings) => write_generated_grid(f, settings)?,
+            GridConfig::Square(settings) => writeln!(
+                f,
+                "grid      conformal square O-grid (Karman-Trefftz), {n} x {n} = {} cells, far \
+                 field at {} chords (mean, about mid-chord)",
+                settings.n as u128 * settings.n as u128,
+                settings.far_field_radius,
+                n = settings.n
+            )?,
             GridConfig::File(path) => writeln!(f, "grid      Plot3D file {}", path.display())?,
         }
         write_solver(f, &self.solver)?;

@@ -10,6 +10,7 @@ use super::{
     FrequencyResponseConfig, GridConfig, InvalidValue, MotionConfig, Scenario, ScenarioErrorKind,
     TimeConfig, TimeScheme, TimeSpan, Unsteady,
 };
+use crate::geometry::SquareGridParams;
 use crate::output::toml_float;
 
 /// Smallest free-stream Mach number accepted (`flow.mach`).
@@ -191,6 +192,23 @@ impl Scenario {
                         real(path, h, h > 0.0, "a grid spacing must be > 0 (chords)")?;
                     }
                 }
+            }
+            GridConfig::Square(settings) => {
+                count(
+                    "grid.n",
+                    settings.n,
+                    (SquareGridParams::MIN_N..=SquareGridParams::MAX_N).contains(&settings.n)
+                        && settings.n % 2 == 0,
+                    "the number of cells each way of the square grid must be even and from 16 \
+                     to 2048",
+                )?;
+                real(
+                    "grid.far_field_radius",
+                    settings.far_field_radius,
+                    settings.far_field_radius >= SquareGridParams::MIN_FAR_FIELD_RADIUS,
+                    "the far-field radius must be >= 2 chords so that the far field lies \
+                     outside the body",
+                )?;
             }
             GridConfig::File(path) => {
                 if path.as_os_str().is_empty() {
