@@ -703,17 +703,24 @@ fn convergence_levels(
              before (e.g. 64,128,256)"
         )));
     }
-    let GridConfig::Generate(grid) = base.grid else {
-        return Err(Failure::Input(format!(
-            "{origin}: [grid] reads a file; a convergence study needs a generated grid family"
-        )));
+    let grid_sizes = |n: usize| -> Result<Vec<String>, Failure> {
+        match &base.grid {
+            GridConfig::Square(_) => Ok(vec![format!("grid.n={n}")]),
+            GridConfig::Generate(grid) => {
+                let nj = (n * grid.nj).div_ceil(grid.ni).max(2);
+                Ok(vec![format!("grid.ni={n}"), format!("grid.nj={nj}")])
+            }
+            GridConfig::File(_) => Err(Failure::Input(format!(
+                "{origin}: [grid] reads a file; a convergence study needs a generated grid \
+                 family"
+            ))),
+        }
     };
     let levels = sizes
         .iter()
         .map(|&n| {
             let mut set = overrides.to_vec();
-            let nj = (n * grid.nj).div_ceil(grid.ni).max(2);
-            set.extend([format!("grid.ni={n}"), format!("grid.nj={nj}")]);
+            set.extend(grid_sizes(n)?);
             let mut scenario = load(Some(path), &set)?;
             scenario.case.name = format!("{}_n{n}", base.case.name);
             Ok(driver::convergence::Level { n, scenario })
