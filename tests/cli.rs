@@ -481,3 +481,36 @@ fn convergence_study_refuses_sizes_that_are_not_a_family() {
         assert!(!out.exists());
     }
 }
+
+/// A tangent solve does not start from a steady state that did not converge: with three
+/// iterations allowed the run stops with exit status 1 naming the key that allows it, and
+/// with that key it runs and records the shortfall.
+#[test]
+fn an_unconverged_steady_state_starts_nothing_unless_allowed() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    let limited = ["solver.max_iterations=3", "sensitivities.enabled=true"];
+    let output = run_on_a_tiny_grid(&out, &limited);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("did not converge") && stderr.contains("solver.allow_unconverged_start"),
+        "{stderr}"
+    );
+    let allowed = [
+        limited[0],
+        limited[1],
+        "solver.allow_unconverged_start=true",
+    ];
+    let output = run_on_a_tiny_grid(&out, &allowed);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["converged"], false);
+    assert!(summary["cl_alpha"].as_f64().is_some());
+}

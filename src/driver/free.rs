@@ -402,6 +402,12 @@ pub(super) fn run_free(
         history: None,
     })?;
     bar.finish_and_clear();
+    setup::require_converged_start(
+        scenario,
+        start.steady.steady_start_converged,
+        start.steady.steady_start_drop_orders,
+        "free response",
+    )?;
     let (cfd, steady_start, c0) = (start.model, Some(start.steady), start.coefficients);
     let disc_for_output = cfd.bdf2().solver().discretisation().clone();
     let observer = load_observer(scenario, free)?;

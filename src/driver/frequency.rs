@@ -258,6 +258,12 @@ pub fn steady_base(
     let kin = Kinematics::steady(scenario.flow.mach, alpha_deg.to_radians());
     let mut solver = SteadySolver::new(disc, kin, steady_settings(scenario));
     let (reports, convergence, _) = converge_steady(scenario, &mut solver, out_dir, options)?;
+    setup::require_converged_start(
+        scenario,
+        convergence.converged(),
+        convergence.last.drop_orders,
+        "frequency response",
+    )?;
     Ok(SteadyBase {
         iterations: reports.len(),
         drop_orders: convergence.last.drop_orders,

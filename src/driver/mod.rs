@@ -217,6 +217,24 @@ pub enum DriverError {
         /// The iteration history written up to then, if the run had started one.
         history: Option<PathBuf>,
     },
+    /// The steady state a tangent, frequency-domain or time-accurate solve would start from did
+    /// not converge, and the scenario did not allow it.
+    #[error(
+        "scenario `{case}`: the steady state did not converge ({drop_orders:.2} orders of \
+         {required} asked for) and the {what} would start from it; converge it (more \
+         solver.max_iterations or solver.krylov_dimension, see the steady history) or set \
+         solver.allow_unconverged_start = true to run from it anyway"
+    )]
+    UnconvergedStart {
+        /// Scenario name.
+        case: String,
+        /// What would have started: "steady tangent solve", "frequency response", ...
+        what: &'static str,
+        /// The residual drop reached, orders.
+        drop_orders: f64,
+        /// The drop asked for, orders.
+        required: f64,
+    },
     /// The motion could not be built (bad input).
     #[error("{origin}: {error}")]
     Motion {
@@ -589,6 +607,14 @@ fn run_steady(
 
     let last = reports.last().copied();
     let coefficients = last.map_or(ForceCoefficients::default(), |r| r.coefficients);
+    if scenario.sensitivities.settings().is_some() {
+        setup::require_converged_start(
+            scenario,
+            convergence.converged(),
+            convergence.last.drop_orders,
+            "steady tangent solve",
+        )?;
+    }
     let tangents = scenario.sensitivities.settings().map(|settings| {
         let start = Instant::now();
         let disc = solver.discretisation();

@@ -320,6 +320,25 @@ impl From<Convergence> for SteadyStart {
     }
 }
 
+/// Refuses to start `what` from a steady state that reached only `drop_orders` (not
+/// converged), unless the scenario allows it by `solver.allow_unconverged_start`.
+pub fn require_converged_start(
+    scenario: &Scenario,
+    converged: bool,
+    drop_orders: f64,
+    what: &'static str,
+) -> Result<(), DriverError> {
+    if converged || scenario.solver.allow_unconverged_start {
+        return Ok(());
+    }
+    Err(DriverError::UnconvergedStart {
+        case: scenario.case.name.clone(),
+        what,
+        drop_orders,
+        required: scenario.solver.residual_drop_orders,
+    })
+}
+
 /// Shows a steady iteration's residual on `bar`: the steady start of a long run can take
 /// minutes on a fine grid.
 pub fn show_residual(bar: &ProgressBar) -> impl FnMut(&IterationReport) + '_ {

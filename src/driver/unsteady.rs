@@ -297,6 +297,14 @@ pub(super) fn run_unsteady(
                 })?,
         ));
         bar.finish_and_clear();
+        if let Some(start) = &steady_outcome {
+            setup::require_converged_start(
+                scenario,
+                start.steady_start_converged,
+                start.steady_start_drop_orders,
+                "forced maneuver",
+            )?;
+        }
         None
     };
     let tangent_settings = scenario.sensitivities.settings();

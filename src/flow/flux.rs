@@ -36,15 +36,30 @@ pub enum FluxScheme {
     Hllem,
 }
 
+/// The fraction of the entropy and shear waves restored in the flux whose first-order block
+/// Jacobian preconditions the contact-resolving fluxes ([`FluxScheme::preconditioning`]).
+/// Measured at M = 0.8, alpha = 1.25 deg with HLLEM (iterations to 10 orders; 128 x 128 and
+/// 256 x 256 at 150 chords, 300 x 100 at 50): all restored (its own Jacobian) 41, stalled at
+/// 1.5-2.4 orders, 48; 0.9: 34, 83, 59; 0.8: 45, 111, 52; 0.5: 74 on 128 x 128; none (HLL's
+/// Jacobian) 152, 4.5 orders in 100, 117 (docs/results.md section 5.2).
+pub const PRECONDITIONER_RESTORED_WAVES: f64 = 0.9;
+
 impl FluxScheme {
-    /// The flux whose first-order block Jacobian preconditions this one's residual: HLL for
-    /// every scheme. The contact-resolving fluxes put no dissipation on the entropy and shear
-    /// waves where the normal velocity vanishes (the faces along the wall, the wake), so their
-    /// own first-order Jacobian has no diagonal weight there; preconditioned by it, Newton-GMRES
-    /// used all its Krylov vectors every step and stalled 2.3-2.4 orders down at M = 0.8 on
-    /// 256 x 256 (docs/numerics.md, the numerical flux).
-    pub fn preconditioning(self) -> FluxScheme {
-        FluxScheme::Hll
+    /// The flux whose first-order block Jacobian preconditions this one's residual: the
+    /// flux itself for HLL, and HLLEM with [`PRECONDITIONER_RESTORED_WAVES`] of its
+    /// restored waves for the contact-resolving fluxes. Their own first-order Jacobian puts no
+    /// dissipation on the entropy and shear waves where the normal velocity vanishes (along
+    /// the wall, the wake), so its diagonal has no weight there: preconditioned by it,
+    /// Newton-GMRES used all its Krylov vectors every step and stalled at M = 0.8 on
+    /// 256 x 256. A tenth of HLL's dissipation on those waves restores the diagonal and keeps
+    /// the Jacobian close to the flux's.
+    pub fn preconditioning(self) -> Hllem {
+        Hllem {
+            restored: match self {
+                FluxScheme::Hll => 0.0,
+                FluxScheme::Hllc | FluxScheme::Hllem => PRECONDITIONER_RESTORED_WAVES,
+            },
+        }
     }
 }
 
@@ -54,7 +69,7 @@ impl NumericalFlux for FluxScheme {
         match self {
             FluxScheme::Hll => Hll.flux(gas, wl, wr, n),
             FluxScheme::Hllc => Hllc.flux(gas, wl, wr, n),
-            FluxScheme::Hllem => Hllem.flux(gas, wl, wr, n),
+            FluxScheme::Hllem => Hllem::FULL.flux(gas, wl, wr, n),
         }
     }
 }
@@ -128,19 +143,46 @@ pub struct Hll;
 impl NumericalFlux for Hll {
     #[inline]
     fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
-        let len = face_length(n);
-        let (sl, sr, _) = einfeldt_speeds(gas, wl, wr, n[0] / len, n[1] / len);
-        let zero = T::cst(0.0);
-        let sl = min(sl, zero) * len;
-        let sr = max(sr, zero) * len;
-        let fl = euler_flux(gas, wl, n);
-        let fr = euler_flux(gas, wr, n);
-        let ul = gas.conservative(wl);
-        let ur = gas.conservative(wr);
-        let inv = (sr - sl).recip();
-        let slsr = sl * sr;
-        std::array::from_fn(|k| (fl[k] * sr - fr[k] * sl + (ur[k] - ul[k]) * slsr) * inv)
+        hll_with_restored_waves(gas, wl, wr, n, 0.0)
     }
+}
+
+/// `F = (S_R F_L - S_L F_R + S_L S_R (U_R - U_L - d)) / (S_R - S_L)` with the clipped
+/// Einfeldt speeds, where `d` is `restored` times the part of the jump the entropy and shear
+/// waves carry (see [`Hllem`]): HLL for `restored = 0` (then `d` is not computed), HLLEM for 1.
+#[inline]
+fn hll_with_restored_waves<T: Real>(
+    gas: &Gas,
+    wl: &[T; 4],
+    wr: &[T; 4],
+    n: [f64; 2],
+    restored: f64,
+) -> [T; 4] {
+    let len = face_length(n);
+    let (nx, ny) = (n[0] / len, n[1] / len);
+    let (sl, sr, roe) = einfeldt_speeds(gas, wl, wr, nx, ny);
+    let zero = T::cst(0.0);
+    let sl = min(sl, zero) * len;
+    let sr = max(sr, zero) * len;
+    let fl = euler_flux(gas, wl, n);
+    let fr = euler_flux(gas, wr, n);
+    let ul = gas.conservative(wl);
+    let ur = gas.conservative(wr);
+    let mut jump: [T; 4] = std::array::from_fn(|k| ur[k] - ul[k]);
+    if restored != 0.0 {
+        let un = roe.u * nx + roe.v * ny;
+        let ut = roe.v * nx - roe.u * ny;
+        let delta = roe.c / (roe.c + un.abs()) * restored;
+        let entropy = (wr[0] - wl[0] - (wr[3] - wl[3]) / (roe.c * roe.c)) * delta;
+        let shear = roe.rho * ((wr[2] - wl[2]) * nx - (wr[1] - wl[1]) * ny) * delta;
+        jump[0] -= entropy;
+        jump[1] -= entropy * roe.u - shear * ny;
+        jump[2] -= entropy * roe.v + shear * nx;
+        jump[3] -= entropy * (roe.u * roe.u + roe.v * roe.v) * 0.5 + shear * ut;
+    }
+    let inv = (sr - sl).recip();
+    let slsr = sl * sr;
+    std::array::from_fn(|k| (fl[k] * sr - fr[k] * sl + jump[k] * slsr) * inv)
 }
 
 /// Toro's HLLC flux (Toro, Spruce and Speares 1994): HLL with the contact wave restored, the
@@ -196,38 +238,21 @@ impl NumericalFlux for Hllc {
 /// speed. Without the restored waves HLL diffuses the slip line shed from the trailing edge
 /// of a lifting section with a shock, and with it the Kutta condition (docs/numerics.md,
 /// the numerical flux).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Hllem;
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hllem {
+    /// The fraction of the entropy and shear waves restored: 1 for HLLEM, 0 gives HLL.
+    pub restored: f64,
+}
+
+impl Hllem {
+    /// HLLEM proper, every wave restored.
+    pub const FULL: Hllem = Hllem { restored: 1.0 };
+}
 
 impl NumericalFlux for Hllem {
     #[inline]
     fn flux<T: Real>(&self, gas: &Gas, wl: &[T; 4], wr: &[T; 4], n: [f64; 2]) -> [T; 4] {
-        let len = face_length(n);
-        let (nx, ny) = (n[0] / len, n[1] / len);
-        let (sl, sr, roe) = einfeldt_speeds(gas, wl, wr, nx, ny);
-        let zero = T::cst(0.0);
-        let sl = min(sl, zero) * len;
-        let sr = max(sr, zero) * len;
-        let fl = euler_flux(gas, wl, n);
-        let fr = euler_flux(gas, wr, n);
-        let ul = gas.conservative(wl);
-        let ur = gas.conservative(wr);
-        let un = roe.u * nx + roe.v * ny;
-        let ut = roe.v * nx - roe.u * ny;
-        let delta = roe.c / (roe.c + un.abs());
-        let entropy = (wr[0] - wl[0] - (wr[3] - wl[3]) / (roe.c * roe.c)) * delta;
-        let shear = roe.rho * ((wr[2] - wl[2]) * nx - (wr[1] - wl[1]) * ny) * delta;
-        let degenerate = [
-            entropy,
-            entropy * roe.u - shear * ny,
-            entropy * roe.v + shear * nx,
-            entropy * (roe.u * roe.u + roe.v * roe.v) * 0.5 + shear * ut,
-        ];
-        let inv = (sr - sl).recip();
-        let slsr = sl * sr;
-        std::array::from_fn(|k| {
-            (fl[k] * sr - fr[k] * sl + (ur[k] - ul[k] - degenerate[k]) * slsr) * inv
-        })
+        hll_with_restored_waves(gas, wl, wr, n, self.restored)
     }
 }
 
@@ -328,9 +353,30 @@ mod tests {
         let n = [1.0, 0.0];
         let exact = wl[0] * wl[1];
         let hll = Hll.flux(&GAS, &wl, &wr, n)[0] - exact;
-        let hllem = Hllem.flux(&GAS, &wl, &wr, n)[0] - exact;
+        let hllem = Hllem::FULL.flux(&GAS, &wl, &wr, n)[0] - exact;
         assert!(hll.abs() > 1e-2, "{hll}");
         assert!(hllem.abs() < 0.2 * hll.abs(), "{hllem} against {hll}");
+    }
+
+    /// HLLEM with no wave restored is HLL to the last bit, so HLL's preconditioner is its own
+    /// Jacobian as before; every fraction between keeps the flux consistent.
+    #[test]
+    fn hllem_without_restored_waves_is_hll() {
+        let wl = [1.0, 0.5, 0.1, 0.714];
+        let wr = [0.8, 0.2, -0.3, 0.5];
+        let n = [0.6, 0.8];
+        assert_eq!(
+            Hllem { restored: 0.0 }.flux(&GAS, &wl, &wr, n),
+            Hll.flux(&GAS, &wl, &wr, n)
+        );
+        assert_eq!(FluxScheme::Hll.preconditioning(), Hllem { restored: 0.0 });
+        let w = [1.1, 0.4, -0.2, 0.8];
+        let partial = FluxScheme::Hllem.preconditioning();
+        assert_close(
+            &partial.flux(&GAS, &w, &w, n),
+            &euler_flux(&GAS, &w, n),
+            1e-14,
+        );
     }
 
     /// Swapping left and right and reversing the normal reverses the flux (conservation).

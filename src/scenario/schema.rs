@@ -340,6 +340,10 @@ pub struct SolverConfig {
     pub stall_iterations: usize,
     /// Iterations run first order before switching to the configured reconstruction; default 0.
     pub first_order_iterations: usize,
+    /// Whether a tangent, frequency-domain or time-accurate solve may start from a steady
+    /// state that did not reach `residual_drop_orders` (`solver.allow_unconverged_start`);
+    /// default `false`: such a run stops with exit status 1 naming this key.
+    pub allow_unconverged_start: bool,
     /// Krylov vectors of each Newton-GMRES step; default 20. 0 makes every iteration a
     /// single LU-SGS sweep pair.
     pub krylov_dimension: usize,
@@ -369,6 +373,7 @@ impl Default for SolverConfig {
             residual_drop_orders: steady.residual_drop_orders,
             stall_iterations: steady.stall_iterations,
             first_order_iterations: steady.first_order_iterations,
+            allow_unconverged_start: false,
             krylov_dimension: steady.krylov_dimension,
             preconditioner: match steady.preconditioner {
                 crate::time::Preconditioner::LineGaussSeidel => Preconditioner::LineGaussSeidel,
