@@ -13,6 +13,7 @@ use aerosens::fmi::package::{self, PackageError};
 use aerosens::geometry::plot3d::write_plot3d;
 use aerosens::geometry::quality::GridQuality;
 use aerosens::rom::{BuildOptions, FitSettings, FlutterSweep, ModelError, ModelFile};
+use aerosens::scenario::limits::DATABASE_WORKERS;
 use aerosens::scenario::{
     EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, GridConfig, RomKind, Scenario, ScenarioError,
 };
@@ -578,6 +579,13 @@ fn database_command(args: DatabaseArgs) -> Result<(), Failure> {
             let (Some(sweep), Some(dir)) = (args.sweep, args.out) else {
                 unreachable!("clap requires SWEEP and --out without a subcommand")
             };
+            if let Some(workers) = args.workers.filter(|&n| !DATABASE_WORKERS.contains(n)) {
+                return Err(Failure::Input(format!(
+                    "{} {workers}: {}",
+                    DATABASE_WORKERS.key,
+                    DATABASE_WORKERS.allowed()
+                )));
+            }
             if args.executor == Executor::Slurm {
                 database::slurm::find_sbatch()?;
             }

@@ -422,3 +422,113 @@ fn bad_sweeps_and_database_folders_are_bad_input() {
         &["plain", "not a database folder"],
     );
 }
+
+/// Counts that size memory or threads have upper bounds, checked by `check`, `run` and `grid`
+/// alike, and by a sweep file (as `sweep.threads_per_point` and as an axis) and `--workers`:
+/// `solver.max_iterations = 1e12` asked for an 88 TB history, `sweep.threads_per_point =
+/// 100000` failed in the operating system's thread spawn.
+#[test]
+fn counts_that_size_memory_or_threads_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let frequency = write(
+        dir.path(),
+        "frequency.toml",
+        &format!("{STEADY}[frequency_response]\nk = [0.1]\n"),
+    );
+    let out = dir.path().join("out");
+    for (scenario, set, names) in [
+        (
+            &steady,
+            "solver.max_iterations=1000000000000",
+            &["solver.max_iterations = 1000000000000", "from 1 to 1000000"][..],
+        ),
+        (
+            &steady,
+            "solver.krylov_dimension=100000",
+            &["solver.krylov_dimension = 100000", "from 0 to 500"],
+        ),
+        (
+            &steady,
+            "solver.threads=100000",
+            &["solver.threads = 100000", "from 0 to 1024"],
+        ),
+        (
+            &steady,
+            "sensitivities.krylov_dimension=501",
+            &["sensitivities.krylov_dimension = 501", "from 1 to 500"],
+        ),
+        (
+            &steady,
+            "sensitivities.max_cycles=1000000",
+            &["sensitivities.max_cycles = 1000000", "from 1 to 1000"],
+        ),
+        (
+            &frequency,
+            "frequency_response.krylov_dimension=100000",
+            &[
+                "frequency_response.krylov_dimension = 100000",
+                "from 1 to 500",
+            ],
+        ),
+    ] {
+        let names = [&["(--set)"], names].concat();
+        assert_bad_input(&aerosens(&["check", s(scenario), "--set", set]), &names);
+        assert_bad_input(&run(s(scenario), &out, [set]), &names);
+        let grid = dir.path().join("grid.x");
+        let args = ["grid", s(scenario), "--out", s(&grid), "--set", set];
+        assert_bad_input(&aerosens(&args), &names);
+        assert!(!out.exists() && !grid.exists(), "nothing is written");
+    }
+
+    let db = dir.path().join("db");
+    let threads = write(
+        dir.path(),
+        "threads.toml",
+        &format!(
+            "[sweep]\nname = \"threads\"\nbase = \"{}\"\nk = [0.1]\nthreads_per_point = \
+             100000\n[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+            steady.display()
+        ),
+    );
+    assert_bad_input(
+        &aerosens(&["database", s(&threads), "--out", s(&db), "--quiet"]),
+        &[
+            "threads.toml",
+            "sweep.threads_per_point = 100000",
+            "from 1 to 1024",
+        ],
+    );
+    let axis = sweep_file(
+        dir.path(),
+        &steady,
+        "[[axis]]\nkey = \"solver.krylov_dimension\"\nvalues = [20, 100000]\n",
+    );
+    assert_bad_input(
+        &aerosens(&["database", s(&axis), "--out", s(&db), "--quiet"]),
+        &[
+            "sweep.toml",
+            "key = \"solver.krylov_dimension\"",
+            "solver.krylov_dimension = 100000",
+            "from 0 to 500",
+        ],
+    );
+    let workers = sweep_file(
+        dir.path(),
+        &steady,
+        "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+    );
+    assert_bad_input(
+        &aerosens(&[
+            "database",
+            s(&workers),
+            "--out",
+            s(&db),
+            "--workers",
+            "0",
+            "--quiet",
+        ]),
+        &["--workers 0", "from 1 to 1024"],
+    );
+    assert!(!db.exists(), "nothing is written for a bad sweep");
+}

@@ -37,6 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use super::DatabaseError;
 use crate::output::toml_float;
+use crate::scenario::limits::SWEEP_THREADS_PER_POINT;
 use crate::scenario::{GridConfig, Scenario};
 
 /// The key of the angle of attack, the axis of the steady continuation.
@@ -274,10 +275,13 @@ impl Sweep {
         }
         let mut k = file.sweep.k.clone();
         k.sort_by(f64::total_cmp);
-        if file.sweep.threads_per_point == 0 {
-            return Err(bad(
-                "sweep.threads_per_point = 0: a point needs at least one solver thread".into(),
-            ));
+        let threads = file.sweep.threads_per_point;
+        if !SWEEP_THREADS_PER_POINT.contains(threads) {
+            return Err(bad(format!(
+                "{} = {threads}: {}",
+                SWEEP_THREADS_PER_POINT.key,
+                SWEEP_THREADS_PER_POINT.allowed()
+            )));
         }
         if file.slurm.lines_per_task == 0 {
             return Err(bad(

@@ -22,6 +22,7 @@
 mod de;
 mod error;
 mod free_response;
+pub mod limits;
 mod ranges;
 pub mod schema;
 mod summary;

@@ -1,6 +1,7 @@
 //! The range checks every table's validation shares: finite numbers in a range, counts, the
 //! `[time]` table (prescribed motions and free responses step alike).
 
+use super::limits::CountLimit;
 use super::{InvalidValue, TimeConfig, TimeSpan};
 use crate::output::toml_float;
 
@@ -106,4 +107,9 @@ pub(super) fn count(
             allowed: allowed.to_owned(),
         })
     }
+}
+
+/// Requires the integer `value` to lie within `limit`.
+pub(super) fn limited(limit: &CountLimit, value: usize) -> Result<(), InvalidValue> {
+    count(limit.key, value, limit.contains(value), &limit.allowed())
 }

@@ -330,7 +330,7 @@ pub struct SolverConfig {
     pub cfl_max: f64,
     /// Factor the CFL number grows by per iteration; default 3, `>= 1`.
     pub cfl_growth: f64,
-    /// Iteration limit; default 5000, `> 0`.
+    /// Iteration limit; default 5000, 1 to 1e6 ([`limits`](super::limits)).
     pub max_iterations: usize,
     /// Stop when the density residual has dropped this many orders of magnitude from its
     /// first value; default 10, `> 0`.
@@ -340,8 +340,8 @@ pub struct SolverConfig {
     pub stall_iterations: usize,
     /// Iterations run first order before switching to the configured reconstruction; default 0.
     pub first_order_iterations: usize,
-    /// Krylov vectors of each Newton-GMRES step; default 20. 0 makes every iteration a
-    /// single LU-SGS sweep pair.
+    /// Krylov vectors of each Newton-GMRES step; default 20, at most 500. 0 makes every
+    /// iteration a single LU-SGS sweep pair.
     pub krylov_dimension: usize,
     /// Preconditioner of the Newton-GMRES steps; default [`Preconditioner::LineGaussSeidel`].
     pub preconditioner: Preconditioner,
@@ -349,7 +349,7 @@ pub struct SolverConfig {
     /// most (0: the sweep alone; time steps always sweep alone; not used by LU-SGS);
     /// default 2.
     pub coarse_levels: usize,
-    /// Worker threads; default 0, meaning all cores.
+    /// Worker threads; default 0, meaning all cores; at most 1024.
     pub threads: usize,
 }
 
@@ -449,9 +449,9 @@ pub struct SensitivityConfig {
     /// The same for the steady tangents that start a maneuver or end a steady run
     /// (`sensitivities.steady_tolerance`); default 1e-8, in `(0, 1)`.
     pub steady_tolerance: f64,
-    /// Krylov vectors per GMRES cycle of the tangent solve; default 60, `> 0`.
+    /// Krylov vectors per GMRES cycle of the tangent solve; default 60, 1 to 500.
     pub krylov_dimension: usize,
-    /// GMRES cycles per solve at most; default 50, `> 0`.
+    /// GMRES cycles per solve at most; default 50, 1 to 1000.
     pub max_cycles: usize,
     /// After a forced pitching run, also run the pure plunge with the same angle-of-attack law
     /// (q = 0) and predict its Cl(t), Cm(t) from the pitching run's derivatives: the check that
@@ -779,7 +779,7 @@ pub struct FrequencyResponseConfig {
     /// in `(0, 1)`.
     #[serde(default = "default_frequency_tolerance")]
     pub tolerance: f64,
-    /// Krylov vectors per GMRES cycle; default 30, `> 0`.
+    /// Krylov vectors per GMRES cycle; default 30, 1 to 500.
     #[serde(default = "default_frequency_krylov")]
     pub krylov_dimension: usize,
     /// Also solve the five steady Taylor tangents of the time-domain method and report the

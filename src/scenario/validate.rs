@@ -1,7 +1,11 @@
 //! Range checks on a deserialized scenario, and the resolution of `[time]` against
 //! `[motion]`.
 
-use super::ranges::{count, real, validate_time};
+use super::limits::{
+    FREQUENCY_KRYLOV_DIMENSION, SENSITIVITIES_KRYLOV_DIMENSION, SENSITIVITIES_MAX_CYCLES,
+    SOLVER_KRYLOV_DIMENSION, SOLVER_MAX_ITERATIONS, SOLVER_THREADS,
+};
+use super::ranges::{count, limited, real, validate_time};
 use super::schema::{
     DEFAULT_DT, DEFAULT_INNER_DROP_ORDERS, DEFAULT_INNER_ITERATIONS, DEFAULT_PERIODS,
     DEFAULT_RAMP_SETTLING, DEFAULT_STEPS_PER_PERIOD, TimeTable,
@@ -249,12 +253,9 @@ impl Scenario {
             solver.cfl_growth >= 1.0,
             "the CFL growth factor per iteration must be >= 1",
         )?;
-        count(
-            "solver.max_iterations",
-            solver.max_iterations,
-            solver.max_iterations > 0,
-            "the iteration limit must be > 0",
-        )?;
+        limited(&SOLVER_MAX_ITERATIONS, solver.max_iterations)?;
+        limited(&SOLVER_KRYLOV_DIMENSION, solver.krylov_dimension)?;
+        limited(&SOLVER_THREADS, solver.threads)?;
         real(
             "solver.residual_drop_orders",
             solver.residual_drop_orders,
@@ -275,18 +276,11 @@ impl Scenario {
             sensitivities.steady_tolerance > 0.0 && sensitivities.steady_tolerance < 1.0,
             "the relative tolerance of the steady tangent solve must lie in (0, 1)",
         )?;
-        count(
-            "sensitivities.krylov_dimension",
+        limited(
+            &SENSITIVITIES_KRYLOV_DIMENSION,
             sensitivities.krylov_dimension,
-            sensitivities.krylov_dimension > 0,
-            "the number of Krylov vectors must be > 0",
         )?;
-        count(
-            "sensitivities.max_cycles",
-            sensitivities.max_cycles,
-            sensitivities.max_cycles > 0,
-            "the number of GMRES cycles must be > 0",
-        )?;
+        limited(&SENSITIVITIES_MAX_CYCLES, sensitivities.max_cycles)?;
         if let Some(unsteady) = &self.unsteady
             && sensitivities.enabled
             && unsteady.time.scheme == TimeScheme::Ssprk3
@@ -368,12 +362,7 @@ fn validate_frequency_response(
         f.tolerance > 0.0 && f.tolerance < 1.0,
         "the relative tolerance of the linear solves must lie in (0, 1)",
     )?;
-    count(
-        "frequency_response.krylov_dimension",
-        f.krylov_dimension,
-        f.krylov_dimension > 0,
-        "the number of Krylov vectors per GMRES cycle must be > 0",
-    )?;
+    limited(&FREQUENCY_KRYLOV_DIMENSION, f.krylov_dimension)?;
     if f.static_alpha_deg.len() == 1 {
         return Err(InvalidValue {
             path: "frequency_response.static_alpha_deg",
