@@ -532,3 +532,52 @@ fn counts_that_size_memory_or_threads_are_bounded() {
     );
     assert!(!db.exists(), "nothing is written for a bad sweep");
 }
+
+/// `frequency_response.k` has the floor of `motion.k` (`k = 1e-300` ran to NaN in
+/// frequency_response.csv with exit status 0), and a reduced frequency given twice, in a
+/// scenario or as `sweep.k`, is refused.
+#[test]
+fn tiny_and_repeated_reduced_frequencies_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let frequency = write(
+        dir.path(),
+        "frequency.toml",
+        &format!("{STEADY}[frequency_response]\nk = [0.1]\n"),
+    );
+    for (set, names) in [
+        (
+            "frequency_response.k=[1e-300]",
+            &["frequency_response.k = 1e-300", "[0.001, 10]"][..],
+        ),
+        (
+            "frequency_response.k=[0.05, 0.1, 0.05]",
+            &[
+                "frequency_response.k = [0.05, 0.1, 0.05]",
+                "k = 0.05 is given twice",
+            ],
+        ),
+    ] {
+        let names = [&["frequency.toml (--set)"], names].concat();
+        assert_bad_input(&aerosens(&["check", s(&frequency), "--set", set]), &names);
+        let out = dir.path().join("out");
+        assert_bad_input(&run(s(&frequency), &out, [set]), &names);
+        assert!(!out.exists(), "nothing is written");
+    }
+
+    let base = write(dir.path(), "steady.toml", STEADY);
+    let db = dir.path().join("db");
+    let sweep = write(
+        dir.path(),
+        "sweep.toml",
+        &format!(
+            "[sweep]\nname = \"twice\"\nbase = \"{}\"\nk = [0.1, 0.2, 0.1]\n[[axis]]\nkey = \
+             \"flow.mach\"\nvalues = [0.5]\n",
+            base.display()
+        ),
+    );
+    assert_bad_input(
+        &aerosens(&["database", s(&sweep), "--out", s(&db), "--quiet"]),
+        &["sweep.toml", "sweep.k", "k = 0.1 is given twice"],
+    );
+    assert!(!db.exists(), "nothing is written for a bad sweep");
+}

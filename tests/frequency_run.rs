@@ -127,7 +127,7 @@ fn bad_frequency_response_input_is_refused() {
         ),
         (
             "frequency_response.k=[0.1, -0.05]",
-            &["frequency_response.k", "(0, 10]"],
+            &["frequency_response.k", "[0.001, 10]"],
         ),
         (
             "frequency_response.k=[nan]",
@@ -135,7 +135,7 @@ fn bad_frequency_response_input_is_refused() {
         ),
         (
             "frequency_response.k=[1e300]",
-            &["frequency_response.k", "(0, 10]"],
+            &["frequency_response.k", "[0.001, 10]"],
         ),
         (
             "frequency_response.time_discrete={steps_per_period = 2}",

@@ -275,6 +275,12 @@ impl Sweep {
         }
         let mut k = file.sweep.k.clone();
         k.sort_by(f64::total_cmp);
+        if let Some(pair) = k.windows(2).find(|pair| pair[0] == pair[1]) {
+            return Err(bad(format!(
+                "sweep.k: k = {} is given twice: give each reduced frequency once",
+                toml_float(pair[0])
+            )));
+        }
         let threads = file.sweep.threads_per_point;
         if !SWEEP_THREADS_PER_POINT.contains(threads) {
             return Err(bad(format!(

@@ -765,9 +765,9 @@ impl Default for TimeTable {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrequencyResponseConfig {
-    /// Reduced frequencies `k = omega c / (2 V)` (required, at least one), each finite and in
-    /// `(0, 10]`. They are solved in increasing order, each from the solution of the one
-    /// before.
+    /// Reduced frequencies `k = omega c / (2 V)` (required, at least one, none twice), each in
+    /// `[0.001, 10]` as `motion.k`. They are solved in increasing order, each from the
+    /// solution of the one before.
     pub k: Vec<f64>,
     /// The BDF2 symbol of `steps_per_period` steps per period instead of the exact time
     /// derivative, `time_discrete = { steps_per_period = N }`, `N >= 4`: the response is then

@@ -19,9 +19,9 @@ use crate::output::toml_float;
 
 /// Smallest free-stream Mach number accepted (`flow.mach`).
 const MIN_MACH: f64 = 0.1;
-/// Smallest reduced frequency accepted (`motion.k`).
+/// Smallest reduced frequency accepted (`motion.k`, `frequency_response.k`).
 const MIN_REDUCED_FREQUENCY: f64 = 1e-3;
-/// Largest reduced frequency accepted (`motion.k`).
+/// Largest reduced frequency accepted (`motion.k`, `frequency_response.k`).
 const MAX_REDUCED_FREQUENCY: f64 = 10.0;
 
 /// Builds the unsteady part of a scenario from its `[motion]` and `[time]` tables: `[time]`
@@ -344,9 +344,23 @@ fn validate_frequency_response(
         real(
             "frequency_response.k",
             k,
-            k > 0.0 && k <= 10.0,
-            "each reduced frequency k = omega c / (2 V) must lie in (0, 10]",
+            (MIN_REDUCED_FREQUENCY..=MAX_REDUCED_FREQUENCY).contains(&k),
+            "each reduced frequency k = omega c / (2 V) must lie in [0.001, 10], as motion.k: \
+             below, a period lasts over 6000 chords of travel",
         )?;
+    }
+    let mut increasing = f.k.clone();
+    increasing.sort_by(f64::total_cmp);
+    if let Some(pair) = increasing.windows(2).find(|pair| pair[0] == pair[1]) {
+        let list: Vec<String> = f.k.iter().map(|&k| toml_float(k)).collect();
+        return Err(InvalidValue {
+            path: "frequency_response.k",
+            value: format!("[{}]", list.join(", ")),
+            allowed: format!(
+                "k = {} is given twice: give each reduced frequency once",
+                toml_float(pair[0])
+            ),
+        });
     }
     if let Some(t) = f.time_discrete {
         count(
