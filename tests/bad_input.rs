@@ -581,3 +581,54 @@ fn tiny_and_repeated_reduced_frequencies_are_refused() {
     );
     assert!(!db.exists(), "nothing is written for a bad sweep");
 }
+
+/// Text that a sweep writes into the Slurm batch script is checked when the sweep is read: a
+/// name with shell syntax (it went into the script as written), `[slurm] time = "forever"` and
+/// `mem = "-5G"` (which only sbatch refused, after the folder was made) are bad input.
+#[test]
+fn sweep_text_for_the_job_script_is_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = write(dir.path(), "steady.toml", STEADY);
+    let db = dir.path().join("db");
+    for (name, slurm, names) in [
+        (
+            "x\\\"; rm -rf \\\"$HOME",
+            "",
+            &[
+                "sweep.name = \"x\\\"; rm -rf \\\"$HOME\"",
+                "letters, digits",
+            ][..],
+        ),
+        (
+            "envelope",
+            "time = \"forever\"\n",
+            &["slurm.time = \"forever\"", "D-HH:MM:SS"],
+        ),
+        (
+            "envelope",
+            "mem = \"-5G\"\n",
+            &["slurm.mem = \"-5G\"", "positive integer"],
+        ),
+        (
+            "envelope",
+            "partition = \"a\\nb\"\n",
+            &["slurm.partition = \"a\\nb\"", "partition name"],
+        ),
+    ] {
+        let sweep = write(
+            dir.path(),
+            "sweep.toml",
+            &format!(
+                "[sweep]\nname = \"{name}\"\nbase = \"{}\"\nk = [0.1]\n[[axis]]\nkey = \
+                 \"flow.mach\"\nvalues = [0.5]\n[slurm]\n{slurm}",
+                base.display()
+            ),
+        );
+        let names = [&["sweep.toml"], names].concat();
+        assert_bad_input(
+            &aerosens(&["database", s(&sweep), "--out", s(&db), "--quiet"]),
+            &names,
+        );
+        assert!(!db.exists(), "nothing is written for a bad sweep");
+    }
+}

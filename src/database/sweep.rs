@@ -67,13 +67,16 @@ pub struct SlurmSettings {
     /// task; default 1.
     #[serde(default = "one")]
     pub lines_per_task: usize,
-    /// Wall-clock limit of one task (`--time`); default `"01:00:00"`.
+    /// Wall-clock limit of one task (`--time`): minutes, `MM:SS`, `HH:MM:SS`, `D-HH`,
+    /// `D-HH:MM` or `D-HH:MM:SS`, above zero; default `"01:00:00"`.
     #[serde(default = "default_time")]
     pub time: String,
-    /// Memory of one task (`--mem`); default `"2G"`.
+    /// Memory of one task (`--mem`): a positive integer of megabytes, or with the suffix
+    /// `K`, `M`, `G` or `T`; default `"2G"`.
     #[serde(default = "default_mem")]
     pub mem: String,
-    /// Partition (`--partition`); default none (the cluster's default).
+    /// Partition (`--partition`), letters, digits, `_`, `.`, `-` (a list separated by commas);
+    /// default none (the cluster's default).
     #[serde(default)]
     pub partition: Option<String>,
     /// Most tasks running at once (`--array=...%N`); default none (no limit).
@@ -147,7 +150,7 @@ impl BaseScenario {
 pub struct Sweep {
     /// The sweep file (named in errors).
     pub origin: String,
-    /// `sweep.name`.
+    /// `sweep.name`: letters, digits, `_`, `.` and `-`, as it goes into the job script.
     pub name: String,
     /// The base scenario.
     pub base: BaseScenario,
@@ -289,6 +292,7 @@ impl Sweep {
                 SWEEP_THREADS_PER_POINT.allowed()
             )));
         }
+        check_job_script_text(&file.sweep.name, &file.slurm).map_err(bad)?;
         if file.slurm.lines_per_task == 0 {
             return Err(bad(
                 "slurm.lines_per_task = 0: a task needs at least one line".into(),
@@ -438,6 +442,74 @@ impl Sweep {
     }
 }
 
+/// Checks the text a sweep writes into the Slurm batch script (`database.sbatch`, run by a
+/// shell): the name and partition as plain words, the time and memory in Slurm's formats.
+fn check_job_script_text(name: &str, slurm: &SlurmSettings) -> Result<(), String> {
+    let word = |text: &str, extra: &[char]| {
+        !text.is_empty()
+            && text
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_.-".contains(c) || extra.contains(&c))
+    };
+    if !word(name, &[]) {
+        return Err(format!(
+            "sweep.name = {name:?}: the name goes into the Slurm job script and job name: use \
+             letters, digits, '_', '.' and '-' only"
+        ));
+    }
+    if let Some(partition) = slurm.partition.as_deref().filter(|p| !word(p, &[','])) {
+        return Err(format!(
+            "slurm.partition = {partition:?}: a partition name (or a comma-separated list of \
+             them) of letters, digits, '_', '.' and '-' only"
+        ));
+    }
+    if !is_slurm_time(&slurm.time) {
+        return Err(format!(
+            "slurm.time = {:?}: a Slurm time limit above zero as minutes, MM:SS, HH:MM:SS, \
+             D-HH, D-HH:MM or D-HH:MM:SS, such as \"01:00:00\"",
+            slurm.time
+        ));
+    }
+    if !is_slurm_memory(&slurm.mem) {
+        return Err(format!(
+            "slurm.mem = {:?}: a memory size as a positive integer of megabytes, or with the \
+             suffix K, M, G or T, such as \"2G\"",
+            slurm.mem
+        ));
+    }
+    Ok(())
+}
+
+/// Whether `text` is a Slurm time limit above zero: minutes, `MM:SS` or `HH:MM:SS`, each
+/// optionally after `D-` days (`D-HH`, `D-HH:MM`, `D-HH:MM:SS`).
+fn is_slurm_time(text: &str) -> bool {
+    let (days, clock) = match text.split_once('-') {
+        Some((days, clock)) => (Some(days), clock),
+        None => (None, text),
+    };
+    let clock: Vec<&str> = clock.split(':').collect();
+    let numbers: Option<Vec<u64>> = days
+        .into_iter()
+        .chain(clock.iter().copied())
+        .map(|part| {
+            part.bytes()
+                .all(|b| b.is_ascii_digit())
+                .then(|| part.parse().ok())
+                .flatten()
+        })
+        .collect();
+    clock.len() <= 3 && numbers.is_some_and(|numbers| numbers.iter().any(|&n| n > 0))
+}
+
+/// Whether `text` is a Slurm memory size: a positive integer, megabytes unless it ends in
+/// `K`, `M`, `G` or `T`.
+fn is_slurm_memory(text: &str) -> bool {
+    let digits = text
+        .strip_suffix(['K', 'M', 'G', 'T', 'k', 'm', 'g', 't'])
+        .unwrap_or(text);
+    digits.bytes().all(|b| b.is_ascii_digit()) && digits.parse::<u64>().is_ok_and(|n| n > 0)
+}
+
 /// `[set]` as dotted keys: nested tables (`grid.ni = 64` unquoted) are walked down.
 fn flatten(prefix: &str, table: toml::Table, out: &mut Vec<(String, toml::Value)>) {
     for (key, value) in table {
@@ -524,6 +596,24 @@ mod tests {
             [-2.0, 0.0, 2.0, 4.0, 6.0, 8.0]
         );
         assert_eq!(range(1.0, 1.0, 0.5).unwrap(), [1.0]);
+    }
+
+    #[test]
+    fn slurm_times_and_memory_sizes_follow_slurms_formats() {
+        for time in ["60", "30:00", "01:00:00", "2-0", "1-12:30", "1-00:00:30"] {
+            assert!(is_slurm_time(time), "{time}");
+        }
+        for time in [
+            "forever", "", "0", "00:00:00", "1:2:3:4", "-5", "1-", "1h", "1-2-3",
+        ] {
+            assert!(!is_slurm_time(time), "{time}");
+        }
+        for mem in ["500", "500M", "2G", "1T", "64k"] {
+            assert!(is_slurm_memory(mem), "{mem}");
+        }
+        for mem in ["-5G", "", "G", "0", "0G", "2.5G", "2GB", " 2G"] {
+            assert!(!is_slurm_memory(mem), "{mem}");
+        }
     }
 
     #[test]
