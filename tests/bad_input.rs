@@ -632,3 +632,70 @@ fn sweep_text_for_the_job_script_is_checked() {
         assert!(!db.exists(), "nothing is written for a bad sweep");
     }
 }
+
+/// A results folder takes one run at a time. While a long pitching run writes into a folder,
+/// a second run on it is refused with the folder and the first run's process named, and
+/// writes nothing there; so is a run on a folder whose lock file holds a live process (the
+/// test itself). The lock of a killed run is taken over, and a run leaves no lock behind,
+/// whether it succeeds or fails.
+#[test]
+fn a_results_folder_takes_one_run_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let pitch = write(dir.path(), "pitch.toml", PITCH);
+    let out = dir.path().join("out");
+    let lock = out.join(".aerosens.lock");
+    let quick = [
+        &COARSE_GRID[..],
+        &["output.vtk=false", "output.plots=false"],
+    ]
+    .concat();
+
+    let mut first = std::process::Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .args(coarse(&["run", s(&pitch), "--quiet", "--out", s(&out)]))
+        .args(["--set", "time.periods=1000"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while !lock.is_file() {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(120),
+            "the first run takes its lock"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let pid = first.id().to_string();
+    let second = run(s(&steady), &out, &quick);
+    assert_bad_input(&second, &[s(&out), "in use", &pid, ".aerosens.lock"]);
+    assert!(
+        !out.join("summary.json").exists(),
+        "the second run wrote nothing"
+    );
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(lock.is_file(), "a killed run leaves its lock");
+
+    assert_success(&run(s(&steady), &out, &quick));
+    assert!(!lock.exists(), "the lock is released at the end");
+
+    std::fs::write(&lock, format!("{}\n", std::process::id())).unwrap();
+    let held = run(s(&steady), &out, &quick);
+    assert_bad_input(&held, &[s(&out), "in use", &std::process::id().to_string()]);
+    std::fs::remove_file(&lock).unwrap();
+
+    // The sudden jump to 29 degrees of divergence_names_only_the_files_written.
+    let history = write(dir.path(), "history.toml", HISTORY);
+    write(
+        dir.path(),
+        "motion.csv",
+        "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,29,29\n3,29,29\n",
+    );
+    let sets = [&quick[..], &["flow.mach=0.8", "time.checkpoint_every=0"]].concat();
+    let failed = run(s(&history), &out, sets);
+    let stderr = String::from_utf8_lossy(&failed.stderr);
+    assert_eq!(failed.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("diverged"), "{stderr}");
+    assert!(!lock.exists(), "the lock is released on error");
+}

@@ -27,6 +27,7 @@ use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::maneuver::ManeuverError;
 use crate::output::OutputError;
+use crate::output::lock::FolderLock;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::summary::{DerivativeRecord, SteadyRecord, SteadyValues};
 use crate::output::vtk::write_structured_grid;
@@ -407,7 +408,7 @@ pub fn run(
         });
     }
     let grid = setup::read_inputs(scenario)?;
-    prepare_output_folder(out_dir)?;
+    let _lock = prepare_output_folder(out_dir)?;
     let echo = out_dir.join(crate::scenario::SCENARIO_ECHO_FILE);
     fs::write(&echo, scenario.as_run_toml()).map_err(|e| io_error(&echo, e))?;
     let Some(grid) = grid else {
@@ -445,9 +446,10 @@ pub fn run(
     })
 }
 
-/// Makes the output folder and checks that files can be written into it, so that a bad
-/// `--out` fails before the flow is computed.
-fn prepare_output_folder(out_dir: &Path) -> Result<(), DriverError> {
+/// Makes the output folder and locks it for this run, so that a bad `--out`, or a folder
+/// another run is writing, fails before the flow is computed. The run holds the lock until
+/// the returned guard is dropped.
+fn prepare_output_folder(out_dir: &Path) -> Result<FolderLock, DriverError> {
     let refuse = |reason: String| DriverError::OutputFolder {
         path: out_dir.to_path_buf(),
         reason,
@@ -459,10 +461,7 @@ fn prepare_output_folder(out_dir: &Path) -> Result<(), DriverError> {
     }
     fs::create_dir_all(out_dir)
         .map_err(|e| refuse(format!("cannot create the results folder ({e})")))?;
-    let probe = out_dir.join(".aerosens-write-check");
-    fs::write(&probe, b"")
-        .and_then(|()| fs::remove_file(&probe))
-        .map_err(|e| refuse(format!("cannot write into the results folder ({e})")))
+    FolderLock::acquire(out_dir).map_err(|e| refuse(e.to_string()))
 }
 
 /// A progress bar of `len` steps labelled `what`, or a hidden one.

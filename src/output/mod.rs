@@ -1,8 +1,10 @@
-//! Outputs in the formats users already open: CSV, VTK (ParaView), PNG, JSON, XML text; and the
-//! per-cycle analysis of periodic histories ([`cycles`]) for the JSON summary.
+//! Outputs in the formats users already open: CSV, VTK (ParaView), PNG, JSON, XML text; the
+//! per-cycle analysis of periodic histories ([`cycles`]) for the JSON summary; and the lock
+//! that keeps a second run out of a results folder ([`lock`]).
 
 pub mod cycles;
 pub mod error;
+pub mod lock;
 pub mod plots;
 pub mod summary;
 pub mod vtk;
