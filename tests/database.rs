@@ -199,3 +199,47 @@ fn a_folder_with_an_unreadable_plan_is_refused() {
     let output = database(&plan, &out);
     common::assert_bad_input(&output, &["database.json"]);
 }
+
+/// `database collect` on points whose `summary.json` is damaged: a converged point with
+/// `"cl": null` (which panicked with status 101, "converged points have loads") and one whose
+/// file is not UTF-8 (which failed the whole collection) are reported as failed with their
+/// file named, and the other points are collected as before.
+#[test]
+fn collect_reports_points_with_a_damaged_summary_as_failed() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path(), "none");
+    let out = dir.path().join("db");
+    assert_success(&database(&sweep, &out));
+
+    let nulled = out.join("points/0000/summary.json");
+    let mut summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&nulled).unwrap()).unwrap();
+    assert_eq!(summary["converged"], true);
+    summary["cl"] = serde_json::Value::Null;
+    std::fs::write(&nulled, summary.to_string()).unwrap();
+    let not_utf8 = out.join("points/0001/summary.json");
+    std::fs::write(&not_utf8, b"{\"index\": 1, \"mach\": \xff}").unwrap();
+
+    let output = aerosens(&["database", "collect", out.to_str().unwrap()]);
+    assert_success(&output);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains("6 points: 4 converged, 0 not converged, 0 diverged, 0 missing, 2 failed"),
+        "{stdout}"
+    );
+    for path in [&nulled, &not_utf8] {
+        let line = stdout
+            .lines()
+            .find(|line| line.contains(path.to_str().unwrap()))
+            .unwrap_or_else(|| panic!("{} not named: {stdout}", path.display()));
+        assert!(line.contains("failed"), "{line}");
+    }
+    let (header, rows) = table_without_timings(&out);
+    let status = header.iter().position(|h| h == "status").unwrap();
+    let statuses: Vec<&str> = rows.iter().map(|r| r[status].as_str()).collect();
+    assert_eq!(statuses[..2], ["failed", "failed"]);
+    assert!(
+        statuses[2..].iter().all(|s| *s == "converged"),
+        "{statuses:?}"
+    );
+}

@@ -1,13 +1,14 @@
-//! Collecting a database: which points are complete, which did not converge or diverged and
-//! which are missing (with the array tasks that would run them), `database.csv` with one row
-//! per point, and the carpet plots of the converged points.
+//! Collecting a database: which points are complete, which did not converge or diverged,
+//! which failed (a damaged `summary.json`) and which are missing (with the array tasks that
+//! would run them), `database.csv` with one row per point, and the carpet plots of the
+//! converged points.
 
 use std::fmt;
 use std::path::Path;
 
 use super::DatabaseError;
 use super::plan::Plan;
-use super::point::PointResult;
+use super::point::{PointResult, SUMMARY_FILE};
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::toml_float;
 
@@ -19,22 +20,62 @@ pub const CSV_FILE: &str = "database.csv";
 pub struct Collection {
     /// One entry per planned point: its result, if complete.
     pub results: Vec<Option<PointResult>>,
+    /// One entry per planned point: why its `summary.json` cannot be used, naming the file
+    /// (the point then has no result).
+    pub failures: Vec<Option<String>>,
 }
 
 impl Collection {
-    /// Reads every point's result.
+    /// Reads every point's result; a damaged `summary.json` makes its point failed, not the
+    /// collection.
     pub fn read(dir: &Path, plan: &Plan) -> Result<Self, DatabaseError> {
-        let results = (0..plan.points.len())
-            .map(|i| PointResult::load(&plan.point_dir(dir, i)))
-            .collect::<Result<_, _>>()?;
-        Ok(Self { results })
+        let mut results = Vec::with_capacity(plan.points.len());
+        let mut failures = Vec::with_capacity(plan.points.len());
+        for i in 0..plan.points.len() {
+            let point_dir = plan.point_dir(dir, i);
+            let (result, failure) = match PointResult::load(&point_dir) {
+                Ok(Some(r))
+                    if r.derivatives
+                        .as_ref()
+                        .is_some_and(|d| d.frequency.len() != plan.k.len()) =>
+                {
+                    let why = format!(
+                        "{}: derivatives at {} reduced frequencies, the sweep has {}; remove it \
+                         to rerun the point",
+                        point_dir.join(SUMMARY_FILE).display(),
+                        r.derivatives.map_or(0, |d| d.frequency.len()),
+                        plan.k.len()
+                    );
+                    (None, Some(why))
+                }
+                Ok(result) => (result, None),
+                Err(DatabaseError::Corrupt(why)) => (None, Some(why)),
+                Err(e) => return Err(e),
+            };
+            results.push(result);
+            failures.push(failure);
+        }
+        Ok(Self { results, failures })
     }
 
-    /// Indices of the points without a result.
+    /// Indices of the points without a result that are not failed: those a run would run.
     pub fn missing(&self) -> Vec<usize> {
         (0..self.results.len())
-            .filter(|&i| self.results[i].is_none())
+            .filter(|&i| self.status(i) == "missing")
             .collect()
+    }
+
+    /// The status word of point `index` in the CSV and the report.
+    fn status(&self, index: usize) -> &'static str {
+        if self.failures[index].is_some() {
+            return "failed";
+        }
+        match &self.results[index] {
+            None => "missing",
+            Some(r) if r.diverged.is_some() => "diverged",
+            Some(r) if !r.converged => "not_converged",
+            Some(_) => "converged",
+        }
     }
 
     /// The array tasks that hold a missing point, increasing.
@@ -54,18 +95,8 @@ impl Collection {
     }
 }
 
-/// The point's status word in the CSV.
-fn status(result: Option<&PointResult>) -> &'static str {
-    match result {
-        None => "missing",
-        Some(r) if r.diverged.is_some() => "diverged",
-        Some(r) if !r.converged => "not_converged",
-        Some(_) => "converged",
-    }
-}
-
-/// [`Collection::report`]: counts, then one line per point that is not converged, diverged
-/// or missing.
+/// [`Collection::report`]: counts, then one line per point that is not converged, diverged,
+/// missing or failed.
 pub struct CollectionReport<'a> {
     plan: &'a Plan,
     collection: &'a Collection,
@@ -73,34 +104,42 @@ pub struct CollectionReport<'a> {
 
 impl fmt::Display for CollectionReport<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let results = &self.collection.results;
+        let collection = self.collection;
+        let results = &collection.results;
         let count = |word| {
-            results
-                .iter()
-                .filter(|r| status(r.as_ref()) == word)
+            (0..results.len())
+                .filter(|&i| collection.status(i) == word)
                 .count()
         };
         write!(
             f,
-            "{}: {} points: {} converged, {} not converged, {} diverged, {} missing",
+            "{}: {} points: {} converged, {} not converged, {} diverged, {} missing, {} failed",
             self.plan.name,
             results.len(),
             count("converged"),
             count("not_converged"),
             count("diverged"),
-            count("missing")
+            count("missing"),
+            count("failed")
         )?;
-        for (point, result) in self.plan.points.iter().zip(results) {
-            let what = match result {
-                None => format!("missing (array task {})", self.plan.task_of(point.index)),
-                Some(r) if r.diverged.is_some() => {
+        for ((point, result), failure) in self
+            .plan
+            .points
+            .iter()
+            .zip(results)
+            .zip(&collection.failures)
+        {
+            let what = match (result, failure) {
+                (_, Some(why)) => format!("failed: {why}"),
+                (None, None) => format!("missing (array task {})", self.plan.task_of(point.index)),
+                (Some(r), None) if r.diverged.is_some() => {
                     format!("diverged: {}", r.diverged.as_deref().unwrap_or_default())
                 }
-                Some(r) if !r.converged => format!(
+                (Some(r), None) if !r.converged => format!(
                     "not converged: residual -{:.2} orders after {} iterations",
                     r.residual_drop_orders, r.iterations
                 ),
-                Some(_) => continue,
+                (Some(_), None) => continue,
             };
             write!(
                 f,
@@ -197,7 +236,7 @@ pub fn write_csv(dir: &Path, plan: &Plan, collection: &Collection) -> Result<(),
             row.extend(axes_shown.iter().map(|&a| point.values[a].clone()));
             row.push(number(point.mach));
             row.push(number(point.alpha_deg));
-            row.push(status(result.as_ref()).to_owned());
+            row.push(collection.status(point.index).to_owned());
             match result {
                 None => row.extend((0..13).map(|_| String::new())),
                 Some(r) => {

@@ -70,19 +70,30 @@ pub struct PointResult {
 }
 
 impl PointResult {
-    /// The point's result, if it is complete.
+    /// The point's result, if it is complete. A file that does not parse, is not UTF-8, or
+    /// holds a converged point without its loads or derivatives is
+    /// [`DatabaseError::Corrupt`], naming the file.
     pub fn load(point_dir: &Path) -> Result<Option<Self>, DatabaseError> {
         let path = point_dir.join(SUMMARY_FILE);
-        match std::fs::read_to_string(&path) {
-            Ok(text) => serde_json::from_str(&text).map(Some).map_err(|e| {
-                DatabaseError::Corrupt(format!(
-                    "{}: {e}; remove it to rerun the point",
-                    path.display()
-                ))
-            }),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(DatabaseError::io(&path, e)),
+        let damaged = |what: String| {
+            DatabaseError::Corrupt(format!(
+                "{}: {what}; remove it to rerun the point",
+                path.display()
+            ))
+        };
+        let bytes = match std::fs::read(&path) {
+            Ok(bytes) => bytes,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(DatabaseError::io(&path, e)),
+        };
+        let result: Self = serde_json::from_slice(&bytes).map_err(|e| damaged(e.to_string()))?;
+        let loads = [result.cl, result.cd, result.cm];
+        if result.converged && (loads.contains(&None) || result.derivatives.is_none()) {
+            return Err(damaged(
+                "a converged point without its loads (cl, cd, cm) or derivatives".to_owned(),
+            ));
         }
+        Ok(Some(result))
     }
 }
 
