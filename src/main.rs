@@ -588,6 +588,7 @@ fn database_command(args: DatabaseArgs) -> Result<(), Failure> {
             }
             if args.executor == Executor::Slurm {
                 database::slurm::find_sbatch()?;
+                database::slurm::check_folder(&dir)?;
             }
             let (plan, resumed) = database::create(&sweep, &dir)?;
             match args.executor {

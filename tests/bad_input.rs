@@ -699,3 +699,34 @@ fn a_results_folder_takes_one_run_at_a_time() {
     assert!(stderr.contains("diverged"), "{stderr}");
     assert!(!lock.exists(), "the lock is released on error");
 }
+
+/// A database folder whose path holds a newline is refused for the Slurm executor before
+/// anything is written: the path goes into the job script's `#SBATCH --output` line, where
+/// the newline started a shell command.
+#[test]
+fn a_database_folder_path_with_a_newline_is_refused_for_slurm() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = write(dir.path(), "steady.toml", STEADY);
+    let sweep = sweep_file(
+        dir.path(),
+        &base,
+        "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+    );
+    // Found on the PATH, never run: the folder is refused first.
+    write(dir.path(), "sbatch", "");
+    let out = dir.path().join("db\ntouch injected");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .env("PATH", dir.path())
+        .args([
+            "database",
+            s(&sweep),
+            "--out",
+            s(&out),
+            "--executor",
+            "slurm",
+        ])
+        .output()
+        .unwrap();
+    assert_bad_input(&output, &["--out", "db\\ntouch injected", "newline"]);
+    assert!(!out.exists(), "nothing is written");
+}

@@ -27,6 +27,19 @@ pub fn find_sbatch() -> Result<PathBuf, DatabaseError> {
         })
 }
 
+/// Refuses a database folder whose path would break the batch script: the path goes into its
+/// `#SBATCH --output` line as written, where a newline would start a shell command.
+pub fn check_folder(dir: &Path) -> Result<(), DatabaseError> {
+    let absolute = std::path::absolute(dir).map_err(|e| DatabaseError::io(dir, e))?;
+    if absolute.to_string_lossy().chars().any(char::is_control) {
+        return Err(DatabaseError::Input(format!(
+            "--out {dir:?}: the database folder's path goes into the Slurm job script, so it \
+             must not hold a newline or another control character"
+        )));
+    }
+    Ok(())
+}
+
 /// The job-array script for the database in `dir` (an absolute path), running `exe`.
 pub fn batch_script(plan: &Plan, dir: &Path, exe: &Path) -> String {
     let s = &plan.slurm;
@@ -70,6 +83,7 @@ pub fn batch_script(plan: &Plan, dir: &Path, exe: &Path) -> String {
 /// whole array or only `tasks`; returns the job id `sbatch --parsable` printed.
 pub fn submit(dir: &Path, plan: &Plan, tasks: Option<&[usize]>) -> Result<String, DatabaseError> {
     let sbatch = find_sbatch()?;
+    check_folder(dir)?;
     let dir = std::path::absolute(dir).map_err(|e| DatabaseError::io(dir, e))?;
     let exe = std::env::current_exe().map_err(|e| DatabaseError::io(&dir, e))?;
     let logs = dir.join("slurm");
