@@ -422,3 +422,311 @@ fn bad_sweeps_and_database_folders_are_bad_input() {
         &["plain", "not a database folder"],
     );
 }
+
+/// Counts that size memory or threads have upper bounds, checked by `check`, `run` and `grid`
+/// alike, and by a sweep file (as `sweep.threads_per_point` and as an axis) and `--workers`:
+/// `solver.max_iterations = 1e12` asked for an 88 TB history, `sweep.threads_per_point =
+/// 100000` failed in the operating system's thread spawn.
+#[test]
+fn counts_that_size_memory_or_threads_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let frequency = write(
+        dir.path(),
+        "frequency.toml",
+        &format!("{STEADY}[frequency_response]\nk = [0.1]\n"),
+    );
+    let out = dir.path().join("out");
+    for (scenario, set, names) in [
+        (
+            &steady,
+            "solver.max_iterations=1000000000000",
+            &["solver.max_iterations = 1000000000000", "from 1 to 1000000"][..],
+        ),
+        (
+            &steady,
+            "solver.krylov_dimension=100000",
+            &["solver.krylov_dimension = 100000", "from 0 to 500"],
+        ),
+        (
+            &steady,
+            "solver.threads=100000",
+            &["solver.threads = 100000", "from 0 to 1024"],
+        ),
+        (
+            &steady,
+            "sensitivities.krylov_dimension=501",
+            &["sensitivities.krylov_dimension = 501", "from 1 to 500"],
+        ),
+        (
+            &steady,
+            "sensitivities.max_cycles=1000000",
+            &["sensitivities.max_cycles = 1000000", "from 1 to 1000"],
+        ),
+        (
+            &frequency,
+            "frequency_response.krylov_dimension=100000",
+            &[
+                "frequency_response.krylov_dimension = 100000",
+                "from 1 to 500",
+            ],
+        ),
+    ] {
+        let names = [&["(--set)"], names].concat();
+        assert_bad_input(&aerosens(&["check", s(scenario), "--set", set]), &names);
+        assert_bad_input(&run(s(scenario), &out, [set]), &names);
+        let grid = dir.path().join("grid.x");
+        let args = ["grid", s(scenario), "--out", s(&grid), "--set", set];
+        assert_bad_input(&aerosens(&args), &names);
+        assert!(!out.exists() && !grid.exists(), "nothing is written");
+    }
+
+    let db = dir.path().join("db");
+    let threads = write(
+        dir.path(),
+        "threads.toml",
+        &format!(
+            "[sweep]\nname = \"threads\"\nbase = \"{}\"\nk = [0.1]\nthreads_per_point = \
+             100000\n[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+            steady.display()
+        ),
+    );
+    assert_bad_input(
+        &aerosens(&["database", s(&threads), "--out", s(&db), "--quiet"]),
+        &[
+            "threads.toml",
+            "sweep.threads_per_point = 100000",
+            "from 1 to 1024",
+        ],
+    );
+    let axis = sweep_file(
+        dir.path(),
+        &steady,
+        "[[axis]]\nkey = \"solver.krylov_dimension\"\nvalues = [20, 100000]\n",
+    );
+    assert_bad_input(
+        &aerosens(&["database", s(&axis), "--out", s(&db), "--quiet"]),
+        &[
+            "sweep.toml",
+            "key = \"solver.krylov_dimension\"",
+            "solver.krylov_dimension = 100000",
+            "from 0 to 500",
+        ],
+    );
+    let workers = sweep_file(
+        dir.path(),
+        &steady,
+        "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+    );
+    assert_bad_input(
+        &aerosens(&[
+            "database",
+            s(&workers),
+            "--out",
+            s(&db),
+            "--workers",
+            "0",
+            "--quiet",
+        ]),
+        &["--workers 0", "from 1 to 1024"],
+    );
+    assert!(!db.exists(), "nothing is written for a bad sweep");
+}
+
+/// `frequency_response.k` has the floor of `motion.k` (`k = 1e-300` ran to NaN in
+/// frequency_response.csv with exit status 0), and a reduced frequency given twice, in a
+/// scenario or as `sweep.k`, is refused.
+#[test]
+fn tiny_and_repeated_reduced_frequencies_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let frequency = write(
+        dir.path(),
+        "frequency.toml",
+        &format!("{STEADY}[frequency_response]\nk = [0.1]\n"),
+    );
+    for (set, names) in [
+        (
+            "frequency_response.k=[1e-300]",
+            &["frequency_response.k = 1e-300", "[0.001, 10]"][..],
+        ),
+        (
+            "frequency_response.k=[0.05, 0.1, 0.05]",
+            &[
+                "frequency_response.k = [0.05, 0.1, 0.05]",
+                "k = 0.05 is given twice",
+            ],
+        ),
+    ] {
+        let names = [&["frequency.toml (--set)"], names].concat();
+        assert_bad_input(&aerosens(&["check", s(&frequency), "--set", set]), &names);
+        let out = dir.path().join("out");
+        assert_bad_input(&run(s(&frequency), &out, [set]), &names);
+        assert!(!out.exists(), "nothing is written");
+    }
+
+    let base = write(dir.path(), "steady.toml", STEADY);
+    let db = dir.path().join("db");
+    let sweep = write(
+        dir.path(),
+        "sweep.toml",
+        &format!(
+            "[sweep]\nname = \"twice\"\nbase = \"{}\"\nk = [0.1, 0.2, 0.1]\n[[axis]]\nkey = \
+             \"flow.mach\"\nvalues = [0.5]\n",
+            base.display()
+        ),
+    );
+    assert_bad_input(
+        &aerosens(&["database", s(&sweep), "--out", s(&db), "--quiet"]),
+        &["sweep.toml", "sweep.k", "k = 0.1 is given twice"],
+    );
+    assert!(!db.exists(), "nothing is written for a bad sweep");
+}
+
+/// Text that a sweep writes into the Slurm batch script is checked when the sweep is read: a
+/// name with shell syntax (it went into the script as written), `[slurm] time = "forever"` and
+/// `mem = "-5G"` (which only sbatch refused, after the folder was made) are bad input.
+#[test]
+fn sweep_text_for_the_job_script_is_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = write(dir.path(), "steady.toml", STEADY);
+    let db = dir.path().join("db");
+    for (name, slurm, names) in [
+        (
+            "x\\\"; rm -rf \\\"$HOME",
+            "",
+            &[
+                "sweep.name = \"x\\\"; rm -rf \\\"$HOME\"",
+                "letters, digits",
+            ][..],
+        ),
+        (
+            "envelope",
+            "time = \"forever\"\n",
+            &["slurm.time = \"forever\"", "D-HH:MM:SS"],
+        ),
+        (
+            "envelope",
+            "mem = \"-5G\"\n",
+            &["slurm.mem = \"-5G\"", "positive integer"],
+        ),
+        (
+            "envelope",
+            "partition = \"a\\nb\"\n",
+            &["slurm.partition = \"a\\nb\"", "partition name"],
+        ),
+    ] {
+        let sweep = write(
+            dir.path(),
+            "sweep.toml",
+            &format!(
+                "[sweep]\nname = \"{name}\"\nbase = \"{}\"\nk = [0.1]\n[[axis]]\nkey = \
+                 \"flow.mach\"\nvalues = [0.5]\n[slurm]\n{slurm}",
+                base.display()
+            ),
+        );
+        let names = [&["sweep.toml"], names].concat();
+        assert_bad_input(
+            &aerosens(&["database", s(&sweep), "--out", s(&db), "--quiet"]),
+            &names,
+        );
+        assert!(!db.exists(), "nothing is written for a bad sweep");
+    }
+}
+
+/// A results folder takes one run at a time. While a long pitching run writes into a folder,
+/// a second run on it is refused with the folder and the first run's process named, and
+/// writes nothing there; so is a run on a folder whose lock file holds a live process (the
+/// test itself). The lock of a killed run is taken over, and a run leaves no lock behind,
+/// whether it succeeds or fails.
+#[test]
+fn a_results_folder_takes_one_run_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let pitch = write(dir.path(), "pitch.toml", PITCH);
+    let out = dir.path().join("out");
+    let lock = out.join(".aerosens.lock");
+    let quick = [
+        &COARSE_GRID[..],
+        &["output.vtk=false", "output.plots=false"],
+    ]
+    .concat();
+
+    let mut first = std::process::Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .args(coarse(&["run", s(&pitch), "--quiet", "--out", s(&out)]))
+        .args(["--set", "time.periods=1000"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while !lock.is_file() {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(120),
+            "the first run takes its lock"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let pid = first.id().to_string();
+    let second = run(s(&steady), &out, &quick);
+    assert_bad_input(&second, &[s(&out), "in use", &pid, ".aerosens.lock"]);
+    assert!(
+        !out.join("summary.json").exists(),
+        "the second run wrote nothing"
+    );
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(lock.is_file(), "a killed run leaves its lock");
+
+    assert_success(&run(s(&steady), &out, &quick));
+    assert!(!lock.exists(), "the lock is released at the end");
+
+    std::fs::write(&lock, format!("{}\n", std::process::id())).unwrap();
+    let held = run(s(&steady), &out, &quick);
+    assert_bad_input(&held, &[s(&out), "in use", &std::process::id().to_string()]);
+    std::fs::remove_file(&lock).unwrap();
+
+    // The sudden jump to 29 degrees of divergence_names_only_the_files_written.
+    let history = write(dir.path(), "history.toml", HISTORY);
+    write(
+        dir.path(),
+        "motion.csv",
+        "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,29,29\n3,29,29\n",
+    );
+    let sets = [&quick[..], &["flow.mach=0.8", "time.checkpoint_every=0"]].concat();
+    let failed = run(s(&history), &out, sets);
+    let stderr = String::from_utf8_lossy(&failed.stderr);
+    assert_eq!(failed.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("diverged"), "{stderr}");
+    assert!(!lock.exists(), "the lock is released on error");
+}
+
+/// A database folder whose path holds a newline is refused for the Slurm executor before
+/// anything is written: the path goes into the job script's `#SBATCH --output` line, where
+/// the newline started a shell command.
+#[test]
+fn a_database_folder_path_with_a_newline_is_refused_for_slurm() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = write(dir.path(), "steady.toml", STEADY);
+    let sweep = sweep_file(
+        dir.path(),
+        &base,
+        "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+    );
+    // Found on the PATH, never run: the folder is refused first.
+    write(dir.path(), "sbatch", "");
+    let out = dir.path().join("db\ntouch injected");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .env("PATH", dir.path())
+        .args([
+            "database",
+            s(&sweep),
+            "--out",
+            s(&out),
+            "--executor",
+            "slurm",
+        ])
+        .output()
+        .unwrap();
+    assert_bad_input(&output, &["--out", "db\\ntouch injected", "newline"]);
+    assert!(!out.exists(), "nothing is written");
+}

@@ -1,7 +1,11 @@
 //! Range checks on a deserialized scenario, and the resolution of `[time]` against
 //! `[motion]`.
 
-use super::ranges::{count, real, validate_time};
+use super::limits::{
+    FREQUENCY_KRYLOV_DIMENSION, SENSITIVITIES_KRYLOV_DIMENSION, SENSITIVITIES_MAX_CYCLES,
+    SOLVER_KRYLOV_DIMENSION, SOLVER_MAX_ITERATIONS, SOLVER_THREADS,
+};
+use super::ranges::{count, limited, real, validate_time};
 use super::schema::{
     DEFAULT_DT, DEFAULT_INNER_DROP_ORDERS, DEFAULT_INNER_ITERATIONS, DEFAULT_PERIODS,
     DEFAULT_RAMP_SETTLING, DEFAULT_STEPS_PER_PERIOD, TimeTable,
@@ -15,9 +19,9 @@ use crate::output::toml_float;
 
 /// Smallest free-stream Mach number accepted (`flow.mach`).
 const MIN_MACH: f64 = 0.1;
-/// Smallest reduced frequency accepted (`motion.k`).
+/// Smallest reduced frequency accepted (`motion.k`, `frequency_response.k`).
 const MIN_REDUCED_FREQUENCY: f64 = 1e-3;
-/// Largest reduced frequency accepted (`motion.k`).
+/// Largest reduced frequency accepted (`motion.k`, `frequency_response.k`).
 const MAX_REDUCED_FREQUENCY: f64 = 10.0;
 
 /// Builds the unsteady part of a scenario from its `[motion]` and `[time]` tables: `[time]`
@@ -249,12 +253,9 @@ impl Scenario {
             solver.cfl_growth >= 1.0,
             "the CFL growth factor per iteration must be >= 1",
         )?;
-        count(
-            "solver.max_iterations",
-            solver.max_iterations,
-            solver.max_iterations > 0,
-            "the iteration limit must be > 0",
-        )?;
+        limited(&SOLVER_MAX_ITERATIONS, solver.max_iterations)?;
+        limited(&SOLVER_KRYLOV_DIMENSION, solver.krylov_dimension)?;
+        limited(&SOLVER_THREADS, solver.threads)?;
         real(
             "solver.residual_drop_orders",
             solver.residual_drop_orders,
@@ -275,18 +276,11 @@ impl Scenario {
             sensitivities.steady_tolerance > 0.0 && sensitivities.steady_tolerance < 1.0,
             "the relative tolerance of the steady tangent solve must lie in (0, 1)",
         )?;
-        count(
-            "sensitivities.krylov_dimension",
+        limited(
+            &SENSITIVITIES_KRYLOV_DIMENSION,
             sensitivities.krylov_dimension,
-            sensitivities.krylov_dimension > 0,
-            "the number of Krylov vectors must be > 0",
         )?;
-        count(
-            "sensitivities.max_cycles",
-            sensitivities.max_cycles,
-            sensitivities.max_cycles > 0,
-            "the number of GMRES cycles must be > 0",
-        )?;
+        limited(&SENSITIVITIES_MAX_CYCLES, sensitivities.max_cycles)?;
         if let Some(unsteady) = &self.unsteady
             && sensitivities.enabled
             && unsteady.time.scheme == TimeScheme::Ssprk3
@@ -350,9 +344,23 @@ fn validate_frequency_response(
         real(
             "frequency_response.k",
             k,
-            k > 0.0 && k <= 10.0,
-            "each reduced frequency k = omega c / (2 V) must lie in (0, 10]",
+            (MIN_REDUCED_FREQUENCY..=MAX_REDUCED_FREQUENCY).contains(&k),
+            "each reduced frequency k = omega c / (2 V) must lie in [0.001, 10], as motion.k: \
+             below, a period lasts over 6000 chords of travel",
         )?;
+    }
+    let mut increasing = f.k.clone();
+    increasing.sort_by(f64::total_cmp);
+    if let Some(pair) = increasing.windows(2).find(|pair| pair[0] == pair[1]) {
+        let list: Vec<String> = f.k.iter().map(|&k| toml_float(k)).collect();
+        return Err(InvalidValue {
+            path: "frequency_response.k",
+            value: format!("[{}]", list.join(", ")),
+            allowed: format!(
+                "k = {} is given twice: give each reduced frequency once",
+                toml_float(pair[0])
+            ),
+        });
     }
     if let Some(t) = f.time_discrete {
         count(
@@ -368,12 +376,7 @@ fn validate_frequency_response(
         f.tolerance > 0.0 && f.tolerance < 1.0,
         "the relative tolerance of the linear solves must lie in (0, 1)",
     )?;
-    count(
-        "frequency_response.krylov_dimension",
-        f.krylov_dimension,
-        f.krylov_dimension > 0,
-        "the number of Krylov vectors per GMRES cycle must be > 0",
-    )?;
+    limited(&FREQUENCY_KRYLOV_DIMENSION, f.krylov_dimension)?;
     if f.static_alpha_deg.len() == 1 {
         return Err(InvalidValue {
             path: "frequency_response.static_alpha_deg",
