@@ -16,7 +16,7 @@ use crate::cfd_model::CfdModel;
 use crate::checkpoint::{Checkpoint, CheckpointError};
 use crate::dynamics::motion::SectionMotion;
 use crate::dynamics::{RigidBodyModel, Section, SectionState};
-use crate::flow::{Discretisation, FluxScheme, Reconstruction};
+use crate::flow::{Discretisation, FluxScheme, Reconstruction, WallGhost};
 use crate::gas::Gas;
 use crate::geometry::conformal::{self, SquareGridParams};
 use crate::geometry::naca::{NacaSection, TrailingEdge};
@@ -251,7 +251,7 @@ fn naca_section(scenario: &Scenario) -> Result<NacaSection, GridError> {
 /// The spatial discretisation a scenario asks for, on a grid.
 pub fn build_discretisation(scenario: &Scenario, grid: &Grid) -> Discretisation {
     let solver = &scenario.solver;
-    Discretisation::new(
+    let mut disc = Discretisation::new(
         Gas {
             gamma: scenario.flow.gamma,
         },
@@ -269,7 +269,12 @@ pub fn build_discretisation(scenario: &Scenario, grid: &Grid) -> Discretisation 
         },
         solver.vortex_correction,
         scenario.geometry.pivot,
-    )
+    );
+    disc.wall_ghost = match solver.wall_ghost {
+        scenario::WallGhost::Mirror => WallGhost::Mirror,
+        scenario::WallGhost::Extrapolated => WallGhost::Extrapolated,
+    };
+    disc
 }
 
 /// The steady-iteration settings of a scenario.

@@ -18,6 +18,29 @@ pub fn slip_wall_ghost<T: Real>(w: &[T; 4], n: [f64; 2]) -> [T; 4] {
     ]
 }
 
+/// The ghost state behind a slip wall of unit normal `n` for the reconstruction of the first
+/// interior faces, from the first two cells' primitive states `w0` and `w1`: density,
+/// pressure and tangential velocity extrapolated linearly (`2 w0 - w1`), the normal velocity
+/// mirrored (`-u_n0`, zero at the wall). The mirror ghost ([`slip_wall_ghost`]) makes every
+/// wall-normal profile an extremum at the first cell, where the limiter then clips the slope
+/// and the scheme drops to first order; this one keeps a linear profile linear. Where the
+/// extrapolated density or pressure would not be positive the mirror ghost is returned.
+#[inline]
+pub fn extrapolated_wall_ghost<T: Real>(w0: &[T; 4], w1: &[T; 4], n: [f64; 2]) -> [T; 4] {
+    let g: [T; 4] = std::array::from_fn(|k| w0[k] * 2.0 - w1[k]);
+    if g[0].value() <= 0.0 || g[3].value() <= 0.0 {
+        return slip_wall_ghost(w0, n);
+    }
+    let un_g = g[1] * n[0] + g[2] * n[1];
+    let un_0 = w0[1] * n[0] + w0[2] * n[1];
+    [
+        g[0],
+        g[1] - (un_g + un_0) * n[0],
+        g[2] - (un_g + un_0) * n[1],
+        g[3],
+    ]
+}
+
 /// The slip-wall flux `(0, p_w n_x, p_w n_y, 0)` for a wall pressure `p_w` and a scaled
 /// normal `n`: no mass or energy crosses the wall.
 #[inline]
@@ -105,6 +128,35 @@ mod tests {
 
     fn free_stream_state(gas: &Gas, mach: f64, alpha: f64) -> [f64; 4] {
         undisturbed_state(gas, &Kinematics::steady(mach, alpha), [0.0, 0.0])
+    }
+
+    /// The extrapolated ghost of a linear wall-normal profile continues it (density, pressure,
+    /// tangential velocity), mirrors the normal velocity, and falls back to the mirror where
+    /// the extrapolated pressure would be negative.
+    #[test]
+    fn the_extrapolated_wall_ghost_continues_a_linear_profile() {
+        let n = [0.6, 0.8];
+        let t = [-0.8, 0.6];
+        let state = |d: f64, ut: f64, un: f64| {
+            [
+                1.0 + 0.1 * d,
+                ut * t[0] + un * n[0],
+                ut * t[1] + un * n[1],
+                0.7 - 0.05 * d,
+            ]
+        };
+        let (w0, w1) = (state(1.0, 0.5, 0.02), state(2.0, 0.45, 0.05));
+        let g = extrapolated_wall_ghost(&w0, &w1, n);
+        let expected = state(0.0, 0.55, -0.02);
+        for k in 0..4 {
+            assert!((g[k] - expected[k]).abs() < 1e-14, "{g:?} vs {expected:?}");
+        }
+        let w1_high = [1.0, 0.0, 0.0, 1.5];
+        let w0_low = [1.0, 0.0, 0.0, 0.7];
+        assert_eq!(
+            extrapolated_wall_ghost(&w0_low, &w1_high, n),
+            slip_wall_ghost(&w0_low, n)
+        );
     }
 
     /// A uniform flow is its own far-field state, inflow or outflow.

@@ -10,4 +10,4 @@ pub mod residual;
 
 pub use flux::FluxScheme;
 pub use reconstruction::Reconstruction;
-pub use residual::{Discretisation, InnerBoundary, Workspace};
+pub use residual::{Discretisation, InnerBoundary, WallGhost, Workspace};

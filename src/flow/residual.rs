@@ -19,7 +19,7 @@ use num_dual::{Dual64, DualSVec64};
 use rayon::prelude::*;
 
 use crate::flow::boundary::{
-    far_field_state, slip_wall_flux, slip_wall_ghost, undisturbed_state,
+    extrapolated_wall_ghost, far_field_state, slip_wall_flux, slip_wall_ghost, undisturbed_state,
     vortex_corrected_free_stream,
 };
 use crate::flow::flux::{FluxScheme, NumericalFlux};
@@ -34,6 +34,16 @@ use crate::scalar::Real;
 /// The point the far-field vortex sits at: the quarter chord, where thin-airfoil theory puts
 /// the lift.
 pub const VORTEX_CENTRE: [f64; 2] = [0.25, 0.0];
+
+/// The ghost cell behind the wall, for the reconstruction of the first interior faces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WallGhost {
+    /// The mirror image of the first cell ([`slip_wall_ghost`]), the default.
+    #[default]
+    Mirror,
+    /// Linear extrapolation from the first two cells ([`extrapolated_wall_ghost`]).
+    Extrapolated,
+}
 
 /// What bounds the grid at `j = 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -69,6 +79,8 @@ pub struct Discretisation {
     pub pivot: [f64; 2],
     /// The boundary at `j = 0`.
     pub inner_boundary: InnerBoundary,
+    /// The ghost behind the wall.
+    pub wall_ghost: WallGhost,
     /// Unit outward normals of the far-field faces.
     pub(crate) far_normal: Vec<[f64; 2]>,
     /// Unit normals of the wall faces (into the fluid).
@@ -173,6 +185,7 @@ impl Discretisation {
             held_lift: None,
             pivot,
             inner_boundary: InnerBoundary::SlipWall,
+            wall_ghost: WallGhost::Mirror,
             far_normal,
             wall_unit_normal,
             wall_extrapolation,
@@ -341,7 +354,14 @@ impl Discretisation {
         for i in 0..ni {
             let interior = ws.prim[ni + i];
             ws.prim[i] = match inner_boundary {
-                InnerBoundary::SlipWall => slip_wall_ghost(&interior, self.wall_unit_normal[i]),
+                InnerBoundary::SlipWall => match self.wall_ghost {
+                    WallGhost::Mirror => slip_wall_ghost(&interior, self.wall_unit_normal[i]),
+                    WallGhost::Extrapolated => extrapolated_wall_ghost(
+                        &interior,
+                        &ws.prim[2 * ni + i],
+                        self.wall_unit_normal[i],
+                    ),
+                },
                 InnerBoundary::FarField => {
                     let n = self.wall_unit_normal[i];
                     let exterior = self.exterior_state(

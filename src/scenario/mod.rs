@@ -39,7 +39,7 @@ pub use schema::{
     CaseConfig, FarFieldLift, FlowConfig, Flux, FrequencyResponseConfig, GeometryConfig,
     GridConfig, HarmonicMotion, HistoryMotion, MotionConfig, NacaSection, OGridSettings,
     OutputConfig, Preconditioner, RampMotion, Reconstruction, SensitivityConfig, SolverConfig,
-    SquareGridSettings, TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady,
+    SquareGridSettings, TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady, WallGhost,
 };
 
 /// The default scenario (`scenarios/paper_k0814_coarse.toml`): the reference forced pitching

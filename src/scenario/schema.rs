@@ -324,6 +324,8 @@ pub struct SolverConfig {
     pub limiter_threshold: f64,
     /// Far-field point-vortex correction of the far-field state; default `true`.
     pub vortex_correction: bool,
+    /// The ghost cell behind the wall for the reconstruction; default [`WallGhost::Mirror`].
+    pub wall_ghost: WallGhost,
     /// CFL number of the first iteration; default 10, `> 0`.
     pub cfl: f64,
     /// Largest CFL number the ramp reaches; default 5000, `>= cfl`.
@@ -366,6 +368,7 @@ impl Default for SolverConfig {
             reconstruction: Reconstruction::Muscl,
             limiter_threshold: crate::flow::reconstruction::DEFAULT_LIMITER_THRESHOLD,
             vortex_correction: true,
+            wall_ghost: WallGhost::Mirror,
             cfl: steady.cfl,
             cfl_max: steady.cfl_max,
             cfl_growth: steady.cfl_growth,
@@ -397,6 +400,17 @@ pub enum Preconditioner {
     BlockGaussSeidel,
     /// LU-SGS (scalar diagonal, no stored Jacobian).
     LuSgs,
+}
+
+/// The ghost cell behind the wall (`solver.wall_ghost`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallGhost {
+    /// The mirror image of the first cell (the paper's and the default).
+    Mirror,
+    /// Density, pressure and tangential velocity extrapolated linearly from the first two
+    /// cells, the normal velocity mirrored: the limiter then sees no extremum at the wall.
+    Extrapolated,
 }
 
 /// Numerical flux at a cell face.
