@@ -25,6 +25,8 @@
 //! - [`kinematics`]: the motion of the body frame at one instant;
 //! - [`maneuver`]: prescribed motions (pitch, plunge, ramps, CSV histories) -> `Kinematics`;
 //! - [`loads`]: the result types: force and moment coefficients, surface pressure points;
+//! - [`grid_convergence`]: observed order, Richardson extrapolate and grid-convergence index
+//!   of a quantity over a grid family;
 //! - [`sensitivity`]: tangents of the flow to the motion parameters, stability derivatives;
 //! - [`aero_model`]: the `AeroModel` interface drivers fly with (CFD or reduced-order model);
 //! - [`cfd_model`]: the CFD (BDF2 dual time stepping) behind that interface;
@@ -32,7 +34,8 @@
 //! - [`scenario`]: the user's input file, validated;
 //! - [`driver`]: runs a scenario and writes its results: [`driver::setup`] (grid,
 //!   discretisation, steady start, maneuver, model files: what every run, `check`, `fmu` and
-//!   the FMU build from), then the steady, unsteady (forced) and free-response drivers;
+//!   the FMU build from), then the steady, unsteady (forced) and free-response drivers, and
+//!   the grid-convergence study;
 //! - [`database`]: envelope databases (Mach x alpha x k sweeps) on the local cores or as a
 //!   Slurm job array, collected into a CSV table and plots;
 //! - [`checkpoint`]: restart files of unsteady runs;

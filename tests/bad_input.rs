@@ -54,6 +54,16 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     path
 }
 
+/// `aerosens database SWEEP --out OUT --executor slurm` with only `path` on the PATH (where
+/// the tests put a stand-in `sbatch`, or none).
+fn slurm_database(path: &Path, sweep: &Path, out: &Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_aerosens"))
+        .env("PATH", path)
+        .args(["database", s(sweep), "--out", s(out), "--executor", "slurm"])
+        .output()
+        .unwrap()
+}
+
 fn s(path: &Path) -> &str {
     path.to_str().unwrap()
 }
@@ -386,18 +396,7 @@ fn bad_sweeps_and_database_folders_are_bad_input() {
         &base,
         "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
     );
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_aerosens"))
-        .env("PATH", dir.path())
-        .args([
-            "database",
-            s(&sweep),
-            "--out",
-            s(&out),
-            "--executor",
-            "slurm",
-        ])
-        .output()
-        .unwrap();
+    let output = slurm_database(dir.path(), &sweep, &out);
     assert_bad_input(&output, &["--executor slurm", "sbatch"]);
 
     // A folder that is not a database.
@@ -715,18 +714,7 @@ fn a_database_folder_path_with_a_newline_is_refused_for_slurm() {
     // Found on the PATH, never run: the folder is refused first.
     write(dir.path(), "sbatch", "");
     let out = dir.path().join("db\ntouch injected");
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_aerosens"))
-        .env("PATH", dir.path())
-        .args([
-            "database",
-            s(&sweep),
-            "--out",
-            s(&out),
-            "--executor",
-            "slurm",
-        ])
-        .output()
-        .unwrap();
+    let output = slurm_database(dir.path(), &sweep, &out);
     assert_bad_input(&output, &["--out", "db\\ntouch injected", "newline"]);
     assert!(!out.exists(), "nothing is written");
 }

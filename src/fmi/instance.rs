@@ -271,8 +271,17 @@ impl Instance {
         let started = pool.install(|| {
             let grid = setup::build_grid(scenario).map_err(|e| FmuError(e.to_string()))?;
             let disc = setup::build_discretisation(scenario, &grid);
-            setup::start_cfd(scenario, disc, start, dual_time, Some(tangents), |_| {})
-                .map_err(|e| FmuError(format!("the steady start failed: {e}")))
+            let started =
+                setup::start_cfd(scenario, disc, start, dual_time, Some(tangents), |_| {})
+                    .map_err(|e| FmuError(format!("the steady start failed: {e}")))?;
+            setup::require_converged_start(
+                scenario,
+                started.steady.steady_start_converged,
+                started.steady.steady_start_drop_orders,
+                "FMU's CFD",
+            )
+            .map_err(|e| FmuError(e.to_string()))?;
+            Ok::<_, FmuError>(started)
         })?;
         let loads = AeroLoads {
             coefficients: started.coefficients,
