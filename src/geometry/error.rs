@@ -39,6 +39,16 @@ pub enum GridError {
         /// What is wrong, with the line or the index where it shows.
         message: String,
     },
+    /// An airfoil coordinate file (Selig or Lednicer format) that cannot be read as a section.
+    #[error("{path}, line {line}: {message}")]
+    SectionFile {
+        /// The file.
+        path: PathBuf,
+        /// The 1-based line where the problem shows.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
     /// A cell has zero or negative area.
     #[error("cell ({i}, {j}) has non-positive area {area:e}")]
     InvertedCell {

@@ -1,5 +1,6 @@
-//! NACA four-digit symmetric sections (`00tt`), unit chord, leading edge at `(0, 0)`, trailing
-//! edge at `(1, 0)`.
+//! NACA four-digit sections, unit chord, leading edge at `(0, 0)`, trailing edge at `(1, 0)`:
+//! the symmetric `00tt` ([`NacaSection`]) as a parametrised surface, the cambered `mptt`
+//! ([`NacaFourDigit`]) as points.
 //!
 //! The half-thickness of the original NACA four-digit equation (Abbott and von Doenhoff,
 //! *Theory of Wing Sections*, 1959, eq. 6.2; Jacobs, Ward and Pinkerton, NACA Report 460, 1933) is
@@ -182,11 +183,116 @@ impl NacaSection {
         [2.0 * u, 5.0 * self.thickness / self.closure * s * dp]
     }
 
+    /// `2 intervals + 1` surface points in Selig order (trailing edge, upper surface, leading
+    /// edge, lower surface, trailing edge), `intervals + 1` per surface at cosine spacing in x,
+    /// `x_k = (1 - cos(pi k / intervals)) / 2`: at `u = sin(pi k / (2 intervals))`, since
+    /// `x = u^2`. The two surfaces are mirror images to the bit.
+    pub fn cosine_spaced_points(&self, intervals: usize) -> Vec<[f64; 2]> {
+        let u = |k: usize| (std::f64::consts::FRAC_PI_2 * k as f64 / intervals as f64).sin();
+        let upper = (0..=intervals).rev().map(|k| self.surface_point(u(k)));
+        let lower = (1..=intervals).map(|k| self.surface_point(-u(k)));
+        upper.chain(lower).collect()
+    }
+
     /// `y(w^2)` for `w` in `[0, 1)`, from the bracket in `v = sqrt(x_c) w`.
     fn scaled_bracket(&self, w: f64) -> f64 {
         let v = self.closure.sqrt() * w;
         let p = bracket(v, self.trailing_edge.x4_coefficient());
         (5.0 * self.thickness / self.closure * p).max(0.0)
+    }
+}
+
+/// A cambered NACA four-digit section `mptt` of unit chord, as points (Abbott and von Doenhoff
+/// 1959, section 6.4): the mean line
+///
+/// ```text
+/// y_c = m / p^2 (2 p x - x^2)                       for x < p,
+/// y_c = m / (1 - p)^2 (1 - 2 p + 2 p x - x^2)       for x >= p,
+/// ```
+///
+/// with `m` the first digit / 100 and `p` the second / 10, and the thickness `y` of the
+/// [`NacaSection`] of the last two digits laid off normal to it: `(x -+ y sin theta, y_c +- y
+/// cos theta)`, `theta = atan(dy_c / dx)`, upper and lower. The leading and trailing edges of the
+/// mean line are `(0, 0)` and `(1, 0)`; the point of the surface farthest from the trailing edge
+/// (the leading edge of [`super::CoordinateSection`]) lies slightly off it for `m > 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NacaFourDigit {
+    camber: f64,
+    position: f64,
+    thickness: NacaSection,
+}
+
+impl NacaFourDigit {
+    /// Parses a designation such as `"2412"` (optionally prefixed `"NACA"`). The camber digit may
+    /// be 0 only with the position digit 0 (a symmetric section), else both are 1 to 9.
+    pub fn from_designation(
+        designation: &str,
+        trailing_edge: TrailingEdge,
+    ) -> Result<Self, GridError> {
+        let trimmed = designation.trim();
+        let digits = trimmed
+            .strip_prefix("NACA")
+            .or_else(|| trimmed.strip_prefix("naca"))
+            .unwrap_or(trimmed)
+            .trim_start();
+        let invalid = |message: &str| GridError::InvalidDesignation {
+            designation: designation.to_string(),
+            message: message.to_string(),
+        };
+        if digits.len() != 4 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(invalid(
+                "expected a NACA four-digit designation of four decimal digits, e.g. \"2412\"",
+            ));
+        }
+        let digit = |k: usize| f64::from(digits.as_bytes()[k] - b'0');
+        let (camber, position) = (digit(0) / 100.0, digit(1) / 10.0);
+        if (camber == 0.0) != (position == 0.0) {
+            return Err(invalid(
+                "the camber digit (first) and its position (second) must be both zero or both \
+                 non-zero",
+            ));
+        }
+        let thickness =
+            NacaSection::from_designation(&format!("00{}", &digits[2..]), trailing_edge)
+                .map_err(|_| invalid("the thickness digits must be at least 01"))?;
+        Ok(Self {
+            camber,
+            position,
+            thickness,
+        })
+    }
+
+    /// The mean line `y_c(x)` and its slope.
+    pub fn mean_line(&self, x: f64) -> (f64, f64) {
+        let (m, p) = (self.camber, self.position);
+        if m == 0.0 {
+            (0.0, 0.0)
+        } else if x < p {
+            (
+                m / (p * p) * (2.0 * p * x - x * x),
+                2.0 * m / (p * p) * (p - x),
+            )
+        } else {
+            let q = (1.0 - p) * (1.0 - p);
+            (
+                m / q * (1.0 - 2.0 * p + 2.0 * p * x - x * x),
+                2.0 * m / q * (p - x),
+            )
+        }
+    }
+
+    /// The points of [`NacaSection::cosine_spaced_points`] with the thickness laid off normal to
+    /// the mean line, in Selig order.
+    pub fn cosine_spaced_points(&self, intervals: usize) -> Vec<[f64; 2]> {
+        self.thickness
+            .cosine_spaced_points(intervals)
+            .into_iter()
+            .map(|[x, y]| {
+                let (yc, slope) = self.mean_line(x);
+                let (sin, cos) = slope.atan().sin_cos();
+                [x - y * sin, yc + y * cos]
+            })
+            .collect()
     }
 }
 
@@ -217,6 +323,30 @@ fn sharp_closure() -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn zero_camber_four_digit_section_is_the_symmetric_one() {
+        let naca = NacaSection::new(0.12, TrailingEdge::Sharp).unwrap();
+        let four = NacaFourDigit::from_designation("NACA 0012", TrailingEdge::Sharp).unwrap();
+        assert_eq!(four.cosine_spaced_points(16), naca.cosine_spaced_points(16));
+    }
+
+    /// The 2412 mean line peaks at 2 % chord at 40 % chord, continuous in value and slope there.
+    #[test]
+    fn naca2412_mean_line_has_its_maximum_camber_at_forty_percent() {
+        let s = NacaFourDigit::from_designation("2412", TrailingEdge::Sharp).unwrap();
+        let (below, above) = (s.mean_line(0.4 - 1e-12), s.mean_line(0.4));
+        assert!((above.0 - 0.02).abs() < 1e-15 && above.1 == 0.0);
+        assert!((below.0 - above.0).abs() < 1e-13 && below.1.abs() < 1e-12);
+        assert_eq!(s.mean_line(0.0).0, 0.0);
+        assert!(s.mean_line(1.0).0.abs() < 1e-17);
+        for bad in ["2012", "0412", "24123", "24x2", "2400"] {
+            assert!(
+                NacaFourDigit::from_designation(bad, TrailingEdge::Sharp).is_err(),
+                "{bad}"
+            );
+        }
+    }
 
     #[test]
     fn sharp_closure_is_the_published_value() {
