@@ -102,12 +102,7 @@ impl NacaSection {
             designation: designation.to_string(),
             message: message.to_string(),
         };
-        let trimmed = designation.trim();
-        let digits = trimmed
-            .strip_prefix("NACA")
-            .or_else(|| trimmed.strip_prefix("naca"))
-            .unwrap_or(trimmed)
-            .trim_start();
+        let digits = designation_digits(designation);
         if digits.len() != 4 || !digits.bytes().all(|b| b.is_ascii_digit()) {
             return Err(invalid(
                 "expected a NACA four-digit designation of four decimal digits, e.g. \"0012\"",
@@ -222,6 +217,16 @@ pub struct NacaFourDigit {
     thickness: NacaSection,
 }
 
+/// The digits of a designation: `"NACA 2412"`, `"naca2412"` and `"2412"` give `"2412"`.
+fn designation_digits(designation: &str) -> &str {
+    let trimmed = designation.trim();
+    trimmed
+        .strip_prefix("NACA")
+        .or_else(|| trimmed.strip_prefix("naca"))
+        .unwrap_or(trimmed)
+        .trim_start()
+}
+
 impl NacaFourDigit {
     /// Parses a designation such as `"2412"` (optionally prefixed `"NACA"`). The camber digit may
     /// be 0 only with the position digit 0 (a symmetric section), else both are 1 to 9.
@@ -229,12 +234,7 @@ impl NacaFourDigit {
         designation: &str,
         trailing_edge: TrailingEdge,
     ) -> Result<Self, GridError> {
-        let trimmed = designation.trim();
-        let digits = trimmed
-            .strip_prefix("NACA")
-            .or_else(|| trimmed.strip_prefix("naca"))
-            .unwrap_or(trimmed)
-            .trim_start();
+        let digits = designation_digits(designation);
         let invalid = |message: &str| GridError::InvalidDesignation {
             designation: designation.to_string(),
             message: message.to_string(),

@@ -161,6 +161,18 @@ struct Spline {
     second: Vec<[f64; 2]>,
 }
 
+/// One interval of the spline, as [`Spline::segment`] returns it.
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    h: f64,
+    a: f64,
+    b: f64,
+    p: [f64; 2],
+    q: [f64; 2],
+    mp: [f64; 2],
+    mq: [f64; 2],
+}
+
 impl Spline {
     fn new(knots: Vec<f64>, points: Vec<[f64; 2]>) -> Self {
         let n = knots.len();
@@ -213,36 +225,49 @@ impl Spline {
         self.knots[self.knots.len() - 1]
     }
 
-    /// The interval `i` holding `t` and the weights `A = (t[i+1] - t) / h`, `B = 1 - A`.
-    fn locate(&self, t: f64) -> (usize, f64, f64, f64) {
+    /// The interval holding `t`: its length `h`, the weights `A = (t[i+1] - t) / h` and
+    /// `B = 1 - A`, its end points and their second derivatives.
+    fn segment(&self, t: f64) -> Segment {
         let n = self.knots.len();
         let i = self.knots.partition_point(|&k| k <= t).clamp(1, n - 1) - 1;
         let h = self.knots[i + 1] - self.knots[i];
         let b = (t - self.knots[i]) / h;
-        (i, h, 1.0 - b, b)
+        Segment {
+            h,
+            a: 1.0 - b,
+            b,
+            p: self.points[i],
+            q: self.points[i + 1],
+            mp: self.second[i],
+            mq: self.second[i + 1],
+        }
     }
 
     fn point(&self, t: f64) -> [f64; 2] {
-        let (i, h, a, b) = self.locate(t);
-        let (p, q, mp, mq) = (
-            self.points[i],
-            self.points[i + 1],
-            self.second[i],
-            self.second[i + 1],
-        );
+        let Segment {
+            h,
+            a,
+            b,
+            p,
+            q,
+            mp,
+            mq,
+        } = self.segment(t);
         [0, 1].map(|k| {
             a * p[k] + b * q[k] + ((a * a * a - a) * mp[k] + (b * b * b - b) * mq[k]) * h * h / 6.0
         })
     }
 
     fn derivative(&self, t: f64) -> [f64; 2] {
-        let (i, h, a, b) = self.locate(t);
-        let (p, q, mp, mq) = (
-            self.points[i],
-            self.points[i + 1],
-            self.second[i],
-            self.second[i + 1],
-        );
+        let Segment {
+            h,
+            a,
+            b,
+            p,
+            q,
+            mp,
+            mq,
+        } = self.segment(t);
         [0, 1].map(|k| {
             (q[k] - p[k]) / h
                 + ((1.0 - 3.0 * a * a) * mp[k] + (3.0 * b * b - 1.0) * mq[k]) * h / 6.0
