@@ -71,6 +71,31 @@ pub trait ClosedSurface {
     fn surface_derivative(&self, u: f64) -> [f64; 2];
 }
 
+/// Asserts that `surface`'s derivative is its central difference (step 1e-6) to 1e-7 at each
+/// of `parameters`: the check every section's tests make.
+#[cfg(test)]
+pub(crate) fn assert_derivative_is_the_central_difference(
+    surface: &impl ClosedSurface,
+    parameters: &[f64],
+) {
+    let h = 1e-6;
+    for &u in parameters {
+        let (p, m, d) = (
+            surface.surface_point(u + h),
+            surface.surface_point(u - h),
+            surface.surface_derivative(u),
+        );
+        for k in 0..2 {
+            let fd = (p[k] - m[k]) / (2.0 * h);
+            assert!(
+                (fd - d[k]).abs() < 1e-7,
+                "u = {u}, k = {k}: {fd} vs {}",
+                d[k]
+            );
+        }
+    }
+}
+
 impl ClosedSurface for NacaSection {
     fn surface_point(&self, u: f64) -> [f64; 2] {
         NacaSection::surface_point(self, u)

@@ -323,6 +323,7 @@ fn sharp_closure() -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::conformal::assert_derivative_is_the_central_difference;
 
     #[test]
     fn zero_camber_four_digit_section_is_the_symmetric_one() {
@@ -356,21 +357,10 @@ mod tests {
     #[test]
     fn surface_derivative_matches_central_difference() {
         for te in [TrailingEdge::Sharp, TrailingEdge::Closed] {
-            let s = NacaSection::new(0.12, te).unwrap();
-            for &u in &[-0.9, -0.5, -0.1, 0.05, 0.3, 0.7, 0.95] {
-                let h = 1e-6;
-                let p = s.surface_point(u + h);
-                let m = s.surface_point(u - h);
-                let d = s.surface_derivative(u);
-                for k in 0..2 {
-                    let fd = (p[k] - m[k]) / (2.0 * h);
-                    assert!(
-                        (fd - d[k]).abs() < 1e-7,
-                        "u = {u}, k = {k}: {fd} vs {}",
-                        d[k]
-                    );
-                }
-            }
+            assert_derivative_is_the_central_difference(
+                &NacaSection::new(0.12, te).unwrap(),
+                &[-0.9, -0.5, -0.1, 0.05, 0.3, 0.7, 0.95],
+            );
         }
     }
 }

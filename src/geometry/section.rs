@@ -311,7 +311,9 @@ impl Spline {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::conformal::{SquareGridParams, generate};
+    use crate::geometry::conformal::{
+        SquareGridParams, assert_derivative_is_the_central_difference, generate,
+    };
     use crate::geometry::coordinates::format_selig;
     use crate::geometry::{NacaFourDigit, NacaSection, TrailingEdge};
 
@@ -412,23 +414,10 @@ mod tests {
 
     #[test]
     fn surface_derivative_matches_central_difference() {
-        let section = selig_section();
-        let h = 1e-6;
-        for u in [-0.9, -0.4, -0.01, 0.0, 0.02, 0.5, 0.97] {
-            let (p, m, d) = (
-                section.surface_point(u + h),
-                section.surface_point(u - h),
-                section.surface_derivative(u),
-            );
-            for k in 0..2 {
-                let fd = (p[k] - m[k]) / (2.0 * h);
-                assert!(
-                    (fd - d[k]).abs() < 1e-7,
-                    "u = {u}, k = {k}: {fd} vs {}",
-                    d[k]
-                );
-            }
-        }
+        assert_derivative_is_the_central_difference(
+            &selig_section(),
+            &[-0.9, -0.4, -0.01, 0.0, 0.02, 0.5, 0.97],
+        );
     }
 
     /// A blunt trailing edge (the NACA 0012 opened by 0.2 % chord, linearly in x) is closed at
