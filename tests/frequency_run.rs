@@ -34,6 +34,7 @@ fn frequency_response_run_writes_its_tables() {
     for file in [
         "frequency_response.csv",
         "frequency_response.png",
+        "surface_response.csv",
         "summary.json",
         "history.csv",
     ] {
@@ -56,18 +57,54 @@ fn frequency_response_run_writes_its_tables() {
             );
         }
     }
-    let mut reader = csv::Reader::from_path(dir.path().join("frequency_response.csv")).unwrap();
-    let header = reader.headers().unwrap().clone();
-    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
-    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    let rows = read_rows(&dir.path().join("frequency_response.csv"));
     assert_eq!(rows.len(), 2);
-    let value = |row: &csv::StringRecord, name: &str| row[column(name)].parse::<f64>().unwrap();
     for (row, p) in rows.iter().zip(points) {
-        let h_pitch_im = value(row, "h_pitch_cl_im");
-        let k = value(row, "k");
         let damping = p["pitch"]["cl_damping"].as_f64().unwrap();
-        assert!((h_pitch_im / k - damping).abs() < 1e-12 * damping.abs());
+        assert!((row["h_pitch_cl_im"] / row["k"] - damping).abs() < 1e-12 * damping.abs());
     }
+
+    // The harmonic surface pressures integrate to the moment's transfer functions: Cm is the
+    // pressure integral alone (Cl also turns with alpha), so the two agree to round-off.
+    let faces = read_rows(&dir.path().join("surface_response.csv"));
+    let cells_around = faces.len() / rows.len();
+    assert_eq!(faces.len(), rows.len() * cells_around);
+    for (row, chunk) in rows.iter().zip(faces.chunks(cells_around)) {
+        for (motion, h) in [("plunge", "h_alpha"), ("pitch", "h_pitch")] {
+            for part in ["re", "im"] {
+                let integral: f64 = chunk
+                    .iter()
+                    .map(|f| {
+                        assert_eq!(f["k"], row["k"]);
+                        let arm = (f["x"] - 0.25) * f["ny"] - f["y"] * f["nx"];
+                        f[format!("{motion}_cp_{part}").as_str()] * arm * f["ds"]
+                    })
+                    .sum();
+                let expected = row[format!("{h}_cm_{part}").as_str()];
+                assert!(
+                    (integral - expected).abs() < 1e-9 * expected.abs(),
+                    "{motion} {part}: {integral} against {expected}"
+                );
+            }
+        }
+    }
+}
+
+/// The rows of a CSV file of numbers, by column name.
+fn read_rows(path: &Path) -> Vec<std::collections::HashMap<String, f64>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            header
+                .iter()
+                .zip(r.iter())
+                .map(|(h, v)| (h.to_owned(), v.parse().unwrap()))
+                .collect()
+        })
+        .collect()
 }
 
 /// The far-field vortex held at the steady lift (`far_field_lift = "steady"`, docs/design.md)

@@ -14,9 +14,10 @@ use super::setup;
 use super::verification::HarmonicHistory;
 use super::{
     DriverError, RunOptions, build_discretisation, converge_steady, csv_error, io_error,
-    progress_bar, steady_settings, write_json,
+    progress_bar, steady_settings, write_json, write_rows,
 };
 use crate::flow::Discretisation;
+use crate::flow::forces::surface_pressure;
 use crate::geometry::Grid;
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
@@ -29,11 +30,40 @@ use crate::scenario::{FarFieldLift, FrequencyResponseConfig, Scenario};
 use crate::sensitivity::frequency::C64;
 use crate::sensitivity::tangent::zero_tangents;
 use crate::sensitivity::{
-    Coefficient, FrequencySettings, FrequencySolver, HarmonicKind, MotionDerivatives, Parameter,
-    SeparatedDerivatives, StabilityDerivatives, TangentSolver, TimeDomainPoint, TimeSymbol,
-    TransferFunctions,
+    Coefficient, FrequencySettings, FrequencySolver, HarmonicKind, MotionDerivatives, Motions,
+    Parameter, SeparatedDerivatives, StabilityDerivatives, TangentSolver, TimeDomainPoint,
+    TimeSymbol, TransferFunctions,
 };
 use crate::time::SteadySolver;
+
+/// One wall face of `surface_response.csv`: the steady pressure coefficient and the first
+/// harmonic `Re + i Im` of the pressure coefficient per radian of plunge and of pitch (the
+/// surface distributions of the transfer functions `h_alpha` and `h_pitch`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SurfaceResponsePoint {
+    /// Reduced frequency.
+    pub k: f64,
+    /// Face centre x, chords.
+    pub x: f64,
+    /// Face centre y, chords.
+    pub y: f64,
+    /// Outward unit normal of the face (out of the body), x.
+    pub nx: f64,
+    /// The same, y.
+    pub ny: f64,
+    /// Face length, chords: the loads are `sum cp n ds` over the faces.
+    pub ds: f64,
+    /// Steady pressure coefficient.
+    pub cp: f64,
+    /// `Re` of the pressure coefficient per radian of plunge.
+    pub plunge_cp_re: f64,
+    /// `Im` of the same.
+    pub plunge_cp_im: f64,
+    /// `Re` of the pressure coefficient per radian of pitch.
+    pub pitch_cp_re: f64,
+    /// `Im` of the same.
+    pub pitch_cp_im: f64,
+}
 
 /// The results at one reduced frequency (an entry of `summary.json`'s `frequency_response`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -224,6 +254,43 @@ impl FrequencyAnalysis {
         )
     }
 
+    /// The harmonic wall pressure coefficients of plunge and pitch per radian at the `k` of
+    /// the last [`Self::at`], with the steady ones, at each wall face.
+    pub fn surface_response(&self, base: &SteadyBase, k: f64) -> Vec<SurfaceResponsePoint> {
+        let flow = &base.solver;
+        let disc = flow.discretisation();
+        let p_hat = self.solver.wall_pressure_tangents(disc, flow.state());
+        let q_inf = 0.5 * self.mach * self.mach;
+        let omega = 2.0 * self.mach * k;
+        surface_pressure(
+            &disc.metrics,
+            disc.gas.p_inf(),
+            flow.wall_pressure(),
+            self.mach,
+        )
+        .into_iter()
+        .enumerate()
+        .map(|(i, steady)| {
+            let m = Motions::of(p_hat.each_ref().map(|p| p[i] / q_inf), omega, self.mach);
+            let [nx, ny] = disc.metrics.j_normal[i];
+            let ds = nx.hypot(ny);
+            SurfaceResponsePoint {
+                k,
+                x: steady.x,
+                y: steady.y,
+                nx: nx / ds,
+                ny: ny / ds,
+                ds,
+                cp: steady.cp,
+                plunge_cp_re: m.plunge.re,
+                plunge_cp_im: m.plunge.im,
+                pitch_cp_re: m.pitch.re,
+                pitch_cp_im: m.pitch.im,
+            }
+        })
+        .collect()
+    }
+
     /// The point of a frequency response at `k` (timed), and its transfer functions.
     pub fn point(
         &mut self,
@@ -301,11 +368,13 @@ pub(super) fn run_frequency(
     let bar = progress_bar(options, ks.len(), "frequencies");
     let mut points = Vec::with_capacity(ks.len());
     let mut transfer = Vec::with_capacity(ks.len());
+    let mut surface = Vec::new();
     for &k in &ks {
         bar.set_message(format!("k = {k}"));
         let (point, h) = analysis.point(&base, k, symbol);
         points.push(point);
         transfer.push(h);
+        surface.extend(analysis.surface_response(&base, k));
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -330,6 +399,7 @@ pub(super) fn run_frequency(
     let static_curve = static_curve(scenario, &disc, &config.static_alpha_deg, options)?;
 
     write_csv(&out_dir.join("frequency_response.csv"), &transfer, &points)?;
+    write_rows(&out_dir.join("surface_response.csv"), &surface)?;
     if scenario.output.plots {
         plot(
             &out_dir.join("frequency_response.png"),

@@ -654,6 +654,15 @@ fn run_steady(
     Ok(summary)
 }
 
+/// One CSV row per element of `rows`, the header from their field names.
+pub(crate) fn write_rows<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), OutputError> {
+    let mut writer = csv::Writer::from_path(path).map_err(|e| csv_error(path, e))?;
+    for row in rows {
+        writer.serialize(row).map_err(|e| csv_error(path, e))?;
+    }
+    writer.flush().map_err(|e| io_error(path, e))
+}
+
 fn write_results(
     scenario: &Scenario,
     grid: &Grid,
@@ -670,15 +679,7 @@ fn write_results(
         solver.wall_pressure(),
         mach,
     );
-    let surface_path = out_dir.join("surface.csv");
-    let mut writer =
-        csv::Writer::from_path(&surface_path).map_err(|e| csv_error(&surface_path, e))?;
-    for point in &surface {
-        writer
-            .serialize(point)
-            .map_err(|e| csv_error(&surface_path, e))?;
-    }
-    writer.flush().map_err(|e| io_error(&surface_path, e))?;
+    write_rows(&out_dir.join("surface.csv"), &surface)?;
 
     if scenario.output.vtk {
         write_field(&out_dir.join("field.vts"), grid, disc, solver.state(), mach)?;

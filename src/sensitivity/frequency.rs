@@ -406,6 +406,33 @@ impl FrequencySolver {
         response
     }
 
+    /// `p_hat_g` at each wall face (grid order) of each forced parameter: the wall pressure
+    /// of `U0 + eps_0 Re(U_hat_g) + eps_1 Im(U_hat_g)`, from the last [`Self::solve`].
+    pub fn wall_pressure_tangents(
+        &self,
+        disc: &Discretisation,
+        state: &[[f64; 4]],
+    ) -> [Vec<C64>; 4] {
+        let ni = disc.ni();
+        let mut dual = vec![[Dual2::from(0.0); 4]; 2 * ni];
+        let mut p = vec![Dual2::from(0.0); ni];
+        std::array::from_fn(|index| {
+            seed_complex(
+                &state[..2 * ni],
+                &self.solutions[index][..2 * ni],
+                &mut dual,
+            );
+            let rows: Vec<[Dual2; 4]> = dual.iter().map(|u| disc.gas.primitive(u)).collect();
+            disc.wall_pressures(&rows, &mut p);
+            p.iter()
+                .map(|x| {
+                    let [re, im] = parts(x);
+                    C64::new(re, im)
+                })
+                .collect()
+        })
+    }
+
     /// `C_hat_g = dC/dU U_hat_g + dC/dp_g` of each forced parameter: the force integral of
     /// `U0 + eps_0 Re(U_hat_g) + eps_1 Im(U_hat_g)` with `p_g + eps_0`.
     fn load_tangents(

@@ -14,5 +14,6 @@ pub use derivatives::{
 pub use frequency::{FrequencySettings, FrequencySolver, HarmonicResponse, TimeSymbol};
 pub use tangent::{TangentReport, TangentSeconds, TangentSettings, TangentSolver, TangentTime};
 pub use transfer::{
-    HarmonicKind, MotionDerivatives, SeparatedDerivatives, TimeDomainPoint, TransferFunctions,
+    HarmonicKind, MotionDerivatives, Motions, SeparatedDerivatives, TimeDomainPoint,
+    TransferFunctions,
 };

@@ -151,6 +151,32 @@ pub struct SeparatedDerivatives {
     pub cm_alphaddot: f64,
 }
 
+/// One quantity's response to the motions, from its tangents `c` of the parameters of
+/// [`crate::sensitivity::frequency::FORCED`] at angular frequency `omega` and speed `v`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motions {
+    /// Per radian of alpha with q held: `c_alpha + i w c_alphadot`.
+    pub plunge: C64,
+    /// Per unit `q^` with alpha held: `2V (c_q + i w c_qdot)`.
+    pub q: C64,
+    /// Per radian of pitch (`q = alpha_dot`): `H_alpha + i k H_q`.
+    pub pitch: C64,
+}
+
+impl Motions {
+    /// The three motions of one quantity.
+    pub fn of(c: [C64; 4], omega: f64, v: f64) -> Self {
+        let iw = C64::new(0.0, omega);
+        let plunge = c[0] + iw * c[1];
+        let q = (c[2] + iw * c[3]) * (2.0 * v);
+        Self {
+            plunge,
+            q,
+            pitch: plunge + C64::new(0.0, omega / (2.0 * v)) * q,
+        }
+    }
+}
+
 fn select(c: &ForceCoefficients<C64>, coefficient: Coefficient) -> C64 {
     match coefficient {
         Coefficient::Cl => c.cl,
@@ -170,21 +196,13 @@ fn map(c: &ForceCoefficients<[C64; 4]>, f: impl Fn([C64; 4]) -> C64) -> ForceCoe
 impl TransferFunctions {
     /// From a harmonic response at flight speed `v` (the Mach number; chord 1).
     pub fn new(response: &HarmonicResponse, v: f64) -> Self {
-        let iw = C64::new(0.0, response.omega);
-        let k = response.omega / (2.0 * v);
-        let h_alpha = map(&response.coefficients, |c| c[0] + iw * c[1]);
-        let h_q = map(&response.coefficients, |c| (c[2] + iw * c[3]) * (2.0 * v));
-        let ik = C64::new(0.0, k);
-        let h_pitch = ForceCoefficients {
-            cl: h_alpha.cl + ik * h_q.cl,
-            cd: h_alpha.cd + ik * h_q.cd,
-            cm: h_alpha.cm + ik * h_q.cm,
-        };
+        let motions = |c: [C64; 4]| Motions::of(c, response.omega, v);
+        let c = &response.coefficients;
         Self {
-            k,
-            h_alpha,
-            h_q,
-            h_pitch,
+            k: response.omega / (2.0 * v),
+            h_alpha: map(c, |c| motions(c).plunge),
+            h_q: map(c, |c| motions(c).q),
+            h_pitch: map(c, |c| motions(c).pitch),
         }
     }
 
