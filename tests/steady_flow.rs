@@ -202,7 +202,8 @@ fn published_lift_is_approached_on_fine_grids() {
 }
 
 /// A Newton step with one Krylov vector, preconditioned by the sweep alone, cannot converge
-/// the coarse case: the iteration stops as stalled 50 iterations after its last gain of 0.1
+/// the coarse case: two stalls lower the largest CFL number from 5000 to 50 (5.4 orders then,
+/// measured), and the third stops the iteration 50 iterations after its last gain of 0.1
 /// orders, naming the linear solve, instead of running to the iteration limit. With two
 /// vectors the same case converges, so the rule does not stop slow progress. (With the
 /// default V-cycle one vector converges it.)
@@ -233,10 +234,32 @@ fn a_stalled_steady_iteration_stops_and_says_why() {
         panic!("expected a stall, got {:?}", stalled.stop);
     };
     assert_eq!(stalled.last.iteration, since + 50);
-    assert!(best_drop_orders < 5.0, "{best_drop_orders}");
+    assert_eq!(stalled.last.cfl, 50.0);
+    assert!(best_drop_orders < 6.0, "{best_drop_orders}");
     assert!(krylov_capped);
     assert!(stalled.shortfall().contains("solver.krylov_dimension"));
     assert!(solve(2).converged());
+}
+
+/// A Newton iteration that limit-cycles at the largest CFL number: M = 0.2, alpha = 0 on
+/// the reference grid (300 x 100), where the density residual bounced between 4.7 and 3.7
+/// orders at CFL 5000 until the stall rule stopped it at iteration 63, NOT converged; the
+/// same start converges at CFL 500 (docs/results.md 5.8). The stall now lowers the largest
+/// CFL number tenfold and the run converges, to the symmetric flow.
+#[test]
+fn a_limit_cycle_at_the_largest_cfl_number_is_damped_by_a_smaller_one() {
+    let s = scenario(&["flow.mach=0.2", "flow.alpha_deg=0.0"]);
+    let grid = build_grid(&s).expect("grid");
+    let fs = Kinematics::steady(s.flow.mach, 0.0);
+    let mut solver = SteadySolver::new(build_discretisation(&s, &grid), fs, steady_settings(&s));
+    let run = solver.converge(|_| {}).expect("no divergence");
+    assert!(run.converged(), "{:?}", run.stop);
+    assert_eq!(run.last.cfl, 500.0, "the first back-off's CFL number");
+    assert!(
+        run.last.coefficients.cl.abs() < 1e-6,
+        "{}",
+        run.last.coefficients.cl
+    );
 }
 
 /// The transonic AGARD case, M = 0.8 at 1.25 deg, on 128 x 40: a shock on each side. The

@@ -341,7 +341,8 @@ fn converge(
             })
             .map_err(csv_error)?;
         outcome.converged = outcome.drop_orders >= settings.residual_drop_orders;
-        let stalled = stall.observe(&report, outcome.drop_orders).is_some();
+        let stalled = stall.observe(&report, outcome.drop_orders).is_some()
+            && !solver.back_off_cfl(&mut stall);
         if outcome.converged || stalled || report.iteration >= settings.max_iterations {
             break;
         }

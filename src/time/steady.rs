@@ -76,8 +76,9 @@ pub struct SteadySettings {
     /// Orders of magnitude the density residual must drop; default 10.
     pub residual_drop_orders: f64,
     /// Iterations at the largest CFL number without a further drop of
-    /// [`STALL_PROGRESS_ORDERS`] after which the iteration counts as stalled and stops; 0
-    /// never stops for a stall. Default 50.
+    /// [`STALL_PROGRESS_ORDERS`] after which the iteration counts as stalled: the first
+    /// [`CFL_BACK_OFFS`] stalls lower the largest CFL number tenfold, the next stops; 0 never
+    /// stops for a stall. Default 50.
     pub stall_iterations: usize,
     /// Iterations with first-order reconstruction before switching to MUSCL; default 0.
     pub first_order_iterations: usize,
@@ -177,6 +178,12 @@ pub enum ConvergeError<E> {
 /// [`SteadySettings::stall_iterations`] iterations to count as progress.
 pub const STALL_PROGRESS_ORDERS: f64 = 0.1;
 
+/// Stalls that lower the largest CFL number tenfold before one stops a steady solve. A
+/// Newton iteration can limit-cycle at the largest CFL number: at M 0.2, alpha 0 on 300 x 100
+/// the density residual bounces at 4.7 orders at CFL 5000 and converges at 500 (docs/results.md
+/// 5.8); a smaller pseudo-time step damps the cycle.
+const CFL_BACK_OFFS: usize = 2;
+
 /// Why [`SteadySolver::try_converge`] stopped iterating.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Stop {
@@ -221,6 +228,13 @@ impl StallWatch {
             mark: (0, f64::NEG_INFINITY),
             krylov_capped: true,
         }
+    }
+
+    /// Watches on from `iteration` with the largest CFL number lowered to `cfl_max`.
+    pub fn restart(&mut self, cfl_max: f64, iteration: usize) {
+        self.cfl_max = cfl_max;
+        self.mark = (iteration, self.best);
+        self.krylov_capped = true;
     }
 
     /// Takes the iteration `report` with its residual drop `drop_orders` (measured against
@@ -341,6 +355,8 @@ pub struct SteadySolver {
     accepted: Option<Accepted>,
     /// Iterations taken back since the last step that was kept.
     rejections: usize,
+    /// How often a stall has lowered the largest CFL number ([`SteadySolver::back_off_cfl`]).
+    cfl_back_offs: usize,
     /// Whether the last update was kept: it becomes a kept step once its residual is finite.
     updated: bool,
 }
@@ -406,6 +422,7 @@ impl SteadySolver {
             cfl: settings.cfl,
             accepted: None,
             rejections: 0,
+            cfl_back_offs: 0,
             updated: false,
         }
     }
@@ -564,6 +581,9 @@ impl SteadySolver {
             let stop = if converged {
                 Stop::Converged
             } else if let Some(stall) = stalled {
+                if self.back_off_cfl(&mut watch) {
+                    continue;
+                }
                 stall
             } else if last.iteration >= self.settings.max_iterations {
                 Stop::IterationLimit
@@ -572,6 +592,21 @@ impl SteadySolver {
             };
             return Ok(Convergence { last, stop });
         }
+    }
+
+    /// After a stall at the largest CFL number, lowers it tenfold, at most [`CFL_BACK_OFFS`]
+    /// times in a solve, and restarts `watch` there; whether it did. Converging solves never
+    /// come here.
+    pub fn back_off_cfl(&mut self, watch: &mut StallWatch) -> bool {
+        let lowered = self.settings.cfl_max / 10.0;
+        if self.cfl_back_offs == CFL_BACK_OFFS || lowered < MIN_CFL {
+            return false;
+        }
+        self.cfl_back_offs += 1;
+        self.settings.cfl_max = lowered;
+        self.cfl = self.cfl.min(lowered);
+        watch.restart(lowered, self.iteration);
+        true
     }
 
     /// Runs one iteration (LU-SGS, or Newton-GMRES with Krylov vectors). An increment that
