@@ -24,9 +24,11 @@ use crate::flow::residual::{Discretisation, FrameTerms, InnerBoundary};
 use crate::kinematics::Kinematics;
 use crate::linalg::SystemScalar;
 
+mod direct;
 mod exact;
 mod multigrid;
 
+pub use direct::JacobianLu;
 pub use exact::ExactJacobian;
 use multigrid::CoarseLevel;
 
