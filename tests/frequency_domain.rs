@@ -256,3 +256,47 @@ fn bdf2_symbol_gives_the_periodic_state_of_the_time_domain_solver() {
         assert!((order - 2.0).abs() < 0.2, "{name}: order {order}");
     }
 }
+
+/// The preconditioner changes the path to the solution, not the solution: with the V-cycle
+/// and with the exact sparse LU of the first-order Jacobian the load response at the
+/// reference k agrees to the solvers' tolerance (1e-10 on the defect; 1e-6 asked of the
+/// loads), every coefficient and forced parameter.
+#[test]
+fn multigrid_and_direct_preconditioners_give_the_same_response() {
+    use aerosens::sensitivity::FrequencyPreconditioner;
+    let flow = steady();
+    let (disc, state, kin) = (flow.discretisation(), flow.state(), flow.kinematics());
+    let omega = 2.0 * MACH * 0.0814;
+    let response = |preconditioner| {
+        let settings = FrequencySettings {
+            tolerance: 1e-10,
+            preconditioner,
+            ..FrequencySettings::default()
+        };
+        let mut solver = FrequencySolver::new(disc, state, kin, flow.time_term(), settings);
+        let r = solver.solve(disc, state, kin, omega, TimeSymbol::Continuous);
+        assert!(r.relative_defect <= 1e-10, "{preconditioner:?}: {r:?}");
+        r
+    };
+    let multigrid = response(FrequencyPreconditioner::Multigrid);
+    let direct = response(FrequencyPreconditioner::Direct);
+    let pairs = [
+        ("Cl", multigrid.coefficients.cl, direct.coefficients.cl),
+        ("Cd", multigrid.coefficients.cd, direct.coefficients.cd),
+        ("Cm", multigrid.coefficients.cm, direct.coefficients.cm),
+    ];
+    for (name, a, b) in pairs {
+        let scale = a.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
+        for (p, (a, b)) in a.iter().zip(&b).enumerate() {
+            let difference = (a - b).norm() / scale;
+            assert!(
+                difference < 1e-6,
+                "{name}, parameter {p}: multigrid {a}, direct {b} ({difference:.1e})"
+            );
+        }
+    }
+    println!(
+        "GMRES iterations: multigrid {:?}, direct {:?}",
+        multigrid.krylov_iterations, direct.krylov_iterations
+    );
+}

@@ -32,7 +32,7 @@ use nalgebra::{Complex, Const, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64};
 use rayon::prelude::*;
 
-use crate::flow::jacobian::{BlockJacobian, Cell, ExactJacobian, Relaxation};
+use crate::flow::jacobian::{BlockJacobian, Cell, ExactJacobian, JacobianLu, Relaxation};
 use crate::flow::residual::Discretisation;
 use crate::kinematics::Kinematics;
 use crate::linalg::{Gmres, solve_batch};
@@ -103,6 +103,26 @@ pub struct FrequencySettings {
     /// Coarse levels of the preconditioner's multigrid cycle, at most (0: one line sweep);
     /// default 8, as many as the grid allows.
     pub coarse_levels: usize,
+    /// How the first-order Jacobian preconditions GMRES; default
+    /// [`FrequencyPreconditioner::Multigrid`].
+    pub preconditioner: FrequencyPreconditioner,
+}
+
+/// How the shifted first-order block Jacobian `(1/dtau + s) area + P` preconditions the
+/// frequency-domain solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrequencyPreconditioner {
+    /// One multigrid V-cycle of line sweeps ([`FrequencySettings::relaxation`],
+    /// [`FrequencySettings::coarse_levels`]) per Krylov vector.
+    #[default]
+    Multigrid,
+    /// Its exact inverse: the sparse LU factors ([`JacobianLu`]), factored once per frequency
+    /// and solving the four newest Krylov vectors together. It bounds what any
+    /// preconditioner built on the first-order Jacobian can do; measured on the square family
+    /// it takes 0.83 to 0.97 of the V-cycle's GMRES iterations, growing with the grid as
+    /// they do, at 1.5 to 3.4 times the time and 3.5 to 5.7 times the memory
+    /// (docs/numerics.md section 6).
+    Direct,
 }
 
 impl Default for FrequencySettings {
@@ -113,6 +133,7 @@ impl Default for FrequencySettings {
             max_cycles: 200,
             relaxation: Relaxation::Line,
             coarse_levels: 8,
+            preconditioner: FrequencyPreconditioner::Multigrid,
         }
     }
 }
@@ -190,6 +211,92 @@ fn precondition_pair(
     }
 }
 
+/// The preconditioner of [`FrequencySolver`] and its work space.
+enum Preconditioning {
+    /// The V-cycle, twice: each copy serves two of the four equations on its own thread,
+    /// sweeping the whole ring of lines, with the vectors of a preconditioning, two per copy,
+    /// cell by cell, and their images.
+    Multigrid {
+        copies: Box<[BlockJacobian<C64>; 2]>,
+        batch_in: [Vec<Cell<C64, 2>>; 2],
+        batch_out: [Vec<Cell<C64, 2>>; 2],
+    },
+    /// The block Jacobian (point storage: no line factors) and its sparse LU factors.
+    Direct {
+        jacobian: Box<BlockJacobian<C64>>,
+        lu: Box<JacobianLu<C64>>,
+    },
+}
+
+impl Preconditioning {
+    fn new(disc: &Discretisation, settings: &FrequencySettings) -> Self {
+        let (ni, nj, n) = (disc.ni(), disc.nj(), disc.ni() * disc.nj());
+        match settings.preconditioner {
+            FrequencyPreconditioner::Multigrid => Self::Multigrid {
+                copies: Box::new(std::array::from_fn(|_| {
+                    let mut p = BlockJacobian::new(ni, nj, settings.relaxation)
+                        .with_coarse_levels(settings.coarse_levels);
+                    p.sweep_whole_ring(true);
+                    p
+                })),
+                batch_in: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
+                batch_out: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
+            },
+            FrequencyPreconditioner::Direct => Self::Direct {
+                jacobian: Box::new(BlockJacobian::new(ni, nj, Relaxation::Point)),
+                // The pattern holds every diagonal block, so it is never structurally
+                // singular.
+                lu: Box::new(
+                    JacobianLu::new(ni, nj).expect("the five-point block pattern factors"),
+                ),
+            },
+        }
+    }
+
+    /// Assembles the preconditioner of the shifted Jacobian `shift I + P`.
+    fn assemble(
+        &mut self,
+        disc: &Discretisation,
+        state: &[[f64; 4]],
+        kin: &Kinematics,
+        shift: &[C64],
+    ) {
+        match self {
+            Self::Multigrid { copies, .. } => {
+                let [first, second] = &mut **copies;
+                first.assemble(disc, state, kin, shift);
+                second.clone_from(first);
+            }
+            Self::Direct { jacobian, lu } => {
+                jacobian.assemble(disc, state, kin, shift);
+                // The pseudo-time term keeps every pivot away from zero (at k = 0 too).
+                lu.factor(jacobian)
+                    .expect("the shifted first-order Jacobian is not singular");
+            }
+        }
+    }
+
+    /// `out = M^-1 z` of the four newest Krylov vectors.
+    fn apply(&mut self, pairs: [(&[C64], &mut [C64]); 4]) {
+        match self {
+            Self::Multigrid {
+                copies,
+                batch_in,
+                batch_out,
+            } => {
+                let [a, b, c, d] = pairs;
+                let [p0, p1] = &mut **copies;
+                let ([in0, in1], [out0, out1]) = (batch_in, batch_out);
+                rayon::join(
+                    || precondition_pair([a, b], p0, in0, out0),
+                    || precondition_pair([c, d], p1, in1, out1),
+                );
+            }
+            Self::Direct { lu, .. } => lu.solve(pairs),
+        }
+    }
+}
+
 /// Solves the frequency-domain tangent equations about one steady flow; owns its scratch
 /// space and the last solution of each equation (the start of the next frequency's solve).
 pub struct FrequencySolver {
@@ -202,17 +309,12 @@ pub struct FrequencySolver {
     solutions: [Vec<[C64; 4]>; 4],
     /// `J`, assembled once about the steady state.
     exact: ExactJacobian,
-    /// The preconditioner, assembled per frequency, twice: each of the two serves two of the
-    /// four equations on its own thread, sweeping the whole ring of lines.
-    preconditioners: [BlockJacobian<C64>; 2],
+    /// The preconditioner, assembled per frequency.
+    preconditioner: Preconditioning,
     gmres: [Gmres<C64>; 4],
     /// Each equation's right-hand side (the negative defect) and correction of a cycle.
     rhs: [Vec<[C64; 4]>; 4],
     correction: [Vec<[C64; 4]>; 4],
-    /// The vectors of a preconditioning, two per preconditioner, cell by cell, and their
-    /// images.
-    batch_in: [Vec<Cell<C64, 2>>; 2],
-    batch_out: [Vec<Cell<C64, 2>>; 2],
     /// `J z` of the four newest Krylov vectors, cell by cell.
     products: Vec<Cell<C64, 4>>,
     shift: Vec<C64>,
@@ -250,17 +352,10 @@ impl FrequencySolver {
             pseudo_time: pseudo_time.to_vec(),
             solutions: std::array::from_fn(|_| zero.clone()),
             exact: ExactJacobian::new(disc, state, kin),
-            preconditioners: std::array::from_fn(|_| {
-                let mut p = BlockJacobian::new(disc.ni(), disc.nj(), settings.relaxation)
-                    .with_coarse_levels(settings.coarse_levels);
-                p.sweep_whole_ring(true);
-                p
-            }),
+            preconditioner: Preconditioning::new(disc, &settings),
             gmres: std::array::from_fn(|_| Gmres::new(4 * n, settings.krylov_dimension)),
             rhs: std::array::from_fn(|_| zero.clone()),
             correction: std::array::from_fn(|_| zero.clone()),
-            batch_in: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
-            batch_out: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
             products: vec![[[C64::new(0.0, 0.0); 4]; 4]; n],
             shift: vec![C64::new(0.0, 0.0); n],
         }
@@ -292,9 +387,7 @@ impl FrequencySolver {
         for ((shift, t), a) in self.shift.iter_mut().zip(&self.pseudo_time).zip(area) {
             *shift = C64::new(*t, 0.0) + s * *a;
         }
-        let [first, second] = &mut self.preconditioners;
-        first.assemble(disc, state, kin, &self.shift);
-        second.clone_from(first);
+        self.preconditioner.assemble(disc, state, kin, &self.shift);
         let tolerance = self.settings.tolerance;
         let mut response = HarmonicResponse {
             omega,
@@ -346,12 +439,10 @@ impl FrequencySolver {
             }
             let Self {
                 exact,
-                preconditioners,
+                preconditioner,
                 gmres,
                 rhs,
                 correction,
-                batch_in,
-                batch_out,
                 products,
                 ..
             } = self;
@@ -368,15 +459,7 @@ impl FrequencySolver {
                     });
                 }
             };
-            let precondition = |pairs: [(&[C64], &mut [C64]); 4]| {
-                let [a, b, c, d] = pairs;
-                let [p0, p1] = &mut *preconditioners;
-                let ([in0, in1], [out0, out1]) = (&mut *batch_in, &mut *batch_out);
-                rayon::join(
-                    || precondition_pair([a, b], p0, in0, out0),
-                    || precondition_pair([c, d], p1, in1, out1),
-                );
-            };
+            let precondition = |pairs: [(&[C64], &mut [C64]); 4]| preconditioner.apply(pairs);
             let [c0, c1, c2, c3] = correction;
             let reports = solve_batch(
                 gmres.each_mut(),

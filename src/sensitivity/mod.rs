@@ -11,7 +11,9 @@ pub mod transfer;
 pub use derivatives::{
     Coefficient, Parameter, StabilityDerivatives, non_dimensional_parameters, thin_airfoil_guide,
 };
-pub use frequency::{FrequencySettings, FrequencySolver, HarmonicResponse, TimeSymbol};
+pub use frequency::{
+    FrequencyPreconditioner, FrequencySettings, FrequencySolver, HarmonicResponse, TimeSymbol,
+};
 pub use tangent::{TangentReport, TangentSeconds, TangentSettings, TangentSolver, TangentTime};
 pub use transfer::{
     HarmonicKind, MotionDerivatives, SeparatedDerivatives, TimeDomainPoint, TransferFunctions,
