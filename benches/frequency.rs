@@ -17,7 +17,7 @@
 //! (counted by the bench's allocator), with the ratios between grids and between
 //! preconditioners, and on each grid the cost of one real factorisation of the steady flow's
 //! first-order Jacobian (what a Newton step would pay for the LU). With `N`, the LU only on
-//! the grids of at most `N` cells each way: its fill grows faster than the grid (6 GB on
+//! the grids of at most `N` cells each way: its fill grows faster than the grid (7.2 GB on
 //! 256 x 256). `KEY=VALUE` overrides the scenario as `--set` does
 //! (`solver.reconstruction=first_order`: the system is then the first-order one the
 //! preconditioners invert).

@@ -120,7 +120,7 @@ pub enum FrequencyPreconditioner {
     /// and solving the four newest Krylov vectors together. It bounds what any
     /// preconditioner built on the first-order Jacobian can do; measured on the square family
     /// it takes 0.83 to 0.97 of the V-cycle's GMRES iterations, growing with the grid as
-    /// they do, at 1.5 to 3.4 times the time and 3.5 to 5.7 times the memory
+    /// they do, at 1.2 to 2.1 times the time and 4.9 to 6.3 times the memory
     /// (docs/numerics.md section 6).
     Direct,
 }

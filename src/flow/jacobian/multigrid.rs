@@ -5,8 +5,9 @@
 //! One Gauss-Seidel sweep removes the error that varies from cell to cell, but the smooth
 //! error falls slowly, and the more slowly the finer the grid: with one sweep the GMRES
 //! iterations of the frequency-domain tangents grow from about 190 per right-hand side on
-//! 150 x 50 to 450 on 300 x 100, while the exact inverse of the first-order Jacobian would
-//! need about 50. Each coarse level merges the cells two by two in both grid directions; its
+//! 150 x 50 to 450 on 300 x 100, while the exact inverse of the first-order Jacobian (its
+//! sparse LU, [`JacobianLu`](super::JacobianLu)) needs 56 to 60 there, and the cycle 67 to 75
+//! (docs/results.md section 5.7). Each coarse level merges the cells two by two in both grid directions; its
 //! blocks are the Galerkin product `R P Pr` of the finer level's (`Pr` copies a coarse value
 //! to the cells it merges, `R = Pr^T` adds them up), which for the five-point block stencil is
 //! again a five-point block stencil, so every level is a [`BlockJacobian`] with its own line
