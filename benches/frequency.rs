@@ -9,18 +9,19 @@
 //! of the times.
 //! Run with `cargo bench --bench frequency [-- NI NJ]` (default the scenario's 300 x 100).
 //!
-//! `cargo bench --bench frequency -- square 64,128,256 [N] [KEY=VALUE ...]` instead runs one
-//! frequency (k = 0.0814, four right-hand sides from zero) on each grid of the square family
-//! of the same case with each preconditioner, the multigrid V-cycle and the sparse LU of the
-//! first-order Jacobian, and reports per grid and preconditioner the GMRES iterations per
-//! right-hand side, the wall time and the peak of the bytes the frequency solver allocates
-//! (counted by the bench's allocator), with the ratios between grids and between
-//! preconditioners, and on each grid the cost of one real factorisation of the steady flow's
-//! first-order Jacobian (what a Newton step would pay for the LU). With `N`, the LU only on
-//! the grids of at most `N` cells each way: its fill grows faster than the grid (7.2 GB on
-//! 256 x 256). `KEY=VALUE` overrides the scenario as `--set` does
-//! (`solver.reconstruction=first_order`: the system is then the first-order one the
-//! preconditioners invert).
+//! `cargo bench --bench frequency -- square 64,128,256 [N [M]] [KEY=VALUE ...]` instead runs
+//! one frequency (k = 0.0814, four right-hand sides from zero) on each grid of the square
+//! family of the same case with each preconditioner, the multigrid V-cycle, the sparse LU of
+//! the first-order Jacobian on the grids of at most `N` cells each way (default all) and the
+//! sparse LU of the exact second-order Jacobian's local part on those of at most `M` (default
+//! none), and reports per grid and preconditioner the GMRES iterations per right-hand side,
+//! the wall time and the peak of the bytes the frequency solver allocates (counted by the
+//! bench's allocator), with the ratios between grids and between preconditioners, and on each
+//! grid of the first LU the cost of one real factorisation of the steady flow's first-order
+//! Jacobian (what a Newton step would pay for it). The LUs' fill grows faster than the grid
+//! (7.2 GB for the first on 256 x 256, 6.8 GB for the second on 128 x 128). `KEY=VALUE`
+//! overrides the scenario as `--set` does (`solver.reconstruction=first_order`: the system is
+//! then the first-order one the first-order preconditioners invert).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -150,7 +151,7 @@ fn real_factorisation(flow: &SteadySolver) -> String {
     let mut jacobian = BlockJacobian::<f64>::new(ni, nj, Relaxation::Point);
     jacobian.assemble(disc, state, flow.kinematics(), flow.time_term());
     let assembly = t0.elapsed().as_secs_f64();
-    let mut lu = JacobianLu::<f64>::new(ni, nj).expect("the block pattern factors");
+    let mut lu = JacobianLu::<f64>::first_order(ni, nj).expect("the block pattern factors");
     let symbolic = t0.elapsed().as_secs_f64() - assembly;
     lu.factor(&jacobian)
         .expect("the first-order Jacobian is not singular");
@@ -162,10 +163,11 @@ fn real_factorisation(flow: &SteadySolver) -> String {
     )
 }
 
-/// The square-grid family study of the module docs, the sparse LU on the grids of at most
-/// `direct_up_to` cells each way.
+/// The square-grid family study of the module docs, the sparse LU of the first-order and of
+/// the second-order Jacobian on the grids of at most `lu_up_to` cells each way.
 /// `overrides` (`KEY=VALUE`) are applied to the scenario first.
-fn square_family(sizes: &[usize], direct_up_to: usize, overrides: &[String]) {
+fn square_family(sizes: &[usize], lu_up_to: [usize; 2], overrides: &[String]) {
+    let direct_up_to = lu_up_to[0];
     let k = 0.0814;
     println!(
         "one frequency, k = {k}, four right-hand sides from zero, square grids, {} threads",
@@ -175,7 +177,7 @@ fn square_family(sizes: &[usize], direct_up_to: usize, overrides: &[String]) {
         "  N     cells    steady s  preconditioner  GMRES per RHS (alpha, alpha_dot, q, q_dot)  \
          mean    seconds  peak MB  bytes/cell"
     );
-    let mut previous: Option<[f64; 2]> = None;
+    let mut previous: Option<[f64; 3]> = None;
     for &n in sizes {
         let mut scenario = Scenario::from_file_with_overrides(scenario_path(), overrides)
             .expect("the frequency-response scenario is valid");
@@ -207,16 +209,14 @@ fn square_family(sizes: &[usize], direct_up_to: usize, overrides: &[String]) {
             .as_ref()
             .expect("the scenario has a [frequency_response] table")
             .settings();
-        let mut means = [0.0; 2];
+        let mut means = [0.0; 3];
         let mut measured = Vec::new();
-        let preconditioners = if n <= direct_up_to {
-            &[
-                FrequencyPreconditioner::Multigrid,
-                FrequencyPreconditioner::Direct,
-            ][..]
-        } else {
-            &[FrequencyPreconditioner::Multigrid][..]
-        };
+        let all = [
+            FrequencyPreconditioner::Multigrid,
+            FrequencyPreconditioner::FirstOrderLu,
+            FrequencyPreconditioner::SecondOrderLu,
+        ];
+        let preconditioners = &all[..1 + lu_up_to.iter().filter(|&&m| n <= m).count()];
         for (p, &preconditioner) in preconditioners.iter().enumerate() {
             let m = measure_one_frequency(
                 &flow,
@@ -240,12 +240,14 @@ fn square_family(sizes: &[usize], direct_up_to: usize, overrides: &[String]) {
             );
             measured.push(m);
         }
-        if let [mg, lu] = &measured[..] {
-            let cl = |m: &Measured| m.response.coefficients.cl[0];
+        let mg = &measured[0];
+        let cl = |m: &Measured| m.response.coefficients.cl[0];
+        for (p, lu) in measured.iter().enumerate().skip(1) {
             println!(
-                "        direct / multigrid: iterations {:.3}, time {:.3}, memory {:.3}; \
-             Cl_alpha {:.8} against {:.8}, relative difference {:.1e}",
-                means[1] / means[0],
+                "        {:?} / multigrid: iterations {:.3}, time {:.3}, memory {:.3}; \
+                 Cl_alpha {:.8} against {:.8}, relative difference {:.1e}",
+                preconditioners[p],
+                means[p] / means[0],
                 lu.seconds / mg.seconds,
                 lu.peak_mb / mg.peak_mb,
                 cl(lu),
@@ -284,10 +286,13 @@ fn main() {
             .collect();
         let (overrides, rest): (Vec<String>, Vec<String>) =
             args.iter().skip(2).cloned().partition(|a| a.contains('='));
-        let direct_up_to = rest.first().map_or(usize::MAX, |n| {
-            n.parse().expect("the largest grid for the sparse LU")
+        let lu_up_to = [0, 1].map(|a| {
+            rest.get(a)
+                .map_or(if a == 0 { usize::MAX } else { 0 }, |n| {
+                    n.parse().expect("the largest grid for each sparse LU")
+                })
         });
-        square_family(&sizes, direct_up_to, &overrides);
+        square_family(&sizes, lu_up_to, &overrides);
         return;
     }
     let path = scenario_path();
@@ -354,7 +359,7 @@ fn main() {
 
     let cold: Vec<Measured> = [
         FrequencyPreconditioner::Multigrid,
-        FrequencyPreconditioner::Direct,
+        FrequencyPreconditioner::FirstOrderLu,
     ]
     .into_iter()
     .map(|preconditioner| {

@@ -257,10 +257,11 @@ fn bdf2_symbol_gives_the_periodic_state_of_the_time_domain_solver() {
     }
 }
 
-/// The preconditioner changes the path to the solution, not the solution: with the V-cycle
-/// and with the exact sparse LU of the first-order Jacobian the load response at the
-/// reference k agrees to the solvers' tolerance (1e-10 on the defect; 1e-6 asked of the
-/// loads), every coefficient and forced parameter.
+/// The preconditioner changes the path to the solution, not the solution: with the V-cycle,
+/// with the exact sparse LU of the first-order Jacobian and with that of the second-order
+/// Jacobian's local part the load response at the reference k agrees to the solvers'
+/// tolerance (1e-10 on the defect; 1e-6 asked of the loads), every coefficient and forced
+/// parameter.
 #[test]
 fn multigrid_and_direct_preconditioners_give_the_same_response() {
     use aerosens::sensitivity::FrequencyPreconditioner;
@@ -279,24 +280,30 @@ fn multigrid_and_direct_preconditioners_give_the_same_response() {
         r
     };
     let multigrid = response(FrequencyPreconditioner::Multigrid);
-    let direct = response(FrequencyPreconditioner::Direct);
-    let pairs = [
-        ("Cl", multigrid.coefficients.cl, direct.coefficients.cl),
-        ("Cd", multigrid.coefficients.cd, direct.coefficients.cd),
-        ("Cm", multigrid.coefficients.cm, direct.coefficients.cm),
-    ];
-    for (name, a, b) in pairs {
-        let scale = a.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
-        for (p, (a, b)) in a.iter().zip(&b).enumerate() {
-            let difference = (a - b).norm() / scale;
-            assert!(
-                difference < 1e-6,
-                "{name}, parameter {p}: multigrid {a}, direct {b} ({difference:.1e})"
-            );
+    for preconditioner in [
+        FrequencyPreconditioner::FirstOrderLu,
+        FrequencyPreconditioner::SecondOrderLu,
+    ] {
+        let direct = response(preconditioner);
+        let pairs = [
+            ("Cl", multigrid.coefficients.cl, direct.coefficients.cl),
+            ("Cd", multigrid.coefficients.cd, direct.coefficients.cd),
+            ("Cm", multigrid.coefficients.cm, direct.coefficients.cm),
+        ];
+        for (name, a, b) in pairs {
+            let scale = a.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
+            for (p, (a, b)) in a.iter().zip(&b).enumerate() {
+                let difference = (a - b).norm() / scale;
+                assert!(
+                    difference < 1e-6,
+                    "{preconditioner:?}, {name}, parameter {p}: multigrid {a}, {b} \
+                     ({difference:.1e})"
+                );
+            }
         }
+        println!(
+            "GMRES iterations: multigrid {:?}, {preconditioner:?} {:?}",
+            multigrid.krylov_iterations, direct.krylov_iterations
+        );
     }
-    println!(
-        "GMRES iterations: multigrid {:?}, direct {:?}",
-        multigrid.krylov_iterations, direct.krylov_iterations
-    );
 }

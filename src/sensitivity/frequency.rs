@@ -116,13 +116,19 @@ pub enum FrequencyPreconditioner {
     /// [`FrequencySettings::coarse_levels`]) per Krylov vector.
     #[default]
     Multigrid,
-    /// Its exact inverse: the sparse LU factors ([`JacobianLu`]), factored once per frequency
-    /// and solving the four newest Krylov vectors together. It bounds what any
+    /// Its exact inverse: the sparse LU factors ([`JacobianLu::first_order`]), factored once
+    /// per frequency and solving the four newest Krylov vectors together. It bounds what any
     /// preconditioner built on the first-order Jacobian can do; measured on the square family
     /// it takes 0.83 to 0.97 of the V-cycle's GMRES iterations, growing with the grid as
-    /// they do, at 1.2 to 2.1 times the time and 4.9 to 6.3 times the memory
+    /// they do, at 0.8 to 3.7 times the time and 4.9 to 6.3 times the memory
     /// (docs/numerics.md section 6).
-    Direct,
+    FirstOrderLu,
+    /// The sparse LU of the local part of the exact second-order Jacobian with the same shift
+    /// ([`JacobianLu::second_order`]): it differs from the operator only by the rank-one lift
+    /// coupling it leaves out and the pseudo-time term it adds, and GMRES needs 4 to 5
+    /// iterations per right-hand side, but its fill makes it far too large beyond small
+    /// grids (docs/numerics.md section 6).
+    SecondOrderLu,
 }
 
 impl Default for FrequencySettings {
@@ -221,11 +227,14 @@ enum Preconditioning {
         batch_in: [Vec<Cell<C64, 2>>; 2],
         batch_out: [Vec<Cell<C64, 2>>; 2],
     },
-    /// The block Jacobian (point storage: no line factors) and its sparse LU factors.
-    Direct {
+    /// The first-order block Jacobian (point storage: no line factors) and its sparse LU
+    /// factors.
+    FirstOrderLu {
         jacobian: Box<BlockJacobian<C64>>,
         lu: Box<JacobianLu<C64>>,
     },
+    /// The sparse LU factors of the exact Jacobian's local part.
+    SecondOrderLu(Box<JacobianLu<C64>>),
 }
 
 impl Preconditioning {
@@ -242,24 +251,28 @@ impl Preconditioning {
                 batch_in: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
                 batch_out: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
             },
-            FrequencyPreconditioner::Direct => Self::Direct {
+            // The patterns hold every diagonal block, so they are never structurally singular.
+            FrequencyPreconditioner::FirstOrderLu => Self::FirstOrderLu {
                 jacobian: Box::new(BlockJacobian::new(ni, nj, Relaxation::Point)),
-                // The pattern holds every diagonal block, so it is never structurally
-                // singular.
                 lu: Box::new(
-                    JacobianLu::new(ni, nj).expect("the five-point block pattern factors"),
+                    JacobianLu::first_order(ni, nj).expect("the five-point block pattern factors"),
                 ),
             },
+            FrequencyPreconditioner::SecondOrderLu => Self::SecondOrderLu(Box::new(
+                JacobianLu::second_order(ni, nj).expect("the nine-point block pattern factors"),
+            )),
         }
     }
 
-    /// Assembles the preconditioner of the shifted Jacobian `shift I + P`.
+    /// Assembles the preconditioner of the shifted Jacobian `shift I + P`, or of
+    /// `shift I + J` with `J` the local part of `exact`.
     fn assemble(
         &mut self,
         disc: &Discretisation,
         state: &[[f64; 4]],
         kin: &Kinematics,
         shift: &[C64],
+        exact: &ExactJacobian,
     ) {
         match self {
             Self::Multigrid { copies, .. } => {
@@ -267,12 +280,15 @@ impl Preconditioning {
                 first.assemble(disc, state, kin, shift);
                 second.clone_from(first);
             }
-            Self::Direct { jacobian, lu } => {
+            // The pseudo-time term keeps every pivot away from zero (at k = 0 too).
+            Self::FirstOrderLu { jacobian, lu } => {
                 jacobian.assemble(disc, state, kin, shift);
-                // The pseudo-time term keeps every pivot away from zero (at k = 0 too).
                 lu.factor(jacobian)
                     .expect("the shifted first-order Jacobian is not singular");
             }
+            Self::SecondOrderLu(lu) => lu
+                .factor_exact(exact, shift)
+                .expect("the shifted second-order Jacobian is not singular"),
         }
     }
 
@@ -292,7 +308,7 @@ impl Preconditioning {
                     || precondition_pair([c, d], p1, in1, out1),
                 );
             }
-            Self::Direct { lu, .. } => lu.solve(pairs),
+            Self::FirstOrderLu { lu, .. } | Self::SecondOrderLu(lu) => lu.solve(pairs),
         }
     }
 }
@@ -387,7 +403,8 @@ impl FrequencySolver {
         for ((shift, t), a) in self.shift.iter_mut().zip(&self.pseudo_time).zip(area) {
             *shift = C64::new(*t, 0.0) + s * *a;
         }
-        self.preconditioner.assemble(disc, state, kin, &self.shift);
+        self.preconditioner
+            .assemble(disc, state, kin, &self.shift, &self.exact);
         let tolerance = self.settings.tolerance;
         let mut response = HarmonicResponse {
             omega,

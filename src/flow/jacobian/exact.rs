@@ -22,7 +22,7 @@ use crate::kinematics::Kinematics;
 use crate::linalg::SystemScalar;
 
 /// The cells a residual depends on, as offsets `(di, dj)` from its own cell.
-const STENCIL: [(isize, isize); 9] = [
+pub(super) const STENCIL: [(isize, isize); 9] = [
     (0, 0),
     (-1, 0),
     (1, 0),
@@ -37,11 +37,11 @@ const STENCIL: [(isize, isize); 9] = [
 /// The Jacobian of the residual of a discretisation at one state and kinematics.
 #[derive(Debug, Clone)]
 pub struct ExactJacobian {
-    ni: usize,
-    nj: usize,
+    pub(super) ni: usize,
+    pub(super) nj: usize,
     /// `dR_k / dU_m` for the cells `m = k + STENCIL[s]` of each cell `k` (zero where `m` is
     /// outside the grid).
-    blocks: Vec<[Matrix4<f64>; 9]>,
+    pub(super) blocks: Vec<[Matrix4<f64>; 9]>,
     /// `dCl/dU` of the cells of the first two rows.
     lift_gradient: Vec<[f64; 4]>,
     /// `dR_k/dCl` of the cells whose residual sees the lift.
@@ -49,7 +49,13 @@ pub struct ExactJacobian {
 }
 
 /// The cell at `offset` from cell `(i, j)`, if inside the grid; `i` wraps around the body.
-fn neighbour(ni: usize, nj: usize, i: usize, j: usize, offset: (isize, isize)) -> Option<usize> {
+pub(super) fn neighbour(
+    ni: usize,
+    nj: usize,
+    i: usize,
+    j: usize,
+    offset: (isize, isize),
+) -> Option<usize> {
     let jj = j as isize + offset.1;
     if jj < 0 || jj >= nj as isize {
         return None;
