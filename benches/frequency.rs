@@ -167,7 +167,6 @@ fn real_factorisation(flow: &SteadySolver) -> String {
 /// the second-order Jacobian on the grids of at most `lu_up_to` cells each way.
 /// `overrides` (`KEY=VALUE`) are applied to the scenario first.
 fn square_family(sizes: &[usize], lu_up_to: [usize; 2], overrides: &[String]) {
-    let direct_up_to = lu_up_to[0];
     let k = 0.0814;
     println!(
         "one frequency, k = {k}, four right-hand sides from zero, square grids, {} threads",
@@ -181,6 +180,8 @@ fn square_family(sizes: &[usize], lu_up_to: [usize; 2], overrides: &[String]) {
     for &n in sizes {
         let mut scenario = Scenario::from_file_with_overrides(scenario_path(), overrides)
             .expect("the frequency-response scenario is valid");
+        // Set here, not by `--set grid.family=square`: the square family refuses the
+        // scenario's `ni` and `nj`, which an override cannot remove.
         scenario.grid = GridConfig::Square(SquareGridSettings {
             n,
             ..SquareGridSettings::default()
@@ -195,7 +196,7 @@ fn square_family(sizes: &[usize], lu_up_to: [usize; 2], overrides: &[String]) {
         assert!(convergence.converged(), "{}", convergence.shortfall());
         let steady_seconds = t0.elapsed().as_secs_f64();
         let cells = grid.cell_count();
-        let factorisation = if n <= direct_up_to {
+        let factorisation = if n <= lu_up_to[0] {
             real_factorisation(&flow)
         } else {
             "no sparse LU on this grid".to_owned()
