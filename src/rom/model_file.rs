@@ -616,6 +616,7 @@ impl ModelFile {
         for (key, x) in [
             ("reference.alphadot_hat", r.alphadot_hat),
             ("reference.alphaddot_hat", r.alphaddot_hat),
+            ("reference.q_hat", r.q_hat),
             ("reference.qdot_hat", r.qdot_hat),
         ] {
             if x != 0.0 {
@@ -1107,13 +1108,25 @@ mod tests {
             .replace("fit_tolerance = ", "fit_tol = 1\nfit_tolerance = ");
         let error = ModelFile::from_toml_str(&text, "m.toml").unwrap_err();
         assert!(error.to_string().contains("fit_tol"), "{error}");
-        let mut m = with_lag();
-        m.reference.qdot_hat = 0.3;
-        let error = ModelFile::from_toml_str(&m.to_toml_string(), "m.toml").unwrap_err();
-        assert!(
-            error.to_string().contains("`reference.qdot_hat` = 0.3"),
-            "{error}"
-        );
+        // The lag inputs are alpha - alpha_ref and q^ itself: a reference pitch rate would be
+        // counted twice.
+        for (key, set) in [
+            (
+                "q_hat",
+                (|m: &mut ModelFile| m.reference.q_hat = 0.1) as fn(&mut ModelFile),
+            ),
+            ("qdot_hat", |m: &mut ModelFile| m.reference.qdot_hat = 0.1),
+        ] {
+            let mut m = with_lag();
+            set(&mut m);
+            let error = ModelFile::from_toml_str(&m.to_toml_string(), "m.toml").unwrap_err();
+            assert!(
+                error
+                    .to_string()
+                    .contains(&format!("`reference.{key}` = 0.1")),
+                "{error}"
+            );
+        }
     }
 
     /// The lag model of the file holds its functions about its reference state.

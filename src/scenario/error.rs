@@ -4,7 +4,7 @@ use std::fmt;
 
 /// A scenario that cannot be used, rendered as one line
 /// `<origin>[:line:column]: <what is wrong>`, for example
-/// `scenarios/x.toml:4:8: flow.mach = 1.5: the Mach number must lie in (0, 1)`.
+/// `scenarios/x.toml:4:8: flow.mach = 1.5: the Mach number must lie in [0.1, 1): ...`.
 #[derive(Debug, thiserror::Error)]
 #[error("{origin}{location}: {kind}")]
 pub struct ScenarioError {
