@@ -116,24 +116,6 @@ fn run_folder_without_summary_or_pivot_is_bad_input() {
     assert!(!out.exists());
 }
 
-#[test]
-fn non_positive_chord_is_bad_input() {
-    let dir = tempfile::tempdir().unwrap();
-    let model = build_fixture(dir.path());
-    let xml = dir.path().join("a.xml");
-    let export = aerosens(&[
-        "export-jsbsim",
-        &model,
-        "--out",
-        xml.to_str().unwrap(),
-        "--chord-ft",
-        "0",
-        "--span-ft",
-        "10",
-    ]);
-    assert_bad_input(&export, &["chord", "positive"]);
-}
-
 /// A frequency-response run folder (written here from exactly rational transfer functions,
 /// not a CFD result): `model build` fits the lag model, `model show` prints it, and a model
 /// with an unstable lag root is refused naming the key.
@@ -316,5 +298,36 @@ fn a_model_built_from_a_run_holds_its_summary_values() {
                 run_dir.display()
             );
         }
+    }
+}
+
+/// The wing's chord and span are lengths an aircraft can have: not zero, and not
+/// `--chord-ft 1e300`, which wrote an infinite wing area into the JSBSim file with exit
+/// status 0.
+#[test]
+fn export_refuses_a_wing_no_aircraft_has() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/naca0012_m05_a5_lag.toml"
+    );
+    let xml = dir.path().join("a.xml");
+    for (chord, span, named) in [
+        ("1e300", "20", "--chord-ft 1e300"),
+        ("0", "10", "--chord-ft 0.0"),
+        ("5", "NaN", "--span-ft NaN"),
+    ] {
+        let export = aerosens(&[
+            "export-jsbsim",
+            model,
+            "--out",
+            xml.to_str().unwrap(),
+            "--chord-ft",
+            chord,
+            "--span-ft",
+            span,
+        ]);
+        assert_bad_input(&export, &[named, "in feet in (0, 10000]"]);
+        assert!(!xml.exists());
     }
 }

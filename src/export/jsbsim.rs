@@ -35,7 +35,11 @@ use crate::output::xml;
 use crate::rom::{LagInput, LagModel, ModelFile, RomKind};
 use crate::sensitivity::{Coefficient, Parameter};
 
-/// The wing the section is flown as: chord and span in feet, both positive and finite.
+/// The largest chord or span accepted, feet: a tenth again beyond any aircraft built (the
+/// largest span flown is about 385 ft); `--chord-ft 1e300` wrote `inf` into the wing area.
+const MAX_LENGTH_FT: f64 = 1e4;
+
+/// The wing the section is flown as: chord and span in feet, in (0, [`MAX_LENGTH_FT`]].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WingGeometry {
     chord_ft: f64,
@@ -44,12 +48,13 @@ pub struct WingGeometry {
 
 impl WingGeometry {
     /// A rectangular wing of chord `chord_ft` and span `span_ft` (feet); an error names the
-    /// value that is not positive and finite.
+    /// option and its range.
     pub fn new(chord_ft: f64, span_ft: f64) -> Result<Self, String> {
         for (name, value) in [("chord", chord_ft), ("span", span_ft)] {
-            if !(value.is_finite() && value > 0.0) {
+            if !(value > 0.0 && value <= MAX_LENGTH_FT) {
                 return Err(format!(
-                    "the {name} must be a positive, finite length in feet, got {value}"
+                    "--{name}-ft {value:?}: the {name} must be a length in feet in (0, \
+                     {MAX_LENGTH_FT}]"
                 ));
             }
         }
