@@ -124,8 +124,13 @@ fn measure_one_frequency(
     flow: &SteadySolver,
     kin: &Kinematics,
     settings: FrequencySettings,
+    preconditioner: FrequencyPreconditioner,
     omega: f64,
 ) -> Measured {
+    let settings = FrequencySettings {
+        preconditioner,
+        ..settings
+    };
     let (disc, state) = (flow.discretisation(), flow.state());
     let base = start_peak();
     let t0 = Instant::now();
@@ -219,15 +224,7 @@ fn square_family(sizes: &[usize], lu_up_to: [usize; 2], overrides: &[String]) {
         ];
         let preconditioners = &all[..1 + lu_up_to.iter().filter(|&&m| n <= m).count()];
         for (p, &preconditioner) in preconditioners.iter().enumerate() {
-            let m = measure_one_frequency(
-                &flow,
-                &kin,
-                FrequencySettings {
-                    preconditioner,
-                    ..settings
-                },
-                2.0 * mach * k,
-            );
+            let m = measure_one_frequency(&flow, &kin, settings, preconditioner, 2.0 * mach * k);
             let iterations = m.response.krylov_iterations;
             means[p] = iterations.iter().sum::<usize>() as f64 / 4.0;
             println!(
@@ -364,15 +361,7 @@ fn main() {
     ]
     .into_iter()
     .map(|preconditioner| {
-        let m = measure_one_frequency(
-            &flow,
-            &kin,
-            FrequencySettings {
-                preconditioner,
-                ..settings
-            },
-            2.0 * mach * 0.0814,
-        );
+        let m = measure_one_frequency(&flow, &kin, settings, preconditioner, 2.0 * mach * 0.0814);
         println!(
             "k = 0.0814 from zero, {preconditioner:?}, solver built and solved: {:.2} s, GMRES \
              iterations {:?}, {:.0} MB added at the peak",
