@@ -436,6 +436,12 @@ fn encode_len(bytes: &mut Vec<u8>, len: usize) {
     bytes.extend_from_slice(&(len as u64).to_le_bytes());
 }
 
+/// The digest of a file's bytes as they are, by the hash of [`scenario_digest`]: what a model
+/// file's provenance records of the section's coordinate file or grid file.
+pub fn content_digest(bytes: &[u8]) -> String {
+    format!("fnv1a128:{:032x}", fnv1a_128(bytes))
+}
+
 /// 128-bit FNV-1a of `bytes` (Fowler, Noll, Vo; IETF draft-eastlake-fnv).
 fn fnv1a_128(bytes: &[u8]) -> u128 {
     const OFFSET_BASIS: u128 = 0x6c62_272e_07bb_0142_62b8_2175_6295_c58d;

@@ -343,6 +343,67 @@ fn fmpy_forced_pitch_equals_the_native_run() {
     println!("ROM-versus-CFD monitor, Cl: {:?}", got["rom_error_Cl"]);
 }
 
+/// A section from a coordinate file travels in the FMU: `resources/section.dat` is the file,
+/// the packaged scenario names it so, and FMPy's forced pitching of the packaged cambered
+/// section (the NACA 2412 of `models/sections/naca2412.dat`) gives the native run's Cl and Cm
+/// to round-off, as for the analytic section above.
+#[test]
+fn fmpy_forced_pitch_of_a_section_from_a_coordinate_file_equals_the_native_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let coordinates = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/sections/naca2412.dat");
+    let text = pitch_scenario().replace(
+        "[flow]",
+        &format!(
+            "[geometry]\nsection = \"file\"\ncoordinates = \"{}\"\n\n[flow]",
+            coordinates.display()
+        ),
+    );
+    let (native, fmu) = native_and_fmu(dir.path(), "pitch2412", &text, None);
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut packaged = (String::new(), String::new());
+    std::io::Read::read_to_string(
+        &mut archive.by_name("resources/scenario.toml").unwrap(),
+        &mut packaged.0,
+    )
+    .unwrap();
+    std::io::Read::read_to_string(
+        &mut archive.by_name("resources/section.dat").unwrap(),
+        &mut packaged.1,
+    )
+    .unwrap();
+    assert!(
+        packaged.0.contains("coordinates = \"section.dat\""),
+        "{}",
+        packaged.0
+    );
+    assert_eq!(packaged.1, std::fs::read_to_string(&coordinates).unwrap());
+
+    let dt = summary(&native)["dt"].as_f64().unwrap();
+    let history = columns(&native.join("history.csv"));
+    let steps = history["t"].len() - 1;
+    let inputs = dir.path().join("inputs.csv");
+    pitch_inputs(&inputs, dt, steps);
+    let out = dir.path().join("fmu.csv");
+    master(
+        "pitch",
+        &[path(&fmu), path(&inputs), &dt.to_string(), path(&out)],
+    );
+    let got = columns(&out);
+    for (fmu_name, native_name) in [("Cl", "cl"), ("Cm", "cm")] {
+        let scale = history[native_name]
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        for (n, (a, b)) in got[fmu_name].iter().zip(&history[native_name]).enumerate() {
+            assert!(
+                (a - b).abs() < 1e-12 * scale,
+                "{fmu_name} at step {n}: FMU {a}, native {b}"
+            );
+        }
+    }
+    // Camber: the NACA 2412 carries more lift at 5 deg than the 0012 (about 0.9 against 0.7).
+    assert!(history["cl"][0] > 0.8, "{}", history["cl"][0]);
+}
+
 /// A free-pitch equation of motion written in the Python master, coupled to the FMU through
 /// its rigid-body inputs with the native coupling scheme (predictor 2 L^n - L^(n-1), corrector
 /// with the loads at the end of the step), reproduces the native coupled response: the pitch

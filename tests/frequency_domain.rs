@@ -13,6 +13,7 @@ use aerosens::driver::{build_discretisation, build_grid, steady_settings};
 use aerosens::kinematics::Kinematics;
 use aerosens::maneuver::{ForcedPitch, ForcedPlunge, Maneuver};
 use aerosens::output::cycles::cycle_statistics;
+use aerosens::scenario::Scenario;
 use aerosens::sensitivity::frequency::{C64, FrequencySettings, FrequencySolver, TimeSymbol};
 use aerosens::sensitivity::tangent::zero_tangents;
 use aerosens::sensitivity::{
@@ -21,7 +22,8 @@ use aerosens::sensitivity::{
 use aerosens::time::{Bdf2, DualTimeSettings, SteadySolver};
 
 mod common;
-use common::flow::{coarse_scenario as coarse, converged_steady};
+use common::COARSE_GRID;
+use common::flow::{coarse_scenario as coarse, converged_steady, converged_steady_of};
 
 const MACH: f64 = 0.5;
 
@@ -70,11 +72,29 @@ const LIMITS: [&str; 8] = [
 
 #[test]
 fn small_frequency_limit_is_the_steady_taylor_tangents() {
+    assert_the_small_frequency_limit_is_the_taylor_tangents(&steady());
+}
+
+/// The same identity with camber: the NACA 2412, whose mean line makes the steady flow at
+/// alpha = 2 deg asymmetric in a way thickness alone does not (Cm_alpha and the zero-alpha
+/// loads change), on the same coarse grid.
+#[test]
+fn small_frequency_limit_is_the_steady_taylor_tangents_of_a_cambered_section() {
+    let scenario = Scenario::from_toml_str_with_overrides(
+        common::flow::STEADY_REFERENCE,
+        "naca0012_steady.toml",
+        &[COARSE_GRID.as_slice(), &["geometry.section=naca2412"]].concat(),
+    )
+    .unwrap();
+    let flow = converged_steady_of(&scenario, Kinematics::steady(MACH, 2f64.to_radians()));
+    assert_the_small_frequency_limit_is_the_taylor_tangents(&flow);
+}
+
+fn assert_the_small_frequency_limit_is_the_taylor_tangents(flow: &SteadySolver) {
     use Coefficient::{Cl, Cm};
     use Parameter::*;
-    let flow = steady();
     let (disc, state, kin) = (flow.discretisation(), flow.state(), flow.kinematics());
-    let d = taylor(&flow);
+    let d = taylor(flow);
     let g = |c, p| d.get(c, p);
     let taylor = [
         g(Cl, Alpha),

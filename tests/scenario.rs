@@ -9,7 +9,8 @@ use aerosens::database::Sweep;
 use aerosens::scenario::{
     EMBEDDED_DEFAULT_ORIGIN, EMBEDDED_DEFAULT_TOML, Flux, GridConfig, HarmonicMotion,
     HistoryMotion, Location, MotionConfig, OGridSettings, RampMotion, Reconstruction, Scenario,
-    ScenarioErrorKind, SquareGridSettings, TimeConfig, TimeScheme, TimeSpan, TrailingEdge,
+    ScenarioErrorKind, SectionChoice, SquareGridSettings, TimeConfig, TimeScheme, TimeSpan,
+    TrailingEdge,
 };
 
 const MINIMAL: &str = "[case]\nname = \"minimal\"\n[flow]\nmach = 0.5\nalpha_deg = 1.25\n";
@@ -32,7 +33,7 @@ fn embedded_default_is_the_coarse_reference_case() {
     assert_eq!(scenario.case.name, "paper_k0814_coarse");
     assert_eq!(scenario.flow.mach, 0.5);
     assert_eq!(scenario.geometry.pivot, [0.25, 0.0]);
-    assert_eq!(scenario.geometry.section.thickness_percent, 12);
+    assert_eq!(scenario.geometry.section.to_string(), "NACA 0012");
     let GridConfig::Generate(grid) = scenario.grid else {
         panic!("the default grid is generated");
     };
@@ -225,19 +226,42 @@ fn unknown_enum_variant_lists_the_choices() {
 }
 
 #[test]
-fn only_symmetric_four_digit_sections_are_accepted() {
-    for (name, thickness) in [
-        ("naca0012", Some(12)),
-        ("NACA0009", Some(9)),
+fn naca_four_and_five_digit_sections_and_coordinate_files_are_accepted() {
+    for (name, shown) in [
+        ("naca0012", Some("NACA 0012")),
+        ("NACA0009", Some("NACA 0009")),
+        ("naca2412", Some("NACA 2412")),
+        ("naca23012", Some("NACA 23012")),
         ("naca0000", None),
     ] {
         let text = format!("{MINIMAL}[geometry]\nsection = \"{name}\"\n");
-        let parsed = parse(&text).map(|s| s.geometry.section.thickness_percent);
-        assert_eq!(parsed.ok(), thickness, "{name}");
+        let parsed = parse(&text).map(|s| s.geometry.section.to_string());
+        assert_eq!(parsed.ok().as_deref(), shown, "{name}");
     }
-    for name in ["naca2412", "naca012", "naca00123", "clarky"] {
+    for name in ["naca2012", "naca012", "naca00123", "naca23112", "clarky"] {
         let line = error_line(&format!("{MINIMAL}[geometry]\nsection = \"{name}\"\n"), &[]);
         assert!(line.contains("geometry.section"), "{line}");
+    }
+    let file = "[geometry]\nsection = \"file\"\ncoordinates = \"s.dat\"\n";
+    let parsed = parse(&format!("{MINIMAL}{file}")).expect("a section from a file");
+    assert_eq!(parsed.geometry.section, SectionChoice::File);
+    for (table, key) in [
+        ("[geometry]\nsection = \"file\"\n", "geometry.coordinates"),
+        (
+            "[geometry]\ncoordinates = \"s.dat\"\n",
+            "geometry.coordinates",
+        ),
+        (
+            "[geometry]\nsection = \"file\"\ncoordinates = \"s.dat\"\ntrailing_edge = \"closed\"\n",
+            "geometry.trailing_edge",
+        ),
+        (
+            "[geometry]\nsection = \"file\"\ncoordinates = \"\"\n",
+            "geometry.coordinates",
+        ),
+    ] {
+        let line = error_line(&format!("{MINIMAL}{table}"), &[]);
+        assert!(line.contains(key), "{table}: {line}");
     }
 }
 
@@ -402,7 +426,7 @@ fn paper_scenarios_are_the_reference_case() {
         let scenario = Scenario::from_file(folder.join(file)).expect("valid");
         assert_eq!(scenario.flow.mach, 0.5, "{file}");
         assert_eq!(scenario.geometry.pivot, [0.25, 0.0], "{file}");
-        assert_eq!(scenario.geometry.section.thickness_percent, 12, "{file}");
+        assert_eq!(scenario.geometry.section.to_string(), "NACA 0012", "{file}");
         assert!(
             matches!(scenario.grid, GridConfig::Generate(grid) if (grid.ni, grid.nj) == (300, 100)),
             "{file}"

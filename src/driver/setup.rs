@@ -13,23 +13,24 @@ use indicatif::ProgressBar;
 use serde::Serialize;
 
 use crate::cfd_model::CfdModel;
-use crate::checkpoint::{Checkpoint, CheckpointError};
+use crate::checkpoint::{Checkpoint, CheckpointError, content_digest};
 use crate::dynamics::motion::SectionMotion;
 use crate::dynamics::{RigidBodyModel, Section, SectionState};
 use crate::flow::{Discretisation, FluxScheme, Reconstruction, WallGhost};
 use crate::gas::Gas;
 use crate::geometry::conformal::{self, SquareGridParams};
-use crate::geometry::naca::{NacaSection, TrailingEdge};
+use crate::geometry::naca::TrailingEdge;
 use crate::geometry::ogrid::{self, OGridParams};
 use crate::geometry::plot3d::read_plot3d;
-use crate::geometry::{Grid, GridError, Metrics};
+use crate::geometry::{Airfoil, Grid, GridError, Metrics, SectionCoordinates};
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
 use crate::maneuver::{ForcedPitch, ForcedPlunge, Maneuver, PrescribedHistory, Ramp};
 use crate::output::summary::SteadyRecord;
 use crate::rom::{BuildOptions, LagRom, ModelError, ModelFile, ReducedModel};
 use crate::scenario::{
-    self, AeroChoice, FreeResponse, GridConfig, MotionConfig, Scenario, TimeSpan, Unsteady,
+    self, AeroChoice, FreeResponse, GridConfig, MotionConfig, Scenario, SectionChoice, TimeSpan,
+    Unsteady,
 };
 use crate::sensitivity::{TangentReport, TangentSettings, TangentSolver, TimeDomainPoint};
 use crate::time::{
@@ -161,13 +162,17 @@ pub fn build_grid(scenario: &Scenario) -> Result<Grid, DriverError> {
                 n: square.n,
                 far_field_radius: square.far_field_radius,
             };
-            return conformal::generate(&naca_section(scenario).map_err(grid_error)?, &params)
-                .map_err(grid_error);
+            return conformal::generate(&airfoil(scenario)?, &params).map_err(grid_error);
         }
         GridConfig::Generate(settings) => settings,
     };
-    let section = naca_section(scenario).map_err(grid_error)?;
-    let defaults = OGridParams::refined(settings.ni, settings.nj, settings.far_field_radius);
+    let section = airfoil(scenario)?;
+    let defaults = OGridParams::for_section(
+        &section,
+        settings.ni,
+        settings.nj,
+        settings.far_field_radius,
+    );
     let params = OGridParams {
         ni: settings.ni,
         nj: settings.nj,
@@ -239,13 +244,31 @@ pub fn build_grid(scenario: &Scenario) -> Result<Grid, DriverError> {
     })
 }
 
-/// The section of a scenario's `[geometry]`, for the grid generators.
-fn naca_section(scenario: &Scenario) -> Result<NacaSection, GridError> {
-    let trailing_edge = match scenario.geometry.trailing_edge {
-        scenario::TrailingEdge::Sharp => TrailingEdge::Sharp,
-        scenario::TrailingEdge::Closed => TrailingEdge::Closed,
-    };
-    NacaSection::new(scenario.geometry.section.thickness_ratio(), trailing_edge)
+/// The section of a scenario's `[geometry]`, for the grid generators: a NACA section, or the
+/// one through the points of its coordinate file (errors name the file and the line).
+pub fn airfoil(scenario: &Scenario) -> Result<Airfoil, DriverError> {
+    let geometry = &scenario.geometry;
+    match (geometry.section, &geometry.coordinates) {
+        (SectionChoice::File, Some(path)) => Airfoil::read(path).map_err(DriverError::GridFile),
+        (SectionChoice::Naca(designation), _) => {
+            let trailing_edge = match geometry.trailing_edge {
+                scenario::TrailingEdge::Sharp => TrailingEdge::Sharp,
+                scenario::TrailingEdge::Closed => TrailingEdge::Closed,
+            };
+            Airfoil::naca(designation, trailing_edge).map_err(|error| DriverError::Grid {
+                origin: format!("scenario `{}` [geometry]", scenario.case.name),
+                error,
+            })
+        }
+        (SectionChoice::File, None) => Err(DriverError::Grid {
+            origin: format!("scenario `{}` [geometry]", scenario.case.name),
+            error: GridError::InvalidParameter {
+                field: "coordinates",
+                value: "(not given)".to_owned(),
+                allowed: "section = \"file\" needs the coordinate file geometry.coordinates",
+            },
+        }),
+    }
 }
 
 /// The spatial discretisation a scenario asks for, on a grid.
@@ -656,7 +679,8 @@ pub fn steady_record(
 /// ([`ModelFile::from_run_dir`](crate::rom::ModelFile::from_run_dir)): the pivot; the angle of
 /// attack (`flow.alpha_deg` for a steady run, `alpha0_deg` of a harmonic motion) and its
 /// range (`alpha0 -+ alpha1`, or the ends of a ramp); the cells of a generated grid; `[k, k]`
-/// of a harmonic motion.
+/// of a harmonic motion; the section, with the digest of its file as it is now (a coordinate
+/// or grid file that has gone is named without a digest).
 pub fn build_options(scenario: &Scenario) -> BuildOptions {
     let grid = match &scenario.grid {
         GridConfig::Generate(settings) => Some([settings.ni, settings.nj]),
@@ -693,12 +717,35 @@ pub fn build_options(scenario: &Scenario) -> BuildOptions {
             ),
             Some(MotionConfig::History(_)) => (None, None, None),
         };
+    let (section, section_file) = match (&scenario.grid, &scenario.geometry.coordinates) {
+        (GridConfig::File(path), _) => (format!("grid file {}", path.display()), Some(path)),
+        (_, Some(path)) => {
+            let name = SectionCoordinates::read(path)
+                .map(|c| format!(" ({})", c.name()))
+                .unwrap_or_default();
+            (
+                format!("coordinate file {}{name}", path.display()),
+                Some(path),
+            )
+        }
+        (_, None) => (
+            format!(
+                "{}, {}",
+                scenario.geometry.section, scenario.geometry.trailing_edge
+            ),
+            None,
+        ),
+    };
     BuildOptions {
         pivot: Some(scenario.geometry.pivot),
         alpha_ref_deg,
         alpha_range_deg,
         grid,
         reduced_frequency_range,
+        section: Some(section),
+        section_digest: section_file
+            .and_then(|path| std::fs::read(path).ok())
+            .map(|bytes| content_digest(&bytes)),
     }
 }
 

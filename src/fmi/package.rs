@@ -1,6 +1,6 @@
 //! Writing the `.fmu`: a zip of `modelDescription.xml`, `binaries/linux64/aerosens.so` (this
-//! package's `cdylib`) and `resources/` holding the scenario, the files it references (grid,
-//! motion history, rigid-body model) under fixed names, and the reduced-order model file.
+//! package's `cdylib`) and `resources/` holding the scenario, the files it references (section
+//! coordinates, grid, motion history, rigid-body model) under fixed names, and the reduced-order model file.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -99,6 +99,14 @@ fn referenced_files(scenario: &Scenario) -> Vec<(&'static str, &'static str, Str
         None => stem.to_owned(),
     };
     let mut files = vec![];
+    if let Some(path) = &scenario.geometry.coordinates {
+        files.push((
+            "geometry",
+            "coordinates",
+            name("section", path),
+            path.clone(),
+        ));
+    }
     if let GridConfig::File(path) = &scenario.grid {
         files.push(("grid", "file", name("grid", path), path.clone()));
     }

@@ -54,57 +54,10 @@ use std::f64::consts::{PI, TAU};
 
 use nalgebra::Complex;
 
-use super::naca::NacaSection;
 use super::ogrid::MAX_CELLS;
 use super::quality::check_cells;
+use super::surface::{ClosedSurface, leading_edge_radius};
 use super::{Grid, GridError};
-
-/// A closed section surface parametrised by `u` in `[-1, 1]`: `u = -1` and `u = 1` are the
-/// (sharp) trailing edge, reached along the lower and the upper surface, `u = 0` the leading
-/// edge; the curve runs clockwise (trailing edge, lower surface, leading edge, upper surface)
-/// with a non-zero tangent everywhere, and the chord from the leading to the trailing edge lies
-/// inside the section.
-pub trait ClosedSurface {
-    /// The surface point at parameter `u`.
-    fn surface_point(&self, u: f64) -> [f64; 2];
-    /// The derivative `d(x, y) / du` of [`ClosedSurface::surface_point`].
-    fn surface_derivative(&self, u: f64) -> [f64; 2];
-}
-
-/// Asserts that `surface`'s derivative is its central difference (step 1e-6) to 1e-7 at each
-/// of `parameters`: the check every section's tests make.
-#[cfg(test)]
-pub(crate) fn assert_derivative_is_the_central_difference(
-    surface: &impl ClosedSurface,
-    parameters: &[f64],
-) {
-    let h = 1e-6;
-    for &u in parameters {
-        let (p, m, d) = (
-            surface.surface_point(u + h),
-            surface.surface_point(u - h),
-            surface.surface_derivative(u),
-        );
-        for k in 0..2 {
-            let fd = (p[k] - m[k]) / (2.0 * h);
-            assert!(
-                (fd - d[k]).abs() < 1e-7,
-                "u = {u}, k = {k}: {fd} vs {}",
-                d[k]
-            );
-        }
-    }
-}
-
-impl ClosedSurface for NacaSection {
-    fn surface_point(&self, u: f64) -> [f64; 2] {
-        NacaSection::surface_point(self, u)
-    }
-
-    fn surface_derivative(&self, u: f64) -> [f64; 2] {
-        NacaSection::surface_derivative(self, u)
-    }
-}
 
 /// Parameters of the square grid. Lengths are in chords.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -244,9 +197,6 @@ struct NearCircle<'a, S> {
 const MEAN_RADIUS_SAMPLES: usize = 1024;
 /// Width in `u` at which the bisection stops (below the spacing of doubles near `u = -+1`).
 const BISECTION_TOLERANCE: f64 = 1e-17;
-/// Step of the central differences for the leading-edge curvature, in `u`.
-const CURVATURE_STEP: f64 = 1e-4;
-
 impl<'a, S: ClosedSurface> NearCircle<'a, S> {
     fn new(section: &'a S) -> Self {
         let point = |u| {
@@ -261,11 +211,8 @@ impl<'a, S: ClosedSurface> NearCircle<'a, S> {
         // the upper surface leaving it (-d/du at 1).
         let (lower, upper) = (derivative(-1.0), -derivative(1.0));
         let tau = (lower.conj() * upper).arg().abs();
-        // Leading-edge radius 1 / kappa, kappa = |x' y'' - y' x''| / |r'|^3 at u = 0, the second
-        // derivative by central differences.
-        let (d0, h) = (derivative(0.0), CURVATURE_STEP);
-        let d2 = (derivative(h) - derivative(-h)) / (2.0 * h);
-        let radius = d0.norm().powi(3) / (d0.conj() * d2).im.abs();
+        let radius = leading_edge_radius(section);
+        let d0 = derivative(0.0);
         // The inward normal at the leading edge: the tangent (the curve runs clockwise) turned
         // a right angle clockwise.
         let inward = Complex::new(d0.im, -d0.re) / d0.norm();
@@ -337,7 +284,7 @@ impl<'a, S: ClosedSurface> NearCircle<'a, S> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::naca::TrailingEdge;
+    use crate::geometry::naca::{NacaSection, TrailingEdge};
 
     fn naca0012() -> NacaSection {
         NacaSection::new(0.12, TrailingEdge::Sharp).unwrap()

@@ -339,7 +339,7 @@ fn interpolate(surface: &[[f64; 2]], xi: f64) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{NacaSection, TrailingEdge};
+    use crate::geometry::{Airfoil, NacaDesignation, NacaSection, TrailingEdge};
 
     /// A good Selig file of 25 points: line 1 the name, lines 2 to 14 the upper surface from the
     /// trailing edge (line 2) to the leading edge (line 14), lines 15 to 26 the lower surface.
@@ -400,6 +400,41 @@ mod tests {
                 assert!((p[0] - q[0]).abs() <= 5e-9 && (p[1] - q[1]).abs() <= 5e-9);
             }
         }
+    }
+
+    #[test]
+    fn shipped_naca2412_is_the_cambered_equation_to_its_eight_decimals() {
+        let designation = NacaDesignation::parse("2412").unwrap();
+        let Ok(Airfoil::Cambered(naca)) = Airfoil::naca(designation, TrailingEdge::Sharp) else {
+            panic!("the 2412 is cambered");
+        };
+        let exact = naca.cosine_spaced_points(64);
+        let text = include_str!("../../models/sections/naca2412.dat");
+        let file = SectionCoordinates::parse(text, Path::new("naca2412.dat")).unwrap();
+        assert_eq!(file.points().len(), exact.len());
+        for (p, q) in file.points().iter().zip(&exact) {
+            assert!((p[0] - q[0]).abs() <= 5e-9 && (p[1] - q[1]).abs() <= 5e-9);
+        }
+    }
+
+    /// The other shipped files pass every check: the 64A010 in the Lednicer format with its
+    /// blunt trailing edge and 26 stations a surface, the RAE 2822 in the Selig format.
+    #[test]
+    fn shipped_published_sections_are_read() {
+        let a010 = SectionCoordinates::parse(
+            include_str!("../../models/sections/naca64a010_lednicer.dat"),
+            Path::new("naca64a010_lednicer.dat"),
+        )
+        .unwrap();
+        assert_eq!(a010.format(), CoordinateFormat::Lednicer);
+        assert_eq!(a010.points().len(), 51);
+        let rae = SectionCoordinates::parse(
+            include_str!("../../models/sections/rae2822.dat"),
+            Path::new("rae2822.dat"),
+        )
+        .unwrap();
+        assert_eq!(rae.format(), CoordinateFormat::Selig);
+        assert_eq!(rae.points().len(), 129);
     }
 
     #[test]

@@ -1,9 +1,9 @@
-//! O-grid generator for symmetric NACA sections: clustered wall points, hyperbolic marching
-//! outward, blended onto a circular far field.
+//! O-grid generator for any closed section ([`ClosedSurface`]): clustered wall points,
+//! hyperbolic marching outward, blended onto a circular far field.
 //!
 //! # Method
 //!
-//! 1. **Wall points.** The surface is parametrised by `u` (see [`NacaSection::surface_point`])
+//! 1. **Wall points.** The surface is parametrised by `u` (see [`ClosedSurface`])
 //!    and its arc length tabulated by Gauss-Legendre quadrature. Each half (trailing edge to
 //!    leading edge) gets `ni / 2` intervals distributed in arc length by Vinokur's two-sided
 //!    tanh stretching (M. Vinokur, "On one-dimensional stretching functions for finite-difference
@@ -11,8 +11,10 @@
 //!    `s(xi) = U(xi) / (A + (1 - A) U(xi))`, `U = 1/2 (1 + tanh(B (xi - 1/2)) / tanh(B / 2))`,
 //!    `A = sqrt(S1 / S0)`, `sinh(B) / B = 1 / sqrt(S0 S1)`, with the end slopes `S0, S1`
 //!    corrected iteratively until the first and last intervals equal the requested leading- and
-//!    trailing-edge spacings (to 1e-12 relative). The lower half is the mirror image of the upper,
-//!    node `ni / 2` is the leading edge `(0, 0)`, node 0 the trailing edge `(1, 0)`.
+//!    trailing-edge spacings (to 1e-12 relative), each half in its own arc length (for
+//!    a symmetric section the lower half is the mirror image of the upper); node `ni / 2` is the
+//!    leading edge `(0, 0)`, node 0 the trailing edge `(1, 0)`. The default leading-edge
+//!    spacing follows the section's leading-edge radius ([`OGridParams::for_section`]).
 //! 2. **Layer heights.** Geometric: `h_j = wall_spacing * r^j`, `j = 0..nj`, with `r` solved so
 //!    that `sum h_j = D = far_field_radius - P / (2 pi)` (P the perimeter of the section): a front
 //!    marched a distance D from a convex body has a mean radius of about `D + P / (2 pi)`.
@@ -45,14 +47,15 @@
 //!    `far_field_radius` centred at mid-chord `(0.5, 0)`, and the shift is blended into the outer
 //!    layers with the weight `((S_j - S_1) / (S_nj - S_1))^2`, `S_j` the marched distance of
 //!    layer `j` (so the first layer keeps its exact height).
-//! 6. The grid is made exactly symmetric about `y = 0` (averaging the mirror nodes, which differ by
-//!    round-off only) and every cell is checked ([`check_cells`]); an inverted cell is returned as
+//! 6. The grid of a symmetric section is made exactly symmetric about `y = 0` (averaging the
+//!    mirror nodes, which differ by round-off only) and every cell is checked ([`check_cells`]); an inverted cell is returned as
 //!    [`GridError::InvertedCell`].
 
 use nalgebra::{Matrix2, Matrix2x3, Vector2};
 
-use super::naca::NacaSection;
+use super::naca::{NacaSection, TrailingEdge};
 use super::quality::{check_cells, ring_tangent};
+use super::surface::{ClosedSurface, leading_edge_radius};
 use super::{Grid, GridError};
 
 /// Parameters of the O-grid generator. Lengths are in chords.
@@ -111,10 +114,30 @@ impl OGridParams {
         }
     }
 
+    /// The default grid of `ni x nj` cells around `section`: [`OGridParams::refined`] with the
+    /// leading-edge spacing scaled by the section's leading-edge radius over the NACA 0012's
+    /// (sharp trailing edge, 0.01573 chords) where that is smaller, so a thinner nose keeps the
+    /// 0012's some 25 intervals round it; a blunter nose keeps the 0012's spacing.
+    pub fn for_section(
+        section: &impl ClosedSurface,
+        ni: usize,
+        nj: usize,
+        far_field_radius: f64,
+    ) -> Self {
+        let params = Self::refined(ni, nj, far_field_radius);
+        let naca0012 =
+            NacaSection::new(0.12, TrailingEdge::Sharp).expect("the NACA 0012 is a valid section");
+        let ratio = leading_edge_radius(section) / leading_edge_radius(&naca0012);
+        Self {
+            leading_edge_spacing: params.leading_edge_spacing * ratio.min(1.0),
+            ..params
+        }
+    }
+
     /// Checks the parameters for `section`: `ni` even and >= 16, `nj` >= 2, lengths finite and
     /// positive, far field at least 2 chords from mid-chord, end spacings at most the uniform
-    /// spacing of a half surface, `wall_spacing * nj` less than the marching distance.
-    pub fn validate(&self, section: &NacaSection) -> Result<(), GridError> {
+    /// spacing of the shorter half surface, `wall_spacing * nj` less than the marching distance.
+    pub fn validate(&self, section: &impl ClosedSurface) -> Result<(), GridError> {
         if self.ni < 16 || !self.ni.is_multiple_of(2) || self.ni > MAX_CELLS_PER_DIRECTION {
             return Err(invalid(
                 "ni",
@@ -150,20 +173,22 @@ impl OGridParams {
                 "the far field must lie outside the body: radius >= 2 chords about mid-chord",
             ));
         }
-        let surface = SurfaceTable::new(section);
-        let uniform = uniform_wall_spacing(section, self.ni);
+        let surface = Surface::new(section);
+        let uniform = surface.uniform_spacing(self.ni);
         if self.leading_edge_spacing > uniform {
             return Err(invalid(
                 "leading_edge_spacing",
                 self.leading_edge_spacing,
-                "must not exceed the uniform wall spacing, half-surface arc length / (ni / 2)",
+                "must not exceed the uniform wall spacing, the shorter half surface's arc \
+                 length / (ni / 2)",
             ));
         }
         if self.trailing_edge_spacing > uniform {
             return Err(invalid(
                 "trailing_edge_spacing",
                 self.trailing_edge_spacing,
-                "must not exceed the uniform wall spacing, half-surface arc length / (ni / 2)",
+                "must not exceed the uniform wall spacing, the shorter half surface's arc \
+                 length / (ni / 2)",
             ));
         }
         if self.wall_spacing * self.nj as f64 >= marching_distance(self, &surface) {
@@ -179,10 +204,10 @@ impl OGridParams {
     }
 }
 
-/// The wall spacing of `ni` equal cells around `section`: half-surface arc length / (ni / 2),
-/// the largest leading- and trailing-edge spacing [`OGridParams::validate`] accepts.
-pub fn uniform_wall_spacing(section: &NacaSection, ni: usize) -> f64 {
-    SurfaceTable::new(section).half_length() / (ni / 2).max(1) as f64
+/// The wall spacing of `ni` equal cells around the shorter half of `section`: its arc length
+/// / (ni / 2), the largest leading- and trailing-edge spacing [`OGridParams::validate`] accepts.
+pub fn uniform_wall_spacing(section: &impl ClosedSurface, ni: usize) -> f64 {
+    Surface::new(section).uniform_spacing(ni)
 }
 
 fn invalid(field: &'static str, value: impl ToString, allowed: &'static str) -> GridError {
@@ -195,10 +220,10 @@ fn invalid(field: &'static str, value: impl ToString, allowed: &'static str) -> 
 
 /// Generates the O-grid of `section` (see the module documentation for the method). The result
 /// has the [`Grid`] layout and orientation and only positive cell areas.
-pub fn generate(section: &NacaSection, params: &OGridParams) -> Result<Grid, GridError> {
+pub fn generate(section: &impl ClosedSurface, params: &OGridParams) -> Result<Grid, GridError> {
     params.validate(section)?;
     let (ni, nj) = (params.ni, params.nj);
-    let surface = SurfaceTable::new(section);
+    let surface = Surface::new(section);
     let wall = wall_nodes(section, &surface, params);
     let heights = layer_heights(params.wall_spacing, nj, marching_distance(params, &surface));
 
@@ -229,7 +254,9 @@ pub fn generate(section: &NacaSection, params: &OGridParams) -> Result<Grid, Gri
     }
     let mut grid = Grid { ni, nj, x, y };
     blend_to_far_field(&mut grid, &distance, params.far_field_radius);
-    symmetrise(&mut grid);
+    if section.is_symmetric() {
+        symmetrise(&mut grid);
+    }
     check_cells(&grid)?;
     Ok(grid)
 }
@@ -240,8 +267,8 @@ fn push_ring(x: &mut Vec<f64>, y: &mut Vec<f64>, ring: &[[f64; 2]]) {
 }
 
 /// Distance to march: `far_field_radius - P / (2 pi)`, P the section perimeter.
-fn marching_distance(params: &OGridParams, surface: &SurfaceTable) -> f64 {
-    params.far_field_radius - 2.0 * surface.half_length() / (2.0 * std::f64::consts::PI)
+fn marching_distance<S: ClosedSurface>(params: &OGridParams, surface: &Surface<'_, S>) -> f64 {
+    params.far_field_radius - surface.perimeter() / (2.0 * std::f64::consts::PI)
 }
 
 /// Geometric layer heights `h_j = h0 r^j`, `j = 0..n`, summing to `total` (requires
@@ -273,38 +300,65 @@ const GAUSS_5: [(f64, f64); 5] = [
     (0.906_179_845_938_664, 0.236_926_885_056_189_1),
 ];
 
-/// Arc length of the upper surface `u in [0, 1]`, tabulated on a uniform `u` grid.
-struct SurfaceTable {
-    section: NacaSection,
-    /// Cumulative arc length at `u = k / (len - 1)`.
+/// The two half surfaces of a section, each with its arc-length table.
+struct Surface<'a, S> {
+    lower: SurfaceTable<'a, S>,
+    upper: SurfaceTable<'a, S>,
+}
+
+impl<'a, S: ClosedSurface> Surface<'a, S> {
+    fn new(section: &'a S) -> Self {
+        Self {
+            lower: SurfaceTable::new(section, -1.0),
+            upper: SurfaceTable::new(section, 1.0),
+        }
+    }
+
+    fn perimeter(&self) -> f64 {
+        self.lower.half_length() + self.upper.half_length()
+    }
+
+    /// The spacing of `ni / 2` equal intervals along the shorter half.
+    fn uniform_spacing(&self, ni: usize) -> f64 {
+        self.lower.half_length().min(self.upper.half_length()) / (ni / 2).max(1) as f64
+    }
+}
+
+/// Arc length of one half surface, `sign u in [0, 1]` from the leading edge (`sign` 1 the
+/// upper, -1 the lower), tabulated on a uniform grid of `|u|`.
+struct SurfaceTable<'a, S> {
+    section: &'a S,
+    sign: f64,
+    /// Cumulative arc length at `|u| = k / (len - 1)`.
     cumulative: Vec<f64>,
 }
 
-impl SurfaceTable {
+impl<'a, S: ClosedSurface> SurfaceTable<'a, S> {
     const INTERVALS: usize = 2048;
 
-    fn new(section: &NacaSection) -> Self {
+    fn new(section: &'a S, sign: f64) -> Self {
         let mut cumulative = Vec::with_capacity(Self::INTERVALS + 1);
         cumulative.push(0.0);
         let du = 1.0 / Self::INTERVALS as f64;
         for k in 0..Self::INTERVALS {
             let a = k as f64 * du;
-            let s = cumulative[k] + arc(section, a, a + du);
+            let s = cumulative[k] + arc(section, sign, a, a + du);
             cumulative.push(s);
         }
         Self {
-            section: *section,
+            section,
+            sign,
             cumulative,
         }
     }
 
-    /// Arc length from the leading edge to the trailing edge along one surface.
+    /// Arc length from the leading edge to the trailing edge along this half.
     fn half_length(&self) -> f64 {
         self.cumulative[Self::INTERVALS]
     }
 
-    /// The parameter `u in [0, 1]` at arc length `s` from the leading edge (Newton's method in
-    /// the tabulated interval).
+    /// The parameter `|u| in [0, 1]` at arc length `s` from the leading edge (Newton's method
+    /// in the tabulated interval).
     fn parameter_at(&self, s: f64) -> f64 {
         if s <= 0.0 {
             return 0.0;
@@ -318,8 +372,8 @@ impl SurfaceTable {
         let mut u =
             a + du * (s - self.cumulative[k]) / (self.cumulative[k + 1] - self.cumulative[k]);
         for _ in 0..8 {
-            let g = self.cumulative[k] + arc(&self.section, a, u) - s;
-            let step = g / speed(&self.section, u);
+            let g = self.cumulative[k] + arc(self.section, self.sign, a, u) - s;
+            let step = g / speed(self.section, self.sign * u);
             u = (u - step).clamp(a, a + du);
             if step.abs() < 1e-15 {
                 break;
@@ -330,42 +384,45 @@ impl SurfaceTable {
 }
 
 /// `|d(x, y)/du|`.
-fn speed(section: &NacaSection, u: f64) -> f64 {
+fn speed(section: &impl ClosedSurface, u: f64) -> f64 {
     let d = section.surface_derivative(u);
     d[0].hypot(d[1])
 }
 
-/// Arc length between parameters `a` and `b` (five-point Gauss-Legendre).
-fn arc(section: &NacaSection, a: f64, b: f64) -> f64 {
+/// Arc length between the parameters `sign a` and `sign b`, `0 <= a <= b` (five-point
+/// Gauss-Legendre).
+fn arc(section: &impl ClosedSurface, sign: f64, a: f64, b: f64) -> f64 {
     let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
     GAUSS_5
         .iter()
-        .map(|&(t, w)| w * speed(section, mid + half * t))
+        .map(|&(t, w)| w * speed(section, sign * (mid + half * t)))
         .sum::<f64>()
         * half
 }
 
 /// The `ni` wall nodes in grid order: trailing edge, lower surface, leading edge at `ni / 2`,
 /// upper surface.
-fn wall_nodes(
-    section: &NacaSection,
-    surface: &SurfaceTable,
+fn wall_nodes<S: ClosedSurface>(
+    section: &S,
+    surface: &Surface<'_, S>,
     params: &OGridParams,
 ) -> Vec<[f64; 2]> {
     let half = params.ni / 2;
-    let length = surface.half_length();
-    let sigma = two_sided_stretching(
-        half,
-        params.leading_edge_spacing / length,
-        params.trailing_edge_spacing / length,
-    );
-    let upper: Vec<f64> = sigma
+    let parameters = |table: &SurfaceTable<'_, S>| -> Vec<f64> {
+        let length = table.half_length();
+        two_sided_stretching(
+            half,
+            params.leading_edge_spacing / length,
+            params.trailing_edge_spacing / length,
+        )
         .iter()
-        .map(|&s| surface.parameter_at(s * length))
-        .collect();
+        .map(|&s| table.parameter_at(s * length))
+        .collect()
+    };
+    let (lower, upper) = (parameters(&surface.lower), parameters(&surface.upper));
     let mut nodes = Vec::with_capacity(params.ni);
     // lower surface, trailing edge (u = -1) to just before the leading edge
-    nodes.extend((0..half).map(|k| section.surface_point(-upper[half - k])));
+    nodes.extend((0..half).map(|k| section.surface_point(-lower[half - k])));
     // leading edge and upper surface up to just before the trailing edge
     nodes.extend((0..half).map(|k| section.surface_point(upper[k])));
     nodes[0] = [1.0, 0.0];
@@ -684,7 +741,6 @@ fn symmetrise(grid: &mut Grid) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::naca::TrailingEdge;
 
     #[test]
     fn stretching_hits_both_end_spacings() {
@@ -728,7 +784,7 @@ mod tests {
     #[test]
     fn arc_length_inversion_is_consistent() {
         let section = NacaSection::new(0.12, TrailingEdge::Sharp).unwrap();
-        let table = SurfaceTable::new(&section);
+        let table = SurfaceTable::new(&section, 1.0);
         for &s in &[0.001, 0.01, 0.3, 0.9, 1.0] {
             let u = table.parameter_at(s);
             // independent composite quadrature on a finer, non-aligned partition
@@ -737,6 +793,7 @@ mod tests {
                 .map(|k| {
                     arc(
                         &section,
+                        1.0,
                         u * k as f64 / n as f64,
                         u * (k + 1) as f64 / n as f64,
                     )

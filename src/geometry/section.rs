@@ -13,8 +13,8 @@
 use std::path::Path;
 
 use super::GridError;
-use super::conformal::ClosedSurface;
 use super::coordinates::SectionCoordinates;
+use super::surface::ClosedSurface;
 
 /// An airfoil section through coordinate points, scaled to unit chord, rotated so the chord is
 /// the x axis (the angle of attack is measured from it), leading edge at `(0, 0)`, trailing edge
@@ -311,11 +311,10 @@ impl Spline {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::conformal::{
-        SquareGridParams, assert_derivative_is_the_central_difference, generate,
-    };
+    use crate::geometry::conformal::{SquareGridParams, generate};
     use crate::geometry::coordinates::format_selig;
-    use crate::geometry::{NacaFourDigit, NacaSection, TrailingEdge};
+    use crate::geometry::surface::assert_derivative_is_the_central_difference;
+    use crate::geometry::{Airfoil, NacaDesignation, NacaSection, TrailingEdge};
 
     fn naca0012() -> NacaSection {
         NacaSection::new(0.12, TrailingEdge::Sharp).unwrap()
@@ -452,7 +451,10 @@ mod tests {
     /// mean line of slope 0.1 puts it at (-8e-5, 1.6e-3)).
     #[test]
     fn naca2412_chord_runs_from_its_farthest_point() {
-        let naca = NacaFourDigit::from_designation("2412", TrailingEdge::Sharp).unwrap();
+        let d = NacaDesignation::parse("2412").unwrap();
+        let Ok(Airfoil::Cambered(naca)) = Airfoil::naca(d, TrailingEdge::Sharp) else {
+            panic!("2412 is cambered");
+        };
         let section = section_of(&naca.cosine_spaced_points(64));
         let (le, chord, angle) = (
             section.leading_edge(),

@@ -94,6 +94,7 @@ impl ModelFile {
                     run.case,
                     [ni, nj],
                     format!("cycle means of an unsteady run ({})", run.motion),
+                    options,
                 ),
                 Validity {
                     mach: run.mach,
@@ -108,7 +109,7 @@ impl ModelFile {
             let run: SteadyRun = serde_json::from_value(summary).map_err(invalid)?;
             let s = run.steady;
             Self::taylor(
-                Provenance::of_build(s.case, [s.ni, s.nj], "steady run".to_owned()),
+                Provenance::of_build(s.case, [s.ni, s.nj], "steady run".to_owned(), options),
                 Validity {
                     mach: s.mach,
                     alpha_deg_range: options
@@ -143,7 +144,7 @@ impl ModelFile {
 }
 
 /// Conditions a run summary does not record, for [`ModelFile::from_summary_json`].
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct BuildOptions {
     /// Pivot `[x, y]`, chords.
     pub pivot: Option<[f64; 2]>,
@@ -155,6 +156,10 @@ pub struct BuildOptions {
     pub grid: Option<[usize; 2]>,
     /// Reduced frequencies covered.
     pub reduced_frequency_range: Option<[f64; 2]>,
+    /// The section, for the provenance ([`Provenance::section`]).
+    pub section: Option<String>,
+    /// The digest of its file ([`Provenance::section_digest`]).
+    pub section_digest: Option<String>,
 }
 
 /// What a model takes from a steady run's `summary.json`.
@@ -190,8 +195,15 @@ pub struct UnsteadyRun {
 
 impl Provenance {
     /// The provenance of a model this build makes now from a run of `scenario` on `grid`.
-    fn of_build(scenario: String, grid: [usize; 2], source: String) -> Self {
+    fn of_build(
+        scenario: String,
+        grid: [usize; 2],
+        source: String,
+        options: &BuildOptions,
+    ) -> Self {
         Self {
+            section: options.section.clone(),
+            section_digest: options.section_digest.clone(),
             scenario,
             ni: grid[0],
             nj: grid[1],
@@ -507,6 +519,7 @@ impl ModelFile {
                 "frequency-response run: lag model, and the Taylor derivatives of its \
                  low-frequency series"
                     .to_owned(),
+                options,
             ),
             validity: Validity {
                 mach: summary.steady.mach,
@@ -645,8 +658,14 @@ pub(crate) mod tests {
             alpha_range_deg: Some([4.8, 5.2]),
             grid: Some([300, 100]),
             reduced_frequency_range: Some([0.0814, 0.0814]),
+            section: Some("NACA 2412, sharp trailing edge".to_owned()),
+            section_digest: None,
         };
         let m = ModelFile::from_summary_json(&path, &options).unwrap();
+        assert_eq!(
+            m.provenance.section.as_deref(),
+            Some("NACA 2412, sharp trailing edge")
+        );
         assert_eq!(
             m.provenance.source,
             "cycle means of an unsteady run (pitch, k = 0.0814)"

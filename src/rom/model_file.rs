@@ -1,5 +1,5 @@
 //! Model files: a [`Rom`](super::Rom)'s reference state and fifteen derivatives in TOML, with
-//! where they came from (scenario, grid, code version, date) and where they hold (Mach number,
+//! where they came from (scenario, section, grid, code version, date) and where they hold (Mach number,
 //! angle-of-attack range, reduced frequencies, pivot).
 //!
 //! ```toml
@@ -11,6 +11,8 @@
 //! git_commit = "1d9b67b0a1c2"
 //! created_utc = "2026-12-13T01:16:00Z"
 //! source = "cycle means of an unsteady run (pitch ...)"
+//! section = "coordinate file /data/rae2822.dat (RAE 2822 ...)"   # optional
+//! section_digest = "fnv1a128:..."   # optional: the file's digest, for a section from a file
 //!
 //! [validity]
 //! mach = 0.5
@@ -87,6 +89,15 @@ pub struct Provenance {
     pub created_utc: String,
     /// Which derivatives: those of a steady run, or the cycle means of an unsteady one.
     pub source: String,
+    /// The section: its NACA designation, or the file it was read from (a coordinate file with
+    /// its name line, or a grid file); absent when the model was built without the run's
+    /// scenario.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub section: Option<String>,
+    /// [`content_digest`](crate::checkpoint::content_digest) of that file when the model was
+    /// built; absent for a NACA section.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub section_digest: Option<String>,
 }
 
 /// Where a model holds: the conditions of the run it was built from.
@@ -835,6 +846,13 @@ impl fmt::Display for ModelFile {
             "scenario     {}, grid {} x {}; {}",
             p.scenario, p.ni, p.nj, p.source
         )?;
+        if let Some(section) = &p.section {
+            write!(f, "section      {section}")?;
+            if let Some(digest) = &p.section_digest {
+                write!(f, " ({digest})")?;
+            }
+            writeln!(f)?;
+        }
         writeln!(
             f,
             "built        {} by aerosens {} (commit {})",
@@ -954,6 +972,8 @@ mod tests {
                 git_commit: "unknown".to_owned(),
                 created_utc: "2026-12-13T01:16:00Z".to_owned(),
                 source: "hand-written test values, not a physical result".to_owned(),
+                section: Some("NACA 0012, sharp trailing edge".to_owned()),
+                section_digest: None,
             },
             validity: Validity {
                 mach: 0.5,

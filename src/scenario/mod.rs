@@ -37,8 +37,8 @@ pub use error::{InvalidValue, Location, ScenarioError, ScenarioErrorKind};
 pub use free_response::{AeroChoice, DynamicsConfig, FreeResponse, PlantBackend, RomKind};
 pub use schema::{
     CaseConfig, FarFieldLift, FlowConfig, Flux, FrequencyResponseConfig, GeometryConfig,
-    GridConfig, HarmonicMotion, HistoryMotion, MotionConfig, NacaSection, OGridSettings,
-    OutputConfig, Preconditioner, RampMotion, Reconstruction, SensitivityConfig, SolverConfig,
+    GridConfig, HarmonicMotion, HistoryMotion, MotionConfig, OGridSettings, OutputConfig,
+    Preconditioner, RampMotion, Reconstruction, SectionChoice, SensitivityConfig, SolverConfig,
     SquareGridSettings, TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady, WallGhost,
 };
 
@@ -188,8 +188,8 @@ impl ScenarioFile {
 }
 
 impl Scenario {
-    /// Reads and validates the scenario file at `path`. A relative `grid.file`, `motion.file`,
-    /// `dynamics.model` or `frequency_response.time_domain` entry is resolved against the
+    /// Reads and validates the scenario file at `path`. A relative `geometry.coordinates`,
+    /// `grid.file`, `motion.file`, `dynamics.model` or `frequency_response.time_domain` entry is resolved against the
     /// folder holding `path`.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         Self::from_file_with_overrides::<&str>(path, &[])
@@ -295,6 +295,9 @@ impl Scenario {
     /// The input files the scenario names, each with the table and key that name it.
     fn input_files_mut(&mut self) -> Vec<(&'static str, &'static str, InputFiles<'_>)> {
         let mut files = Vec::new();
+        if let Some(file) = &mut self.geometry.coordinates {
+            files.push(("geometry", "coordinates", InputFiles::One(file)));
+        }
         if let GridConfig::File(file) = &mut self.grid {
             files.push(("grid", "file", InputFiles::One(file)));
         }

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::NacaDesignation;
 use crate::sensitivity::TangentSettings;
 use crate::time::SteadySettings;
 
@@ -48,10 +49,16 @@ fn default_gamma() -> f64 {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GeometryConfig {
-    /// Section, a symmetric NACA four-digit name `"naca00tt"` with thickness `tt` percent of
-    /// chord (01 to 99); default `"naca0012"`.
-    pub section: NacaSection,
-    /// Trailing-edge closure; default [`TrailingEdge::Sharp`].
+    /// Section: a NACA four-digit `"nacamptt"` (`"naca0012"`, `"naca2412"`) or standard
+    /// five-digit `"nacaLP0tt"` (`"naca23012"`) designation, or `"file"` for the coordinate file
+    /// `coordinates`; default `"naca0012"`.
+    pub section: SectionChoice,
+    /// Airfoil coordinate file (Selig or Lednicer format, detected) of `section = "file"`, and
+    /// only then; a relative path in a scenario file is resolved against the folder of that file
+    /// when the scenario is loaded.
+    pub coordinates: Option<PathBuf>,
+    /// Trailing-edge closure of a NACA section; default [`TrailingEdge::Sharp`]. A coordinate
+    /// file's trailing edge is its own.
     pub trailing_edge: TrailingEdge,
     /// Moment reference point (pivot) `[x, y]` in chords from the leading edge, finite; default
     /// the quarter chord `[0.25, 0.0]`.
@@ -61,51 +68,53 @@ pub struct GeometryConfig {
 impl Default for GeometryConfig {
     fn default() -> Self {
         Self {
-            section: NacaSection {
-                thickness_percent: 12,
-            },
+            section: SectionChoice::Naca(NacaDesignation::FourDigit {
+                camber: 0,
+                position: 0,
+                thickness: 12,
+            }),
+            coordinates: None,
             trailing_edge: TrailingEdge::Sharp,
             pivot: [0.25, 0.0],
         }
     }
 }
 
-/// A symmetric NACA four-digit section `naca00tt`, written in a scenario as its name.
+/// The section of `[geometry]`, written in a scenario as its name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(try_from = "String")]
-pub struct NacaSection {
-    /// Maximum thickness in percent of chord, 1 to 99 (`tt` of `naca00tt`).
-    pub thickness_percent: u8,
+pub enum SectionChoice {
+    /// A NACA section from its equations.
+    Naca(NacaDesignation),
+    /// The section through the points of `geometry.coordinates`.
+    File,
 }
 
-impl NacaSection {
-    /// Maximum thickness as a fraction of chord, `t = tt / 100`.
-    pub fn thickness_ratio(self) -> f64 {
-        f64::from(self.thickness_percent) / 100.0
-    }
-}
-
-impl TryFrom<String> for NacaSection {
+impl TryFrom<String> for SectionChoice {
     type Error = String;
 
     fn try_from(name: String) -> Result<Self, String> {
-        let lower = name.to_ascii_lowercase();
-        let digits = lower
-            .strip_prefix("naca00")
-            .filter(|tt| tt.len() == 2 && tt.bytes().all(|b| b.is_ascii_digit()) && *tt != "00");
-        match digits.and_then(|tt| tt.parse().ok()) {
-            Some(thickness_percent) => Ok(Self { thickness_percent }),
-            None => Err(format!(
-                "`{name}` is not a symmetric NACA four-digit section: expected \"naca00tt\" \
-                 with thickness tt from 01 to 99, such as \"naca0012\""
-            )),
+        if name == "file" {
+            return Ok(Self::File);
         }
+        let expected = "expected a NACA four-digit name \"nacamptt\" (\"naca0012\", \"naca2412\"), a \
+                        standard five-digit one \"nacaLP0tt\" (\"naca23012\"), or \"file\" with \
+                        geometry.coordinates";
+        if !name.to_ascii_lowercase().starts_with("naca") {
+            return Err(format!("`{name}` is not a section: {expected}"));
+        }
+        NacaDesignation::parse(&name)
+            .map(Self::Naca)
+            .map_err(|e| format!("{e}; {expected}"))
     }
 }
 
-impl fmt::Display for NacaSection {
+impl fmt::Display for SectionChoice {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "NACA 00{:02}", self.thickness_percent)
+        match self {
+            Self::Naca(designation) => designation.fmt(f),
+            Self::File => f.write_str("section from a coordinate file"),
+        }
     }
 }
 

@@ -24,10 +24,18 @@ impl fmt::Display for Scenario {
             flow.mach, flow.alpha_deg, flow.gamma
         )?;
         let geometry = &self.geometry;
+        match &geometry.coordinates {
+            Some(path) => write!(f, "geometry  section from {}", path.display())?,
+            None => write!(
+                f,
+                "geometry  {}, {}",
+                geometry.section, geometry.trailing_edge
+            )?,
+        }
         writeln!(
             f,
-            "geometry  {}, {}, pivot ({}, {}) chords",
-            geometry.section, geometry.trailing_edge, geometry.pivot[0], geometry.pivot[1]
+            ", pivot ({}, {}) chords",
+            geometry.pivot[0], geometry.pivot[1]
         )?;
         match &self.grid {
             GridConfig::Generate(settings) => write_generated_grid(f, settings)?,

@@ -12,7 +12,7 @@ use super::schema::{
 };
 use super::{
     FrequencyResponseConfig, GridConfig, InvalidValue, MotionConfig, Scenario, ScenarioErrorKind,
-    TimeConfig, TimeScheme, TimeSpan, Unsteady,
+    SectionChoice, TimeConfig, TimeScheme, TimeSpan, TrailingEdge, Unsteady,
 };
 use crate::geometry::SquareGridParams;
 use crate::output::toml_float;
@@ -119,6 +119,59 @@ fn inapplicable(path: &str, reason: String) -> ScenarioErrorKind {
 }
 
 impl Scenario {
+    /// A coordinate file with `section = "file"` and only then, and not with a grid file; no
+    /// NACA trailing-edge variant for it.
+    fn validate_section(&self) -> Result<(), InvalidValue> {
+        let geometry = &self.geometry;
+        let refuse = |path, value: String, allowed: String| {
+            Err(InvalidValue {
+                path,
+                value,
+                allowed,
+            })
+        };
+        match (geometry.section, &geometry.coordinates) {
+            (SectionChoice::File, None) => refuse(
+                "geometry.coordinates",
+                "(not given)".to_owned(),
+                "geometry.section = \"file\" needs the coordinate file: geometry.coordinates = \
+                 \"PATH\" (Selig or Lednicer format)"
+                    .to_owned(),
+            ),
+            (SectionChoice::Naca(designation), Some(path)) => refuse(
+                "geometry.coordinates",
+                format!("{:?}", path.display().to_string()),
+                format!(
+                    "a coordinate file is the section only with geometry.section = \"file\"; the \
+                     section is {designation}"
+                ),
+            ),
+            (SectionChoice::File, Some(path)) if path.as_os_str().is_empty() => refuse(
+                "geometry.coordinates",
+                "\"\"".to_owned(),
+                "the coordinate file path must not be empty".to_owned(),
+            ),
+            (SectionChoice::File, Some(_)) if geometry.trailing_edge == TrailingEdge::Closed => {
+                refuse(
+                    "geometry.trailing_edge",
+                    "\"closed\"".to_owned(),
+                    "the closed variant is a NACA equation's; a coordinate file's trailing edge \
+                     is its own (a blunt one is closed at the midpoint of its ends): leave \
+                     trailing_edge at \"sharp\""
+                        .to_owned(),
+                )
+            }
+            (SectionChoice::File, Some(_)) if matches!(self.grid, GridConfig::File(_)) => refuse(
+                "geometry.coordinates",
+                "(given with grid.file)".to_owned(),
+                "a grid file brings its own section: give either geometry.coordinates or \
+                 grid.file"
+                    .to_owned(),
+            ),
+            _ => Ok(()),
+        }
+    }
+
     /// Checks every value against the range its field documents: finite numbers, the Mach
     /// number in (0, 1), cell counts, spacings, the CFL ramp, a usable case name, a non-empty
     /// grid file path, the motion's angles, frequency and duration, the time stepping.
@@ -164,6 +217,7 @@ impl Scenario {
                 allowed: "the pivot coordinates (chords) must be finite numbers".to_owned(),
             });
         }
+        self.validate_section()?;
 
         match &self.grid {
             GridConfig::Generate(settings) => {

@@ -20,7 +20,12 @@ pub fn coarse_scenario() -> Scenario {
 /// The steady flow of `kin` on the coarse grid, converged 13 orders (to round-off), so that
 /// derivative checks see no iteration error.
 pub fn converged_steady(kin: Kinematics) -> SteadySolver {
-    let scenario = coarse_scenario();
+    converged_steady_of(&coarse_scenario(), kin)
+}
+
+/// The steady flow of `kin` on the grid of `scenario`, converged 13 orders.
+pub fn converged_steady_of(scenario: &Scenario, kin: Kinematics) -> SteadySolver {
+    let scenario = scenario.clone();
     let disc = build_discretisation(&scenario, &build_grid(&scenario).unwrap());
     let mut solver = SteadySolver::new(disc, kin, steady_settings(&scenario));
     loop {
