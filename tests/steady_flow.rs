@@ -372,3 +372,52 @@ fn a_first_order_phase_never_ends_a_run_as_converged() {
         last.coefficients.cl
     );
 }
+
+/// The transonic scenario of Vassberg and Jameson's grid study on the square family,
+/// `scenarios/naca0012_transonic_square.toml`.
+const TRANSONIC_SQUARE: &str = include_str!("../scenarios/naca0012_transonic_square.toml");
+
+/// Vassberg and Jameson's transonic case (M = 0.8, alpha = 1.25 deg) on their grid family,
+/// the conformal O-grids of 32, 64 and 128 cells each way at 150 chords, each every other
+/// line of the next: with the contact and shear waves restored the lift converges
+/// monotonically, on these coarse grids at an order between one and two, and its
+/// Richardson extrapolate lies within 3 % of their 2048 x 2048 value
+/// (0.35459 for the unscaled section, our unit-chord lift times 1.00893). Measured: order
+/// 1.22 (HLLC) and 1.25 (HLLEM), extrapolates 0.36244 and 0.36207, 2.2 % and 2.1 % above;
+/// HLL's extrapolate is 0.36942, 4.2 % above. On 64 to 512 the same fluxes reach order
+/// 2.2-2.5 and extrapolates 0.6 % above (docs/results.md 5.9).
+#[test]
+fn the_transonic_lift_converges_on_the_square_family_to_the_published_value() {
+    const PUBLISHED_2048: f64 = 0.35459;
+    for flux in ["hllc", "hllem"] {
+        let cls: Vec<f64> = [32, 64, 128]
+            .iter()
+            .map(|n| {
+                let grid = format!("grid.n={n}");
+                let flux = format!("solver.flux={flux}");
+                let overrides = [grid.as_str(), flux.as_str()];
+                let s = Scenario::from_toml_str_with_overrides(
+                    TRANSONIC_SQUARE,
+                    "naca0012_transonic_square.toml",
+                    &overrides,
+                )
+                .expect("valid test scenario");
+                reports_of(&s).last().expect("reports").coefficients.cl * 1.00893
+            })
+            .collect();
+        let study = aerosens::grid_convergence::estimate(&cls, 2.0);
+        println!("{flux}: Cl {cls:?} (unscaled section), {study:?}");
+        assert_eq!(
+            study.behaviour,
+            aerosens::grid_convergence::Behaviour::Monotone,
+            "{flux}: {cls:?}"
+        );
+        let order = study.observed_order.expect("order");
+        assert!((1.0..=2.0).contains(&order), "{flux}: order {order}");
+        let limit = study.extrapolated.expect("extrapolate");
+        assert!(
+            (limit / PUBLISHED_2048 - 1.0).abs() < 0.03,
+            "{flux}: extrapolate {limit}"
+        );
+    }
+}
