@@ -7,6 +7,18 @@
 
 use crate::scalar::Real;
 
+/// Smallest flight speed (Mach number) a run may have; the largest is 1, excluded. The scheme
+/// has no low-Mach preconditioning, and below M = 0.1 its numerical dissipation swamps the flow.
+pub const MIN_MACH: f64 = 0.1;
+
+/// Smallest reduced frequency `k = omega c / (2 V)` a motion or a structure may have: below, a
+/// period lasts over 6000 chords of travel.
+pub const MIN_REDUCED_FREQUENCY: f64 = 1e-3;
+
+/// Largest reduced frequency: above, a period is shorter than the time sound takes to cross a
+/// tenth of the chord.
+pub const MAX_REDUCED_FREQUENCY: f64 = 10.0;
+
 /// Speed, angle of attack and pitch rate of the body frame, with their time derivatives.
 ///
 /// The five motion parameters the sensitivities are taken with respect to (`alpha`,

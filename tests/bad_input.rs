@@ -718,3 +718,87 @@ fn a_database_folder_path_with_a_newline_is_refused_for_slurm() {
     assert_bad_input(&output, &["--out", "db\\ntouch injected", "newline"]);
     assert!(!out.exists(), "nothing is written");
 }
+
+/// A free response on the coarse grid flying the rigid-body model `rig.toml` beside it.
+const FREE_PITCH: &str = "[case]
+name = \"bad_free_pitch\"
+[flow]
+mach = 0.5
+alpha_deg = 5.0
+[dynamics]
+model = \"rig.toml\"
+[time]
+periods = 0.5
+steps_per_period = 8
+";
+
+/// Rigid-body model values no physical case has, which the ODE solver met as `t = inf`, a
+/// step size underflow or a stiff problem, are refused by `check` naming the model file, the
+/// key and the range; so are lag roots and coefficients beyond a physical range, by `model
+/// show`, with the number written as a number.
+#[test]
+fn rigid_body_and_lag_model_values_outside_their_ranges_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(dir.path(), "free.toml", FREE_PITCH);
+    let rig = std::fs::read_to_string("models/free_pitch_rig.toml").unwrap();
+    let section = std::fs::read_to_string("models/pitch_plunge_section.toml").unwrap();
+    for (model, from, to, names) in [
+        (
+            &rig,
+            "inertia = 40.0 ",
+            "inertia = 1e-300 ",
+            &["inertia = 1e-300", "[0.001, 1e6]"][..],
+        ),
+        (
+            &rig,
+            "stiffness = 0.169 ",
+            "stiffness = 1e300 ",
+            &["stiffness = 1e300", "[0.0002, 20]", "[1.6e-6, 16000]"],
+        ),
+        (
+            &rig,
+            "damping_ratio = 0.0 ",
+            "damping_ratio = 1e10 ",
+            &["damping_ratio = 1e10", "[0, 1]"],
+        ),
+        (
+            &section,
+            "reduced_velocity = 3.0 ",
+            "reduced_velocity = 1e300 ",
+            &["reduced_velocity = 1e300", "[0.1, 1000]"],
+        ),
+        (
+            &section,
+            "mass_ratio = 100.0 ",
+            "mass_ratio = 1e-300 ",
+            &["mass_ratio = 1e-300", "[0.1, 100000]"],
+        ),
+        (
+            &section,
+            "damping_ratio_pitch = 0.0 ",
+            "damping_ratio_pitch = 2.0 ",
+            &["damping_ratio_pitch = 2", "[0, 1]"],
+        ),
+    ] {
+        assert!(model.contains(from), "{from}");
+        let path = write(dir.path(), "rig.toml", &model.replace(from, to));
+        let output = aerosens(&coarse(&["check", s(&scenario)]));
+        assert_bad_input(&output, &[&[s(&path)][..], names].concat());
+    }
+
+    let lag = std::fs::read_to_string("models/naca0012_m05_a5_lag.toml").unwrap();
+    let first_a1 = lag.lines().find(|l| l.starts_with("a1 = ")).unwrap();
+    let first_poles = lag.lines().find(|l| l.starts_with("poles = ")).unwrap();
+    for (from, to, names) in [
+        (
+            first_poles,
+            "poles = [0.02, 0.08, 1e300]",
+            &["poles` = 1e300", "[5e-6, 500]"][..],
+        ),
+        (first_a1, "a1 = 1e308", &["a1` = 1e308", "[-1e6, 1e6]"]),
+    ] {
+        let path = write(dir.path(), "lag.toml", &lag.replacen(from, to, 1));
+        let output = aerosens(&["model", "show", s(&path)]);
+        assert_bad_input(&output, &[&[s(&path)][..], names].concat());
+    }
+}

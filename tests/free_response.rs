@@ -244,8 +244,8 @@ fn assert_bad_input(output: &Output, names: &[&str]) {
     }
 }
 
-/// Non-positive inertia, mass or stiffness, a damping ratio that is not finite, stops that
-/// exclude the rest angle, an unknown key: exit status 2 from `run` (before any output) and
+/// Inertia or mass out of its range, a non-positive stiffness, a damping ratio that is not
+/// finite, stops that exclude the rest angle, an unknown key: exit status 2 from `run` (before any output) and
 /// from `check`, one line naming the model file, the key and what is allowed.
 #[test]
 fn bad_rigid_body_models_are_bad_input() {
@@ -254,7 +254,7 @@ fn bad_rigid_body_models_are_bad_input() {
             "free_pitch",
             "inertia",
             "inertia = 0.0",
-            vec!["inertia = 0", "> 0"],
+            vec!["inertia = 0", "[0.001, 1e6]"],
         ),
         (
             "free_pitch",
@@ -284,7 +284,7 @@ fn bad_rigid_body_models_are_bad_input() {
             "pitch_plunge",
             "mass_ratio",
             "mass_ratio = 0.0",
-            vec!["mass_ratio = 0", "> 0"],
+            vec!["mass_ratio = 0", "[0.1, 100000]"],
         ),
         (
             "pitch_plunge",

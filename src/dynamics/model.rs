@@ -5,6 +5,7 @@
 //! A file names its kind with `kind = "free_pitch"` or `kind = "pitch_plunge"`; unknown keys
 //! are rejected. Errors name the file, the key and what is allowed.
 
+use crate::kinematics::{MAX_REDUCED_FREQUENCY, MIN_MACH, MIN_REDUCED_FREQUENCY};
 use crate::output::toml_float;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -23,13 +24,15 @@ pub struct FreePitchRig {
     /// Free text: what the rig is and where its numbers come from (optional).
     #[serde(default)]
     pub description: String,
-    /// Pitch inertia about the pivot, `rho_inf c^4` per unit span (required), `> 0`.
+    /// Pitch inertia about the pivot, `rho_inf c^4` per unit span (required), from 1e-3 to
+    /// 1e6.
     pub inertia: f64,
     /// Torsional spring stiffness, `rho_inf a_inf^2 c^2` per radian per unit span (required),
-    /// `> 0`.
+    /// such that the wind-off frequency `sqrt(stiffness / inertia)` lies in [2e-4, 20] rad per
+    /// `c / a_inf` (a reduced frequency of 0.001 to 10 at M 0.1 to 1).
     pub stiffness: f64,
     /// Structural damping ratio `zeta = C / (2 sqrt(K I))` of the wind-off rig (default 0),
-    /// finite, `>= 0`.
+    /// in [0, 1].
     #[serde(default)]
     pub damping_ratio: f64,
     /// Pivot in chords from the leading edge (default the quarter chord `[0.25, 0.0]`).
@@ -66,24 +69,27 @@ pub struct TypicalSection {
     /// Free text: what the section is and where its numbers come from (optional).
     #[serde(default)]
     pub description: String,
-    /// Mass ratio `mu = m / (pi rho b^2)` (required), `> 0`.
+    /// Mass ratio `mu = m / (pi rho b^2)` (required), from 0.1 to 1e5.
     pub mass_ratio: f64,
     /// Static unbalance `x_alpha`: centre of gravity aft of the elastic axis, semi-chords
     /// (required), finite, `|x_alpha| < r_alpha`.
     pub static_unbalance: f64,
-    /// Radius of gyration about the elastic axis `r_alpha`, semi-chords (required), `> 0`.
+    /// Radius of gyration about the elastic axis `r_alpha`, semi-chords (required), from 1e-3
+    /// to 10.
     pub radius_of_gyration: f64,
     /// Elastic-axis position `a`, semi-chords aft of mid-chord (required), `-1 <= a <= 1`.
     pub elastic_axis: f64,
     /// Frequency ratio `omega_h / omega_alpha` of the uncoupled wind-off frequencies
-    /// (required), `> 0`.
+    /// (required), such that the plunge mode's reduced frequency `frequency_ratio / U*` lies
+    /// in [0.001, 10].
     pub frequency_ratio: f64,
-    /// Reduced velocity `U* = V / (b omega_alpha)` (required), `> 0`.
+    /// Reduced velocity `U* = V / (b omega_alpha)` (required), from 0.1 to 1000: the pitch
+    /// mode's reduced frequency `1 / U*` in [0.001, 10].
     pub reduced_velocity: f64,
-    /// Structural damping ratio of the plunge spring `zeta_h` (default 0), finite, `>= 0`.
+    /// Structural damping ratio of the plunge spring `zeta_h` (default 0), in [0, 1].
     #[serde(default)]
     pub damping_ratio_plunge: f64,
-    /// Structural damping ratio of the pitch spring `zeta_alpha` (default 0), finite, `>= 0`.
+    /// Structural damping ratio of the pitch spring `zeta_alpha` (default 0), in [0, 1].
     #[serde(default)]
     pub damping_ratio_pitch: f64,
     /// Angle at which the pitch spring is relaxed, degrees (default 0), `|angle| < 30`.
@@ -212,15 +218,34 @@ impl RigidBodyModel {
     fn validate(&self) -> Result<(), (&'static str, f64, String)> {
         match self {
             Self::FreePitch(rig) => {
-                positive(
+                within(
                     "inertia",
                     rig.inertia,
+                    INERTIA,
                     "the pitch inertia about the pivot (rho c^4 per unit span)",
                 )?;
                 positive(
                     "stiffness",
                     rig.stiffness,
                     "the torsional spring stiffness (rho a^2 c^2 per radian per unit span)",
+                )?;
+                let [lo, hi] = WIND_OFF_FREQUENCY.map(|omega| omega * omega * rig.inertia);
+                check(
+                    "stiffness",
+                    rig.stiffness,
+                    (lo..=hi).contains(&rig.stiffness),
+                    &format!(
+                        "the wind-off frequency sqrt(stiffness / inertia) must lie in [{}, {}] \
+                         rad per c / a_inf (a reduced frequency in [{}, {}] at M 0.1 to 1, as \
+                         motion.k), so with inertia = {} the stiffness must lie in [{}, {}]",
+                        toml_float(WIND_OFF_FREQUENCY[0]),
+                        toml_float(WIND_OFF_FREQUENCY[1]),
+                        toml_float(MIN_REDUCED_FREQUENCY),
+                        toml_float(MAX_REDUCED_FREQUENCY),
+                        toml_float(rig.inertia),
+                        toml_float(lo),
+                        toml_float(hi)
+                    ),
                 )?;
                 damping("damping_ratio", rig.damping_ratio)?;
                 for x in rig.pivot {
@@ -255,14 +280,16 @@ impl RigidBodyModel {
                 Ok(())
             }
             Self::PitchPlunge(ts) => {
-                positive(
+                within(
                     "mass_ratio",
                     ts.mass_ratio,
+                    MASS_RATIO,
                     "the mass ratio m / (pi rho b^2)",
                 )?;
-                positive(
+                within(
                     "radius_of_gyration",
                     ts.radius_of_gyration,
+                    RADIUS_OF_GYRATION,
                     "the radius of gyration about the elastic axis (semi-chords)",
                 )?;
                 check(
@@ -283,15 +310,34 @@ impl RigidBodyModel {
                     "the elastic-axis position a (semi-chords aft of mid-chord) must lie in \
                      [-1, 1], on the chord",
                 )?;
+                // The pitch mode's reduced frequency is omega_alpha b / V = 1 / U*.
+                within(
+                    "reduced_velocity",
+                    ts.reduced_velocity,
+                    [1.0 / MAX_REDUCED_FREQUENCY, 1.0 / MIN_REDUCED_FREQUENCY],
+                    "the reduced velocity V / (b omega_alpha), one over the pitch mode's \
+                     reduced frequency (as motion.k),",
+                )?;
                 positive(
                     "frequency_ratio",
                     ts.frequency_ratio,
                     "the frequency ratio omega_h / omega_alpha",
                 )?;
-                positive(
-                    "reduced_velocity",
-                    ts.reduced_velocity,
-                    "the reduced velocity V / (b omega_alpha)",
+                let k_plunge = ts.frequency_ratio / ts.reduced_velocity;
+                check(
+                    "frequency_ratio",
+                    ts.frequency_ratio,
+                    (MIN_REDUCED_FREQUENCY..=MAX_REDUCED_FREQUENCY).contains(&k_plunge),
+                    &format!(
+                        "the plunge mode's reduced frequency omega_h b / V = frequency_ratio / \
+                         reduced_velocity must lie in [{}, {}] (as motion.k), so with \
+                         reduced_velocity = {} the ratio must lie in [{}, {}]",
+                        toml_float(MIN_REDUCED_FREQUENCY),
+                        toml_float(MAX_REDUCED_FREQUENCY),
+                        toml_float(ts.reduced_velocity),
+                        toml_float(MIN_REDUCED_FREQUENCY * ts.reduced_velocity),
+                        toml_float(MAX_REDUCED_FREQUENCY * ts.reduced_velocity)
+                    ),
                 )?;
                 damping("damping_ratio_plunge", ts.damping_ratio_plunge)?;
                 damping("damping_ratio_pitch", ts.damping_ratio_pitch)?;
@@ -300,6 +346,29 @@ impl RigidBodyModel {
         }
     }
 }
+
+/// `inertia` of a free-to-pitch rig, `rho c^4` per unit span: a typical section's
+/// `mu pi r_alpha^2 / 16` spans 0.01 to a few thousand; lighter rigs make the coupled
+/// equations stiff, and heavier ones do not respond to the air.
+const INERTIA: [f64; 2] = [1e-3, 1e6];
+
+/// The wind-off frequencies, rad per `c / a_inf`, of a reduced frequency in
+/// [`MIN_REDUCED_FREQUENCY`, `MAX_REDUCED_FREQUENCY`] at a Mach number from 0.1 to 1:
+/// `omega = 2 M k`.
+const WIND_OFF_FREQUENCY: [f64; 2] = [
+    2.0 * MIN_MACH * MIN_REDUCED_FREQUENCY,
+    2.0 * MAX_REDUCED_FREQUENCY,
+];
+
+/// `mass_ratio` of a typical section: wings lie between about 5 and a few thousand; lighter
+/// sections make the coupled equations stiff, and heavier ones do not respond to the air.
+const MASS_RATIO: [f64; 2] = [0.1, 1e5];
+
+/// `radius_of_gyration`, semi-chords: the section's mass lies on or near its chord.
+const RADIUS_OF_GYRATION: [f64; 2] = [1e-3, 10.0];
+
+/// Most structural damping a model may have: critical damping; structures have a few percent.
+const MAX_DAMPING_RATIO: f64 = 1.0;
 
 type Violation = (&'static str, f64, String);
 
@@ -317,12 +386,25 @@ fn positive(key: &'static str, value: f64, what: &str) -> Result<(), Violation> 
     check(key, value, value > 0.0, &format!("{what} must be > 0"))
 }
 
+fn within(key: &'static str, value: f64, [lo, hi]: [f64; 2], what: &str) -> Result<(), Violation> {
+    check(
+        key,
+        value,
+        (lo..=hi).contains(&value),
+        &format!(
+            "{what} must lie in [{}, {}]",
+            toml_float(lo),
+            toml_float(hi)
+        ),
+    )
+}
+
 fn damping(key: &'static str, value: f64) -> Result<(), Violation> {
     check(
         key,
         value,
-        value >= 0.0,
-        "the structural damping ratio must be >= 0",
+        (0.0..=MAX_DAMPING_RATIO).contains(&value),
+        "the structural damping ratio must lie in [0, 1]: at most critical damping",
     )
 }
 

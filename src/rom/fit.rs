@@ -399,13 +399,18 @@ fn spread(n: usize, [k_min, k_max]: [f64; 2]) -> Vec<f64> {
         .collect()
 }
 
+/// How far outside the fitted band of reduced frequencies a lag root may lie, as a factor:
+/// roots far outside it are indistinguishable from `a1` (large b) or a constant (small b).
+pub(super) const ROOT_BAND_MARGIN: f64 = 1e3;
+
 /// The fit with exactly `lags` roots of the samples `samples` about the steady value `a0`,
 /// from the best of several starts (module docs); `previous` are the roots of a fit with one
 /// root fewer, if known.
 fn fit_count(problem: &Problem, lags: usize, band: [f64; 2], previous: Option<&[f64]>) -> Fit {
-    // Roots far outside the band are indistinguishable from a1 (large b) or a constant
-    // (small b): keep them within three decades of it.
-    let bounds = [(band[0] * 1e-3).ln(), (band[1] * 1e3).ln()];
+    let bounds = [
+        (band[0] / ROOT_BAND_MARGIN).ln(),
+        (band[1] * ROOT_BAND_MARGIN).ln(),
+    ];
     let mut starts = vec![spread(lags, band)];
     if let Some(previous) = previous {
         // The previous roots with one more: in each gap between them, or beyond either end.

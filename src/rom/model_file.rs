@@ -63,9 +63,11 @@ use serde::ser::SerializeMap;
 use serde::{Deserialize, Serialize};
 
 use super::ReferenceState;
-use super::fit::{RationalFunction, fit_static_remainders};
+use super::fit::{ROOT_BAND_MARGIN, RationalFunction, fit_static_remainders};
 use super::lag::{LagInput, LagModel};
+use crate::kinematics::{MAX_REDUCED_FREQUENCY, MIN_REDUCED_FREQUENCY};
 use crate::loads::ForceCoefficients;
+use crate::output::toml_float;
 use crate::sensitivity::{Coefficient, Parameter, StabilityDerivatives};
 
 /// Where a model came from.
@@ -147,6 +149,11 @@ pub struct ModelFile {
     /// The lag model, where the model was built from a frequency response.
     pub lag: Option<LagSection>,
 }
+
+/// Largest magnitude of a lag function's `a0`, `a1` and `a2`. The residues have none: a pair
+/// of nearly equal roots of a small coefficient's fit carries residues of millions that
+/// cancel (measured: -6.9e6 in cd of the pitch-plunge frequency response).
+const MAX_LAG_COEFFICIENT: f64 = 1e6;
 
 /// One transfer function of the `[lag]` table: `H(s) = a0 + a1 s + a2 s^2 +
 /// sum_j r_j s / (s + b_j)`, and its fit error.
@@ -567,7 +574,7 @@ impl ModelFile {
         if !(v.mach > 0.0 && v.mach < 1.0) {
             return Err(invalid(
                 "validity.mach",
-                v.mach.to_string(),
+                toml_float(v.mach),
                 "the Mach number must lie in (0, 1)",
             ));
         }
@@ -605,13 +612,20 @@ impl ModelFile {
             self.validate_static_curve(curve, origin)?;
         }
         let [lo, hi] = lag.k_range;
-        if !(lo > 0.0 && lo <= hi) {
+        let k_limits = MIN_REDUCED_FREQUENCY..=MAX_REDUCED_FREQUENCY;
+        if !(lo <= hi && k_limits.contains(&lo) && k_limits.contains(&hi)) {
             return Err(invalid(
                 "lag.k_range".to_owned(),
-                format!("[{lo}, {hi}]"),
-                "must be [low, high] with 0 < low",
+                format!("[{}, {}]", toml_float(lo), toml_float(hi)),
+                &format!(
+                    "must be [low, high] within [{}, {}], the reduced frequencies a frequency \
+                     response may have",
+                    toml_float(MIN_REDUCED_FREQUENCY),
+                    toml_float(MAX_REDUCED_FREQUENCY)
+                ),
             ));
         }
+        let roots = [lo / ROOT_BAND_MARGIN, hi * ROOT_BAND_MARGIN];
         let r = &self.reference;
         for (key, x) in [
             ("reference.alphadot_hat", r.alphadot_hat),
@@ -622,7 +636,7 @@ impl ModelFile {
             if x != 0.0 {
                 return Err(invalid(
                     key.to_owned(),
-                    x.to_string(),
+                    toml_float(x),
                     "a model with a [lag] table is about a steady state: the rate must be 0",
                 ));
             }
@@ -638,21 +652,50 @@ impl ModelFile {
             if let Some(b) = f.poles.iter().find(|&&b| b <= 0.0) {
                 return Err(invalid(
                     format!("{key}.poles"),
-                    b.to_string(),
+                    toml_float(*b),
                     "a lag root must be > 0 (a stable lag)",
                 ));
+            }
+            if let Some(b) = f
+                .poles
+                .iter()
+                .find(|&&b| !(roots[0]..=roots[1]).contains(&b))
+            {
+                return Err(invalid(
+                    format!("{key}.poles"),
+                    toml_float(*b),
+                    &format!(
+                        "a lag root must lie in [{}, {}], three decades about lag.k_range, \
+                         where the fit looks for them: further out it is a constant or a1",
+                        toml_float(roots[0]),
+                        toml_float(roots[1])
+                    ),
+                ));
+            }
+            for (name, x) in [("a0", f.a0), ("a1", f.a1), ("a2", f.a2)] {
+                if x.abs() > MAX_LAG_COEFFICIENT {
+                    return Err(invalid(
+                        format!("{key}.{name}"),
+                        toml_float(x),
+                        &format!(
+                            "must lie in [-{0}, {0}]: thin-airfoil derivatives are of order 1 \
+                             to 10 per radian and per non-dimensional rate",
+                            toml_float(MAX_LAG_COEFFICIENT)
+                        ),
+                    ));
+                }
             }
             if f.fit_error < 0.0 {
                 return Err(invalid(
                     format!("{key}.fit_error"),
-                    f.fit_error.to_string(),
+                    toml_float(f.fit_error),
                     "must be >= 0",
                 ));
             }
             if key.ends_with(".q") && f.a2 != 0.0 {
                 return Err(invalid(
                     format!("{key}.a2"),
-                    f.a2.to_string(),
+                    toml_float(f.a2),
                     "must be 0: the kinematics carry no q_ddot",
                 ));
             }
@@ -691,7 +734,7 @@ impl ModelFile {
             return Err(ModelError::InvalidValue {
                 origin: origin.to_owned(),
                 key: "lag.cl.alpha.a0".to_owned(),
-                value: lift_slope.to_string(),
+                value: toml_float(lift_slope),
                 allowed: "must not be 0 in a model with a static curve: the remainder's angle \
                           is the linear lift over it"
                     .to_owned(),
@@ -702,7 +745,7 @@ impl ModelFile {
             if repeated || a == self.reference.alpha_deg {
                 return Err(invalid(
                     "alpha_deg",
-                    a.to_string(),
+                    toml_float(a),
                     "each angle must appear once and differ from reference.alpha_deg",
                 ));
             }
@@ -1058,6 +1101,18 @@ mod tests {
             "`lag.cm.alpha.poles` = -0.31: a lag root must be > 0",
         );
         refuse(&|l| l.cl.q.poles[0] = 0.0, "`lag.cl.q.poles` = 0");
+        refuse(
+            &|l| l.cm.alpha.poles[2] = 1e300,
+            "`lag.cm.alpha.poles` = 1e300: a lag root must lie in [1e-5, 1000]",
+        );
+        refuse(
+            &|l| l.cl.alpha.a1 = 1e308,
+            "`lag.cl.alpha.a1` = 1e308: must lie in [-1e6, 1e6]",
+        );
+        refuse(
+            &|l| l.k_range = [0.01, 1e3],
+            "`lag.k_range` = [0.01, 1000]: must be [low, high] within [0.001, 10]",
+        );
         refuse(
             &|l| l.cd.alpha.residues.pop().map_or((), |_| ()),
             "`lag.cd.alpha.residues`",

@@ -15,14 +15,8 @@ use super::{
     TimeConfig, TimeScheme, TimeSpan, Unsteady,
 };
 use crate::geometry::SquareGridParams;
+use crate::kinematics::{MAX_REDUCED_FREQUENCY, MIN_MACH, MIN_REDUCED_FREQUENCY};
 use crate::output::toml_float;
-
-/// Smallest free-stream Mach number accepted (`flow.mach`).
-const MIN_MACH: f64 = 0.1;
-/// Smallest reduced frequency accepted (`motion.k`, `frequency_response.k`).
-const MIN_REDUCED_FREQUENCY: f64 = 1e-3;
-/// Largest reduced frequency accepted (`motion.k`, `frequency_response.k`).
-const MAX_REDUCED_FREQUENCY: f64 = 10.0;
 
 /// Builds the unsteady part of a scenario from its `[motion]` and `[time]` tables: `[time]`
 /// without `[motion]` is rejected, `[time]` keys that do not fit the motion's kind or the
