@@ -138,6 +138,30 @@ fn bad_motion_histories_are_refused_by_check_fmu_and_run() {
             Some("t,alpha_deg,theta_deg\n0,45,45\n1,45,45\n2,45,45\n"),
             &["motion.csv:2", "`alpha_deg` = `45`", "(-30, 30) degrees"],
         ),
+        (
+            Some("t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.5,25,25\n3,25,25\n4,25,25\n"),
+            &[
+                "motion.csv",
+                "`alpha_deg` reaches 35.7",
+                "between the rows",
+                "(-30, 30) degrees",
+            ],
+        ),
+        (
+            Some(
+                "t,alpha_deg,theta_deg,v\n0,2,2,0.5\n1,2,2,0.5\n1.5,2,2,0.99\n2,2,2,0.99\n3,2,2,0.5\n",
+            ),
+            &[
+                "motion.csv",
+                "`v` reaches 1.05",
+                "between the rows",
+                "[0.1, 1)",
+            ],
+        ),
+        (
+            Some("t,alpha_deg,theta_deg,v\n0,2,2,0.5\n1,2,2,0.01\n2,2,2,0.5\n"),
+            &["motion.csv:3", "`v` = `0.01`", "[0.1, 1)"],
+        ),
     ] {
         let csv = dir.path().join("motion.csv");
         match table {
@@ -272,10 +296,10 @@ fn divergence_names_only_the_files_written() {
     let scenario = write(dir.path(), "history.toml", HISTORY);
     let flat: Vec<String> = (0..=10).map(|t| format!("{t},0,0")).collect();
     let late = format!(
-        "t,alpha_deg,theta_deg\n{}\n10.02,29,29\n10.04,29,29\n13,29,29\n",
+        "t,alpha_deg,theta_deg\n{}\n10.02,0,29\n10.04,0,29\n13,0,29\n",
         flat.join("\n")
     );
-    let early = "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,29,29\n3,29,29\n";
+    let early = "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,0,29\n3,0,29\n";
     for (table, checkpoints, history, checkpoint) in [
         (late.as_str(), "0", true, false),
         (late.as_str(), "4", true, true),
@@ -684,12 +708,12 @@ fn a_results_folder_takes_one_run_at_a_time() {
     assert_bad_input(&held, &[s(&out), "in use", &std::process::id().to_string()]);
     std::fs::remove_file(&lock).unwrap();
 
-    // The sudden jump to 29 degrees of divergence_names_only_the_files_written.
+    // The sudden jump of the pitch attitude of divergence_names_only_the_files_written.
     let history = write(dir.path(), "history.toml", HISTORY);
     write(
         dir.path(),
         "motion.csv",
-        "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,29,29\n3,29,29\n",
+        "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,0,29\n3,0,29\n",
     );
     let sets = [&quick[..], &["flow.mach=0.8", "time.checkpoint_every=0"]].concat();
     let failed = run(s(&history), &out, sets);

@@ -341,7 +341,7 @@ fn history_with_a_non_finite_value_is_rejected() {
 #[test]
 fn history_with_a_speed_out_of_range_is_rejected() {
     let text = "t,alpha_deg,theta_deg,v\n0,1,0,0.5\n1,2,0,1.2\n2,3,0,0.5\n";
-    assert_history_rejected(text, &[":3:", "`v`", "`1.2`", "(0, 1)"]);
+    assert_history_rejected(text, &[":3:", "`v`", "`1.2`", "[0.1, 1)"]);
 }
 
 #[test]

@@ -68,6 +68,24 @@ pub enum ManeuverError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// The spline through a column's rows leaves the column's range between two rows.
+    #[error(
+        "{}: column `{column}` reaches {value:.4} at t = {time:.4} between the rows (on the \
+         natural cubic spline through them): {allowed}; add rows where it changes fast",
+        .path.display()
+    )]
+    OutOfRangeBetweenRows {
+        /// The file.
+        path: PathBuf,
+        /// The column.
+        column: &'static str,
+        /// Where the spline leaves the range.
+        time: f64,
+        /// The spline's value there, in the column's units.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
     /// Fewer data rows than a cubic spline needs.
     #[error("{}: {rows} data rows; the motion history needs at least 3", .path.display())]
     TooFewRows {

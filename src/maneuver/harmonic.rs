@@ -19,7 +19,7 @@ pub struct Sinusoid {
 }
 
 impl Sinusoid {
-    /// The law at speed `v` (`motion.mach`, in `(0, 1)`), mean angle `alpha0_deg` and amplitude
+    /// The law at speed `v` (`motion.mach`, in `[0.1, 1)`), mean angle `alpha0_deg` and amplitude
     /// `alpha1_deg` (degrees, finite; a negative amplitude shifts the phase by half a period) and
     /// reduced frequency `k` (`motion.k`, positive and finite).
     pub fn new(v: f64, alpha0_deg: f64, alpha1_deg: f64, k: f64) -> Result<Self, ManeuverError> {

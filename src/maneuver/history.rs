@@ -5,15 +5,16 @@ use std::path::{Path, PathBuf};
 
 use super::spline::NaturalSpline;
 use super::{Maneuver, ManeuverError, require_speed};
-use crate::kinematics::Kinematics;
+use crate::kinematics::{Kinematics, MIN_MACH};
 
 /// A prescribed history interpolated by natural cubic splines (C2 in time).
 ///
 /// The CSV file has a header naming the columns `t` (units `c / a_inf`), `alpha_deg` and
-/// `theta_deg` (pitch attitude, degrees), and optionally `v` (speed, Mach number, in `(0, 1)`);
-/// other columns are ignored, cells are trimmed, lines starting with `#` are comments. At least
-/// 3 rows, times strictly increasing, every value finite, `|alpha_deg| < 30`. With `S_f` the natural spline of
-/// column `f`:
+/// `theta_deg` (pitch attitude, degrees), and optionally `v` (speed, Mach number, in
+/// `[0.1, 1)`); other columns are ignored, cells are trimmed, lines starting with `#` are
+/// comments. At least 3 rows, times strictly increasing, every value finite, `|alpha_deg| < 30`
+/// and the speed in `[0.1, 1)` at the rows and on the splines between them. With `S_f` the
+/// natural spline of column `f`:
 ///
 /// ```text
 /// alpha = S_alpha(t),  alpha_dot = S_alpha'(t),  alpha_ddot = S_alpha''(t)
@@ -50,10 +51,13 @@ const THETA: &str = "theta_deg";
 const V: &str = "v";
 /// Bound of `|alpha_deg|`, the scenario's bound for every motion.
 const MAX_ALPHA_DEG: f64 = 30.0;
+const ALPHA_ALLOWED: &str =
+    "the angle of attack must lie in (-30, 30) degrees, as for the pitch and plunge motions";
+const SPEED_ALLOWED: &str = "the speed (Mach number) must lie in [0.1, 1), as flow.mach";
 
 impl PrescribedHistory {
     /// Reads the history in the CSV file `path` (`motion.file`); `v` (`motion.mach`, in
-    /// `(0, 1)`) is the constant speed used when the file has no `v` column.
+    /// `[0.1, 1)`) is the constant speed used when the file has no `v` column.
     pub fn from_csv(path: impl AsRef<Path>, v: f64) -> Result<Self, ManeuverError> {
         require_speed(v)?;
         let path = path.as_ref();
@@ -118,21 +122,20 @@ impl PrescribedHistory {
                     line,
                     column: ALPHA,
                     text: record.get(alpha_col).unwrap_or("").to_owned(),
-                    allowed: "the angle of attack must lie in (-30, 30) degrees, as for the \
-                              pitch and plunge motions",
+                    allowed: ALPHA_ALLOWED,
                 });
             }
             alpha.push(alpha_deg.to_radians());
             theta.push(value(theta_col, THETA)?.to_radians());
             if let Some(index) = v_col {
                 let v = value(index, V)?;
-                if !(v > 0.0 && v < 1.0) {
+                if !(MIN_MACH..1.0).contains(&v) {
                     return Err(ManeuverError::InvalidValue {
                         path: path.to_owned(),
                         line,
                         column: V,
                         text: record.get(index).unwrap_or("").to_owned(),
-                        allowed: "the speed (Mach number) must lie in (0, 1)",
+                        allowed: SPEED_ALLOWED,
                     });
                 }
                 speed.push(v);
@@ -144,15 +147,31 @@ impl PrescribedHistory {
                 rows: t.len(),
             });
         }
+        let alpha = NaturalSpline::new(t.clone(), alpha);
+        let [low, high] = alpha.extremes();
+        for (time, radians) in [low, high] {
+            let degrees = radians.to_degrees();
+            if degrees.abs() >= MAX_ALPHA_DEG {
+                return Err(between_rows(path, ALPHA, time, degrees, ALPHA_ALLOWED));
+            }
+        }
         let speed = if v_col.is_some() {
-            Speed::History(NaturalSpline::new(t.clone(), speed))
+            let spline = NaturalSpline::new(t.clone(), speed);
+            let [(t_low, low), (t_high, high)] = spline.extremes();
+            if low < MIN_MACH {
+                return Err(between_rows(path, V, t_low, low, SPEED_ALLOWED));
+            }
+            if high >= 1.0 {
+                return Err(between_rows(path, V, t_high, high, SPEED_ALLOWED));
+            }
+            Speed::History(spline)
         } else {
             Speed::Constant(v)
         };
         Ok(Self {
             path: path.to_owned(),
             rows: t.len(),
-            alpha: NaturalSpline::new(t.clone(), alpha),
+            alpha,
             theta: NaturalSpline::new(t, theta),
             speed,
         })
@@ -221,6 +240,23 @@ impl Maneuver for PrescribedHistory {
             self.path.display(),
             self.rows
         )
+    }
+}
+
+/// A value of column `column`'s spline outside its range at `time`, between two rows.
+fn between_rows(
+    path: &Path,
+    column: &'static str,
+    time: f64,
+    value: f64,
+    allowed: &'static str,
+) -> ManeuverError {
+    ManeuverError::OutOfRangeBetweenRows {
+        path: path.to_owned(),
+        column,
+        time,
+        value,
+        allowed,
     }
 }
 

@@ -20,7 +20,7 @@ pub use harmonic::{ForcedPitch, ForcedPlunge, Sinusoid};
 pub use history::PrescribedHistory;
 pub use ramp::Ramp;
 
-use crate::kinematics::Kinematics;
+use crate::kinematics::{Kinematics, MIN_MACH};
 
 /// A prescribed motion of the body frame.
 pub trait Maneuver {
@@ -74,13 +74,13 @@ fn require(
     }
 }
 
-/// Checks the flight speed `motion.mach`: `0 < V < 1`.
+/// Checks the flight speed `motion.mach`: `0.1 <= V < 1`.
 fn require_speed(v: f64) -> Result<(), ManeuverError> {
     require(
         "motion.mach",
         v,
-        v > 0.0 && v < 1.0,
-        "the flight speed (Mach number) must lie in (0, 1)",
+        (MIN_MACH..1.0).contains(&v),
+        "the flight speed (Mach number) must lie in [0.1, 1), as flow.mach",
     )
 }
 

@@ -29,7 +29,7 @@ pub struct Ramp {
 }
 
 impl Ramp {
-    /// A ramp at speed `v` (`motion.mach`, in `(0, 1)`) from `alpha_start_deg` to
+    /// A ramp at speed `v` (`motion.mach`, in `[0.1, 1)`) from `alpha_start_deg` to
     /// `alpha_end_deg` (degrees, finite) lasting `duration` (`motion.duration`, units
     /// `c / a_inf`, positive and finite); `pitching` chooses a pitch ramp over a plunge ramp.
     pub fn new(

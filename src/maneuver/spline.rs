@@ -48,6 +48,49 @@ impl NaturalSpline {
         self.x[self.x.len() - 1]
     }
 
+    /// The smallest and the largest value over `[x_0, x_{n-1}]`, each as `(t, S(t))`: taken at a
+    /// knot, or inside an interval where the cubic's derivative
+    /// `S'(x_i + b) = slope_i + M_i b + (M_{i+1} - M_i) b^2 / (2 h_i)` vanishes.
+    pub(super) fn extremes(&self) -> [(f64, f64); 2] {
+        let (x, m) = (&self.x, &self.m);
+        let mut low = (x[0], self.y[0]);
+        let mut high = low;
+        let mut visit = |t: f64| {
+            let value = self.eval(t)[0];
+            if value < low.1 {
+                low = (t, value);
+            }
+            if value > high.1 {
+                high = (t, value);
+            }
+        };
+        for i in 0..x.len() - 1 {
+            let h = x[i + 1] - x[i];
+            visit(x[i + 1]);
+            let slope = self.eval(x[i])[1];
+            let (a, b, c) = ((m[i + 1] - m[i]) / (2.0 * h), m[i], slope);
+            let roots = if a == 0.0 {
+                [(b != 0.0).then(|| -c / b), None]
+            } else {
+                let discriminant = b * b - 4.0 * a * c;
+                if discriminant < 0.0 {
+                    [None, None]
+                } else {
+                    // The root of the larger magnitude without cancellation, then the other
+                    // from the product of the roots.
+                    let q = -0.5 * (b + b.signum() * discriminant.sqrt());
+                    [(q != 0.0).then(|| q / a), (q != 0.0).then(|| c / q)]
+                }
+            };
+            for root in roots.into_iter().flatten() {
+                if root > 0.0 && root < h {
+                    visit(x[i] + root);
+                }
+            }
+        }
+        [low, high]
+    }
+
     /// `[S, S', S'']` at `t`; outside `[x_0, x_{n-1}]` the end value with zero derivatives.
     pub(super) fn eval(&self, t: f64) -> [f64; 3] {
         let (x, y, m) = (&self.x, &self.y, &self.m);
@@ -124,5 +167,29 @@ mod tests {
             );
         }
         assert!(spline.eval(0.0)[2].abs() < 1e-12 && spline.eval(3.0)[2].abs() < 1e-12);
+    }
+
+    /// The extremes are those of the cubics between the knots, not only of the knots: a
+    /// sampled search finds none beyond them, and through knots that step up the spline
+    /// overshoots the highest knot.
+    #[test]
+    fn natural_spline_extremes_lie_between_the_knots() {
+        let x = vec![0.0, 1.0, 1.1, 3.0, 3.5];
+        let y = vec![0.0, 0.0, 1.0, 1.0, -0.5];
+        let spline = NaturalSpline::new(x, y);
+        let [(t_low, low), (t_high, high)] = spline.extremes();
+        assert!(
+            high > 1.0 && t_high > 1.1 && t_high < 3.0,
+            "{t_high} {high}"
+        );
+        assert!(low <= -0.5, "{t_low} {low}");
+        for step in 0..=35_000 {
+            let value = spline.eval(step as f64 * 1e-4)[0];
+            assert!(
+                value >= low - 1e-12 && value <= high + 1e-12,
+                "{step}: {value}"
+            );
+        }
+        assert_eq!(spline.eval(t_high)[0], high);
     }
 }
