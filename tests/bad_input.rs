@@ -826,3 +826,60 @@ fn rigid_body_and_lag_model_values_outside_their_ranges_are_refused() {
         assert_bad_input(&output, &[&[s(&path)][..], names].concat());
     }
 }
+
+/// The inner iterations of a time step, the coarse levels of the preconditioner and the Slurm
+/// counts of a sweep have an upper bound too, named with the key.
+#[test]
+fn iteration_and_job_array_counts_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let pitch = write(dir.path(), "pitch.toml", PITCH);
+    for (scenario, set, names) in [
+        (
+            &pitch,
+            "time.inner_iterations=1000000000",
+            &["time.inner_iterations = 1000000000", "from 1 to 1000"][..],
+        ),
+        (
+            &pitch,
+            "time.inner_iterations=0",
+            &["time.inner_iterations = 0", "from 1 to 1000"],
+        ),
+        (
+            &steady,
+            "solver.coarse_levels=100000",
+            &["solver.coarse_levels = 100000", "from 0 to 16"],
+        ),
+    ] {
+        let output = aerosens(&["check", s(scenario), "--set", set]);
+        assert_bad_input(&output, &[&["(--set)"], names].concat());
+    }
+    let db = dir.path().join("db");
+    for (slurm, names) in [
+        (
+            "lines_per_task = 1000000",
+            &["slurm.lines_per_task = 1000000", "from 1 to 100000"][..],
+        ),
+        (
+            "lines_per_task = 0",
+            &["slurm.lines_per_task = 0", "from 1"],
+        ),
+        (
+            "max_running = 0",
+            &["slurm.max_running = 0", "from 1 to 100000"],
+        ),
+        (
+            "max_running = 1000000",
+            &["slurm.max_running = 1000000", "from 1 to 100000"],
+        ),
+    ] {
+        let sweep = sweep_file(
+            dir.path(),
+            &steady,
+            &format!("[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n[slurm]\n{slurm}\n"),
+        );
+        let output = aerosens(&["database", s(&sweep), "--out", s(&db), "--quiet"]);
+        assert_bad_input(&output, &[&["sweep.toml"], names].concat());
+        assert!(!db.exists(), "nothing is written for a bad sweep");
+    }
+}

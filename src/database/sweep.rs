@@ -37,14 +37,13 @@ use serde::{Deserialize, Serialize};
 
 use super::DatabaseError;
 use crate::output::toml_float;
-use crate::scenario::limits::SWEEP_THREADS_PER_POINT;
+use crate::scenario::limits::{
+    MAX_SWEEP_POINTS, SLURM_LINES_PER_TASK, SLURM_MAX_RUNNING, SWEEP_THREADS_PER_POINT,
+};
 use crate::scenario::{GridConfig, Scenario};
 
 /// The key of the angle of attack, the axis of the steady continuation.
 pub const ALPHA_KEY: &str = "flow.alpha_deg";
-
-/// Most points one sweep may have.
-const MAX_POINTS: usize = 100_000;
 
 /// How a point's steady flow starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -293,15 +292,14 @@ impl Sweep {
             )));
         }
         check_job_script_text(&file.sweep.name, &file.slurm).map_err(bad)?;
-        if file.slurm.lines_per_task == 0 {
-            return Err(bad(
-                "slurm.lines_per_task = 0: a task needs at least one line".into(),
-            ));
-        }
-        if file.slurm.max_running == Some(0) {
-            return Err(bad(
-                "slurm.max_running = 0: at least one task must run".into()
-            ));
+        let counts = [
+            (SLURM_LINES_PER_TASK, Some(file.slurm.lines_per_task)),
+            (SLURM_MAX_RUNNING, file.slurm.max_running),
+        ];
+        for (limit, value) in counts {
+            if let Some(n) = value.filter(|&n| !limit.contains(n)) {
+                return Err(bad(format!("{} = {n}: {}", limit.key, limit.allowed())));
+            }
         }
 
         let mut axes: Vec<Axis> = Vec::with_capacity(file.axis.len());
@@ -330,9 +328,9 @@ impl Sweep {
         let count = axes
             .iter()
             .try_fold(1usize, |n, a| n.checked_mul(a.values.len()));
-        if count.is_none_or(|n| n > MAX_POINTS) {
+        if count.is_none_or(|n| n > MAX_SWEEP_POINTS) {
             return Err(bad(format!(
-                "the axes make more than {MAX_POINTS} points; split the sweep"
+                "the axes make more than {MAX_SWEEP_POINTS} points; split the sweep"
             )));
         }
 
@@ -547,8 +545,8 @@ fn axis_values(axis: &AxisTable) -> Result<Vec<toml::Value>, String> {
                 ));
             }
             let intervals = ((to - from) / step * (1.0 + 1e-12)).floor() as usize;
-            if intervals >= MAX_POINTS {
-                return Err(format!("the range has more than {MAX_POINTS} values"));
+            if intervals >= MAX_SWEEP_POINTS {
+                return Err(format!("the range has more than {MAX_SWEEP_POINTS} values"));
             }
             // Multiplying by the quantum 1e-13 is inexact (0.7 came out 0.7000000000000001);
             // dividing by the exact integer 1e13 rounds correctly.

@@ -73,6 +73,26 @@ pub const SOLVER_THREADS: CountLimit = CountLimit {
     why: "more threads than the largest node has cores only add contention",
 };
 
+/// `solver.coarse_levels` (0: the sweep alone).
+pub const SOLVER_COARSE_LEVELS: CountLimit = CountLimit {
+    key: "solver.coarse_levels",
+    what: "coarse levels of the preconditioner's V-cycle (0: the sweep alone)",
+    min: 0,
+    max: 16,
+    why: "each level halves the cells each way, so no grid has more levels than that, and \
+          the V-cycle stops at the coarsest the grid has",
+};
+
+/// `time.inner_iterations`: the pseudo-time iterations of one physical time step.
+pub const TIME_INNER_ITERATIONS: CountLimit = CountLimit {
+    key: "time.inner_iterations",
+    what: "inner iterations per time step",
+    min: 1,
+    max: 1000,
+    why: "a time step that has not converged in a thousand inner iterations does not \
+          converge; the default is 30",
+};
+
 /// `sensitivities.krylov_dimension`.
 pub const SENSITIVITIES_KRYLOV_DIMENSION: CountLimit = CountLimit {
     key: "sensitivities.krylov_dimension",
@@ -110,6 +130,27 @@ pub const SWEEP_THREADS_PER_POINT: CountLimit = CountLimit {
     why: SOLVER_THREADS.why,
 };
 
+/// Most points one sweep may have.
+pub const MAX_SWEEP_POINTS: usize = 100_000;
+
+/// `slurm.lines_per_task` of a sweep file.
+pub const SLURM_LINES_PER_TASK: CountLimit = CountLimit {
+    key: "slurm.lines_per_task",
+    what: "lines (or points) of one array task",
+    min: 1,
+    max: MAX_SWEEP_POINTS,
+    why: "a sweep has at most 100000 points",
+};
+
+/// `slurm.max_running` of a sweep file: the `%N` of `--array`.
+pub const SLURM_MAX_RUNNING: CountLimit = CountLimit {
+    key: "slurm.max_running",
+    what: "array tasks running at once",
+    min: 1,
+    max: MAX_SWEEP_POINTS,
+    why: "a sweep has at most 100000 points, so no more tasks than that can run",
+};
+
 /// `aerosens database --workers`: lines run at once by the local executor.
 pub const DATABASE_WORKERS: CountLimit = CountLimit {
     key: "--workers",
@@ -121,14 +162,18 @@ pub const DATABASE_WORKERS: CountLimit = CountLimit {
 };
 
 /// Every limit, for the documentation.
-pub const COUNT_LIMITS: [CountLimit; 8] = [
+pub const COUNT_LIMITS: [CountLimit; 12] = [
     SOLVER_KRYLOV_DIMENSION,
     SOLVER_MAX_ITERATIONS,
     SOLVER_THREADS,
+    SOLVER_COARSE_LEVELS,
+    TIME_INNER_ITERATIONS,
     SENSITIVITIES_KRYLOV_DIMENSION,
     SENSITIVITIES_MAX_CYCLES,
     FREQUENCY_KRYLOV_DIMENSION,
     SWEEP_THREADS_PER_POINT,
+    SLURM_LINES_PER_TASK,
+    SLURM_MAX_RUNNING,
     DATABASE_WORKERS,
 ];
 

@@ -1,7 +1,7 @@
 //! The range checks every table's validation shares: finite numbers in a range, counts, the
 //! `[time]` table (prescribed motions and free responses step alike).
 
-use super::limits::CountLimit;
+use super::limits::{CountLimit, TIME_INNER_ITERATIONS};
 use super::{InvalidValue, TimeConfig, TimeSpan};
 use crate::output::toml_float;
 
@@ -55,12 +55,7 @@ pub(super) fn validate_time(time: &TimeConfig) -> Result<(), InvalidValue> {
             }
         }
     }
-    count(
-        "time.inner_iterations",
-        time.inner_iterations,
-        time.inner_iterations > 0,
-        "the number of inner iterations per time step must be > 0",
-    )?;
+    limited(&TIME_INNER_ITERATIONS, time.inner_iterations)?;
     real(
         "time.inner_drop_orders",
         time.inner_drop_orders,

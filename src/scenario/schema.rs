@@ -353,7 +353,7 @@ pub struct SolverConfig {
     pub preconditioner: Preconditioner,
     /// Coarse levels of the multigrid V-cycle of that preconditioner in a steady solve, at
     /// most (0: the sweep alone; time steps always sweep alone; not used by LU-SGS);
-    /// default 2.
+    /// default 2, at most 16.
     pub coarse_levels: usize,
     /// Worker threads; default 0, meaning all cores; at most 1024.
     pub threads: usize,
@@ -659,7 +659,7 @@ pub struct TimeConfig {
     /// Length of the run and its time step.
     pub span: TimeSpan,
     /// Largest number of pseudo-time (Newton) iterations per physical step
-    /// (`time.inner_iterations`), bdf2 only; default 30, `> 0`.
+    /// (`time.inner_iterations`), bdf2 only; default 30, 1 to 1000.
     pub inner_iterations: usize,
     /// Inner residual drop in orders of magnitude that ends a physical step
     /// (`time.inner_drop_orders`), bdf2 only; default 3, finite, `> 0`.

@@ -3,7 +3,7 @@
 
 use super::limits::{
     FREQUENCY_KRYLOV_DIMENSION, SENSITIVITIES_KRYLOV_DIMENSION, SENSITIVITIES_MAX_CYCLES,
-    SOLVER_KRYLOV_DIMENSION, SOLVER_MAX_ITERATIONS, SOLVER_THREADS,
+    SOLVER_COARSE_LEVELS, SOLVER_KRYLOV_DIMENSION, SOLVER_MAX_ITERATIONS, SOLVER_THREADS,
 };
 use super::ranges::{count, limited, real, validate_time};
 use super::schema::{
@@ -250,6 +250,7 @@ impl Scenario {
         limited(&SOLVER_MAX_ITERATIONS, solver.max_iterations)?;
         limited(&SOLVER_KRYLOV_DIMENSION, solver.krylov_dimension)?;
         limited(&SOLVER_THREADS, solver.threads)?;
+        limited(&SOLVER_COARSE_LEVELS, solver.coarse_levels)?;
         real(
             "solver.residual_drop_orders",
             solver.residual_drop_orders,
