@@ -723,11 +723,12 @@ fn a_results_folder_takes_one_run_at_a_time() {
     assert!(!lock.exists(), "the lock is released on error");
 }
 
-/// A database folder whose path holds a newline is refused for the Slurm executor before
-/// anything is written: the path goes into the job script's `#SBATCH --output` line, where
-/// the newline started a shell command.
+/// A database folder whose path holds a newline, a space, a quote or `%` is refused for the
+/// Slurm executor before anything is written: the path goes into the job script's `#SBATCH
+/// --output` line, where the newline started a shell command, a space ended the argument and
+/// `%` is a file-name pattern.
 #[test]
-fn a_database_folder_path_with_a_newline_is_refused_for_slurm() {
+fn a_database_folder_path_with_a_newline_or_a_space_is_refused_for_slurm() {
     let dir = tempfile::tempdir().unwrap();
     let base = write(dir.path(), "steady.toml", STEADY);
     let sweep = sweep_file(
@@ -741,6 +742,17 @@ fn a_database_folder_path_with_a_newline_is_refused_for_slurm() {
     let output = slurm_database(dir.path(), &sweep, &out);
     assert_bad_input(&output, &["--out", "db\\ntouch injected", "newline"]);
     assert!(!out.exists(), "nothing is written");
+    for (name, held) in [
+        ("db with spaces", "' '"),
+        ("db%j", "'%'"),
+        ("db'quote", "'\\''"),
+        ("db\"quote", "'\"'"),
+    ] {
+        let out = dir.path().join(name);
+        let output = slurm_database(dir.path(), &sweep, &out);
+        assert_bad_input(&output, &["--out", &format!("holds {held}"), "#SBATCH"]);
+        assert!(!out.exists(), "nothing is written for {name:?}");
+    }
 }
 
 /// A free response on the coarse grid flying the rigid-body model `rig.toml` beside it.

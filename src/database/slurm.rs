@@ -28,13 +28,17 @@ pub fn find_sbatch() -> Result<PathBuf, DatabaseError> {
 }
 
 /// Refuses a database folder whose path would break the batch script: the path goes into its
-/// `#SBATCH --output` line as written, where a newline would start a shell command.
+/// `#SBATCH --output` line as written, where a newline would start a shell command, a space
+/// or a quote would end or open the argument, `%` would be read as a file-name pattern and a
+/// backslash turns the patterns off.
 pub fn check_folder(dir: &Path) -> Result<(), DatabaseError> {
     let absolute = std::path::absolute(dir).map_err(|e| DatabaseError::io(dir, e))?;
-    if absolute.to_string_lossy().chars().any(char::is_control) {
+    let unsafe_char = |c: char| c.is_control() || c.is_whitespace() || "\"'%\\".contains(c);
+    if let Some(c) = absolute.to_string_lossy().chars().find(|&c| unsafe_char(c)) {
         return Err(DatabaseError::Input(format!(
-            "--out {dir:?}: the database folder's path goes into the Slurm job script, so it \
-             must not hold a newline or another control character"
+            "--out {dir:?}: holds {c:?}; the database folder's path goes into the #SBATCH \
+             lines of the Slurm job script, so it must not hold a space, a quote, '%', a \
+             backslash, a newline or another control character"
         )));
     }
     Ok(())
