@@ -243,3 +243,56 @@ fn collect_reports_points_with_a_damaged_summary_as_failed() {
         "{statuses:?}"
     );
 }
+
+/// A point continued from a complete neighbour starts from the neighbour's `state.bin`: run
+/// again over a folder where that file is missing (the point started cold without a word),
+/// is the flow of another point (it was used as the start), or is not a flow, the run stops
+/// with one line naming the file, and the point is not run from it.
+#[test]
+fn a_missing_or_foreign_state_of_a_continued_point_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path(), "alpha");
+    let out = dir.path().join("db");
+    assert_success(&database(&sweep, &out));
+    let summary = |i: usize| -> serde_json::Value {
+        let path = out.join(format!("points/{i:04}/summary.json"));
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    let child = (0..6)
+        .find(|&i| summary(i)["seeded_from"].is_u64())
+        .expect("a continued point");
+    let parent = summary(child)["seeded_from"].as_u64().unwrap() as usize;
+    let state = out.join(format!("points/{parent:04}/state.bin"));
+    let other = (0..6)
+        .map(|i| out.join(format!("points/{i:04}/state.bin")))
+        .find(|path| *path != state && path.is_file())
+        .expect("another point's state");
+    let own = std::fs::read(&state).unwrap();
+    for (bytes, names) in [
+        (None, &["missing"][..]),
+        (
+            Some(std::fs::read(&other).unwrap()),
+            &["the flow of point", "not of this point"],
+        ),
+        (Some(b"not a flow".to_vec()), &["remove the point's folder"]),
+    ] {
+        match &bytes {
+            Some(bytes) => std::fs::write(&state, bytes).unwrap(),
+            None => std::fs::remove_file(&state).unwrap(),
+        }
+        let rerun = out.join(format!("points/{child:04}/summary.json"));
+        let _ = std::fs::remove_file(&rerun);
+        let output = database(&sweep, &out);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(state.to_str().unwrap()), "{stderr}");
+        for name in names {
+            assert!(stderr.contains(name), "`{name}` not named: {stderr}");
+        }
+        assert!(!rerun.exists(), "the continued point is not run: {stderr}");
+    }
+    std::fs::write(&state, own).unwrap();
+    assert_success(&database(&sweep, &out));
+    assert_eq!(summary(child)["seeded_from"].as_u64(), Some(parent as u64));
+}

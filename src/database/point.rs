@@ -9,12 +9,13 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::DatabaseError;
-use super::plan::Plan;
+use super::plan::{Plan, PlannedPoint};
 use crate::driver::frequency::{FrequencyAnalysis, FrequencyPoint, SteadyBase};
 use crate::driver::{build_discretisation, build_grid, steady_settings};
 use crate::flow::Discretisation;
 use crate::kinematics::Kinematics;
 use crate::output::summary::SteadyDerivatives;
+use crate::output::toml_float;
 use crate::time::{SolverError, StallWatch, SteadySolver};
 
 /// The result file of a point.
@@ -100,6 +101,9 @@ impl PointResult {
 /// A converged flow, as written to [`STATE_FILE`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FlowState {
+    /// The point it is the flow of (its index in the plan), its Mach number and angle of
+    /// attack, degrees: read back, a state of another point or database is refused.
+    pub point: (usize, f64, f64),
     /// The CFL number its last iteration was stable at: a point continued from it starts
     /// there instead of at `solver.cfl` (measured: 11 to 12 iterations instead of 26 on the
     /// coarse grid, docs/database.md).
@@ -108,19 +112,43 @@ pub struct FlowState {
     pub state: Vec<[f64; 4]>,
 }
 
-/// Reads the converged flow a point left for its children.
-pub fn load_state(point_dir: &Path) -> Result<Option<FlowState>, DatabaseError> {
+/// Reads the converged flow the complete point `planned` left for its children in its folder
+/// `point_dir`. A missing file, one that does not parse, the flow of another point, or a
+/// non-finite state is [`DatabaseError::Corrupt`], naming the file: the children would
+/// otherwise start cold, or from a flow that is not their parent's, without a word.
+pub fn load_state(point_dir: &Path, planned: &PlannedPoint) -> Result<FlowState, DatabaseError> {
     let path = point_dir.join(STATE_FILE);
-    match std::fs::read(&path) {
-        Ok(bytes) => postcard::from_bytes(&bytes).map(Some).map_err(|e| {
-            DatabaseError::Corrupt(format!(
-                "{}: {e}; remove the point's folder to rerun it",
-                path.display()
-            ))
-        }),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(DatabaseError::io(&path, e)),
+    let damaged = |what: String| {
+        DatabaseError::Corrupt(format!(
+            "{}: {what}; the points continued from it start there: remove the point's folder \
+             to rerun it",
+            path.display()
+        ))
+    };
+    let bytes = std::fs::read(&path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => damaged("missing beside a converged summary.json".into()),
+        _ => DatabaseError::io(&path, e),
+    })?;
+    let state: FlowState = postcard::from_bytes(&bytes).map_err(|e| damaged(e.to_string()))?;
+    let (index, mach, alpha_deg) = state.point;
+    if (index, mach, alpha_deg) != (planned.index, planned.mach, planned.alpha_deg) {
+        return Err(damaged(format!(
+            "the flow of point {index} (M = {}, alpha = {} deg), not of this point {} (M = {}, \
+             alpha = {} deg)",
+            toml_float(mach),
+            toml_float(alpha_deg),
+            planned.index,
+            toml_float(planned.mach),
+            toml_float(planned.alpha_deg)
+        )));
     }
+    let finite = state.cfl.is_finite() && state.cfl > 0.0;
+    if !finite || state.state.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(damaged(
+            "a CFL number or a state that is not a finite number".into(),
+        ));
+    }
+    Ok(state)
 }
 
 /// Runs point `index` of `plan` in its folder under `dir`, starting from `seed` (the
@@ -169,6 +197,16 @@ pub fn run_point(
         let mut solver = SteadySolver::new(disc, kin, steady_settings(&scenario));
         // A continued point measures its drop from the free-stream residual of its own
         // conditions, as a cold start does, so that both stop at the same residual.
+        if let Some(seed) = seed.filter(|seed| seed.state.len() != solver.state().len()) {
+            let parent = plan.point_dir(dir, seed.point.0).join(STATE_FILE);
+            return Err(DatabaseError::Corrupt(format!(
+                "{}: a flow of {} cells, the grid of point {index} has {}: a state of another \
+                 database; remove the point's folder to rerun it",
+                parent.display(),
+                seed.state.len(),
+                solver.state().len()
+            )));
+        }
         let reference = seed.map(|seed| {
             let reference = free_stream_residual(solver.discretisation(), &kin);
             solver.set_state(&seed.state);
@@ -216,6 +254,7 @@ pub fn run_point(
             frequency,
         });
         Ok(Some(FlowState {
+            point: (index, planned.mach, planned.alpha_deg),
             cfl: steady.cfl,
             state: base.solver.state().to_vec(),
         }))
@@ -252,7 +291,7 @@ pub fn run_line(
                 let needed =
                     result.converged && plan.points.iter().any(|p| p.parent == Some(index));
                 let state = if needed {
-                    load_state(&point_dir)?
+                    Some(load_state(&point_dir, &plan.points[index])?)
                 } else {
                     None
                 };
