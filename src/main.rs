@@ -12,6 +12,7 @@ use aerosens::export::jsbsim_tables::{DatabaseTables, database_xml};
 use aerosens::fmi::package::{self, PackageError};
 use aerosens::geometry::plot3d::write_plot3d;
 use aerosens::geometry::quality::GridQuality;
+use aerosens::output::out_path::{OutKind, check_out_path};
 use aerosens::rom::{BuildOptions, FitSettings, FlutterSweep, ModelError, ModelFile};
 use aerosens::scenario::limits::DATABASE_WORKERS;
 use aerosens::scenario::{
@@ -336,10 +337,32 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
         Err(Failure::Runtime(error)) => {
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", one_line(&error));
             ExitCode::from(1)
         }
     }
+}
+
+/// The error and its causes on one line, leaving out a cause whose text the line already
+/// holds: many errors name their operating-system error in their own message and also carry
+/// it as their source, which printed it twice.
+fn one_line(error: &anyhow::Error) -> String {
+    let mut line = error.to_string();
+    for cause in error.chain().skip(1) {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            line = format!("{line}: {text}");
+        }
+    }
+    line
+}
+
+/// The folder `run` writes into without `--out`, as `out/<case.name>`.
+const DEFAULT_OUT: &str = "out";
+
+/// [`check_out_path`] of `--out`, as bad input.
+fn check_out(path: &Path, kind: OutKind) -> Result<(), Failure> {
+    check_out_path("--out", path, kind).map_err(|e| Failure::Input(e.to_string()))
 }
 
 fn dispatch(command: Command) -> Result<(), Failure> {
@@ -352,7 +375,15 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             resume,
         } => {
             let scenario = load(scenario.as_deref(), &overrides.set)?;
-            let out_dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.case.name));
+            let out_dir = match out {
+                Some(out) => out,
+                None => {
+                    // The default's own folder is made; a folder the user names must exist.
+                    let default = Path::new(DEFAULT_OUT);
+                    std::fs::create_dir_all(default)?;
+                    default.join(&scenario.case.name)
+                }
+            };
             execute(
                 &scenario,
                 &out_dir,
@@ -370,6 +401,7 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             quiet,
         } => {
             let (case, levels) = convergence_levels(&path, &overrides.set, &sizes)?;
+            check_out(&out, OutKind::Folder)?;
             let summary = driver::convergence::run_convergence(
                 &case,
                 &levels,
@@ -408,16 +440,8 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             overrides,
         } => {
             let scenario = load(Some(&path), &overrides.set)?;
-            if out.is_dir() {
-                return Err(Failure::Input(format!(
-                    "--out {}: is a folder; name the Plot3D file to write",
-                    out.display()
-                )));
-            }
+            check_out(&out, OutKind::File("the Plot3D file"))?;
             let grid = setup::build_grid(&scenario)?;
-            if let Some(folder) = out.parent().filter(|f| !f.as_os_str().is_empty()) {
-                std::fs::create_dir_all(folder)?;
-            }
             write_plot3d(&out, &grid).map_err(|e| Failure::Runtime(e.into()))?;
             let mut stdout = io::stdout().lock();
             writeln!(stdout, "{}", GridQuality::of(&grid))?;
@@ -482,6 +506,7 @@ fn dispatch(command: Command) -> Result<(), Failure> {
             rom_kind,
         } => {
             let wing = WingGeometry::new(chord_ft, span_ft).map_err(Failure::Input)?;
+            check_out(&out, OutKind::File("the XML file"))?;
             let mut system = None;
             let xml = match (model, database_dir) {
                 (_, Some(dir)) => {
@@ -536,7 +561,7 @@ fn dispatch(command: Command) -> Result<(), Failure> {
                     PackageError::Scenario(e) => Failure::from(e),
                     PackageError::Model(e) => Failure::from(e),
                     PackageError::Inputs(e) => Failure::from(e),
-                    e @ PackageError::OutIsFolder { .. } => Failure::Input(e.to_string()),
+                    e @ PackageError::Out(_) => Failure::Input(e.to_string()),
                     e => Failure::Runtime(e.into()),
                 })?;
             let mut stdout = io::stdout().lock();
@@ -586,6 +611,7 @@ fn database_command(args: DatabaseArgs) -> Result<(), Failure> {
                     DATABASE_WORKERS.allowed()
                 )));
             }
+            check_out(&dir, OutKind::Folder)?;
             if args.executor == Executor::Slurm {
                 database::slurm::find_sbatch()?;
                 database::slurm::check_folder(&dir)?;
@@ -645,10 +671,8 @@ fn model_command(action: ModelCommand) -> Result<(), Failure> {
             options.alpha_range_deg = alpha_range_deg.or(options.alpha_range_deg);
             options.pivot = pivot.or(options.pivot);
             options.alpha_ref_deg = alpha_ref_deg.or(options.alpha_ref_deg);
+            check_out(&out, OutKind::File("the model file"))?;
             let model = ModelFile::from_run_dir(&run_dir, &options, &FitSettings::default())?;
-            if let Some(folder) = out.parent().filter(|f| !f.as_os_str().is_empty()) {
-                std::fs::create_dir_all(folder)?;
-            }
             model.save(&out)?;
             let mut stdout = io::stdout().lock();
             writeln!(stdout, "{model}")?;
@@ -661,6 +685,7 @@ fn model_command(action: ModelCommand) -> Result<(), Failure> {
             out,
             rom_kind,
         } => {
+            check_out(&out, OutKind::Folder)?;
             let summary = replay::replay(&model, rom_kind, &history, &out, true).map_err(
                 |error| match error.is_input_error() {
                     true => Failure::Input(error.to_string()),
@@ -696,7 +721,6 @@ fn model_command(action: ModelCommand) -> Result<(), Failure> {
     }
 }
 
-/// Loads the scenario file at `path`, or the embedded default without one.
 /// The scenario at `path` on each grid of `sizes`: three or more, each twice the one before,
 /// set on the scenario's own grid family after the user's overrides.
 fn convergence_levels(
@@ -738,6 +762,7 @@ fn convergence_levels(
     Ok((base.case.name, levels))
 }
 
+/// Loads the scenario file at `path`, or the embedded default without one.
 fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scenario, ScenarioError> {
     match path {
         Some(path) => Scenario::from_file_with_overrides(path, overrides),

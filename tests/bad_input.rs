@@ -203,7 +203,11 @@ fn fmu_refuses_a_truncated_grid_file() {
     assert_bad_input(&aerosens(&["check", s(&scenario)]), &names);
 }
 
-/// Output paths that cannot take the results, refused before any flow is computed.
+/// Output paths that cannot take the results, refused before any flow is computed: every
+/// command's `--out` follows the one rule of `run --out` (the folder to hold the output must
+/// exist and is not made, a folder output must not be a file, a file output not a folder),
+/// with exit status 2 and one line naming the path. An error of the operating system's
+/// while writing is named once.
 #[test]
 fn unusable_output_paths_are_bad_input() {
     let dir = tempfile::tempdir().unwrap();
@@ -216,7 +220,7 @@ fn unusable_output_paths_are_bad_input() {
     );
     assert_bad_input(
         &run(s(&steady), &under_file, COARSE_GRID),
-        &["--out", "cannot create the results folder"],
+        &["--out", s(&under_file), "a_file is a file, not a folder"],
     );
     let folder = dir.path().join("folder");
     std::fs::create_dir(&folder).unwrap();
@@ -227,6 +231,80 @@ fn unusable_output_paths_are_bad_input() {
     assert_bad_input(
         &aerosens(&["grid", s(&steady), "--out", s(&folder)]),
         &["--out", "is a folder; name the Plot3D file"],
+    );
+
+    let new_dir = dir.path().join("new/dir");
+    let sweep = sweep_file(
+        dir.path(),
+        &steady,
+        "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+    );
+    let model = "models/paper_k0814.toml";
+    let wing = ["--chord-ft", "5", "--span-ft", "30"];
+    let fmu_under_file = file.join("x.fmu");
+    let fmu_in_new_dir = new_dir.join("x.fmu");
+    let grid_under_file = file.join("x");
+    let cases: [(Vec<&str>, &Path, &str); 9] = [
+        (
+            vec!["database", s(&sweep), "--quiet", "--out"],
+            &file,
+            "is a file, not a folder",
+        ),
+        (
+            vec!["model", "build", "tests/fixtures/rom_steady_run", "--out"],
+            &folder,
+            "is a folder; name the model file",
+        ),
+        (
+            vec!["model", "replay", model, "--history", "h.csv", "--out"],
+            &file,
+            "is a file, not a folder",
+        ),
+        (
+            vec!["grid", s(&steady), "--out"],
+            &grid_under_file,
+            "a_file is a file, not a folder",
+        ),
+        (
+            [&["export-jsbsim", model][..], &wing, &["--out"]].concat(),
+            &folder,
+            "is a folder; name the XML file",
+        ),
+        (
+            vec!["fmu", s(&steady), "--out"],
+            &fmu_under_file,
+            "a_file is a file, not a folder",
+        ),
+        (
+            vec!["fmu", s(&steady), "--out"],
+            &fmu_in_new_dir,
+            "new/dir does not exist",
+        ),
+        (
+            vec!["run", s(&steady), "--quiet", "--out"],
+            &new_dir,
+            "new does not exist",
+        ),
+        (
+            vec!["convergence", s(&steady), "--sizes", "16,32,64", "--out"],
+            &grid_under_file,
+            "a_file is a file, not a folder",
+        ),
+    ];
+    for (args, out, reason) in cases {
+        let output = aerosens(&[&args[..], &[s(out)]].concat());
+        assert_bad_input(&output, &["--out", s(out), reason]);
+    }
+    assert!(!dir.path().join("new").exists(), "no folder is made");
+
+    let full = aerosens(&coarse(&["grid", s(&steady), "--out", "/dev/full"]));
+    let stderr = String::from_utf8_lossy(&full.stderr);
+    assert_eq!(full.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert_eq!(
+        stderr.matches("No space left on device").count(),
+        1,
+        "{stderr}"
     );
 }
 
@@ -328,6 +406,7 @@ fn divergence_names_only_the_files_written() {
 fn grid_command_writes_the_scenarios_grid() {
     let dir = tempfile::tempdir().unwrap();
     let steady = write(dir.path(), "steady.toml", STEADY);
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
     let file = dir.path().join("sub/naca0012.xyz");
     let output = aerosens(&coarse(&["grid", s(&steady), "--out", s(&file)]));
     assert_success(&output);

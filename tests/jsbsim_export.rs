@@ -26,6 +26,7 @@ fn fixture_run() -> PathBuf {
 
 /// Builds the fixture model and exports it; returns (model path, XML path).
 fn export(dir: &Path) -> (PathBuf, PathBuf) {
+    std::fs::create_dir(dir.join("models")).unwrap();
     let model = dir.join("models/fixture.toml");
     let xml = dir.join("aero.xml");
     let run = fixture_run();

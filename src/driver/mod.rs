@@ -28,6 +28,7 @@ use crate::loads::ForceCoefficients;
 use crate::maneuver::ManeuverError;
 use crate::output::OutputError;
 use crate::output::lock::FolderLock;
+use crate::output::out_path::{OutKind, check_out_path};
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
 use crate::output::summary::{DerivativeRecord, SteadyRecord, SteadyValues};
 use crate::output::vtk::write_structured_grid;
@@ -472,11 +473,7 @@ fn prepare_output_folder(out_dir: &Path) -> Result<FolderLock, DriverError> {
         path: out_dir.to_path_buf(),
         reason,
     };
-    if out_dir.exists() && !out_dir.is_dir() {
-        return Err(refuse(
-            "is a file, not a folder; name a folder for the results".to_owned(),
-        ));
-    }
+    check_out_path("--out", out_dir, OutKind::Folder).map_err(|e| refuse(e.reason))?;
     fs::create_dir_all(out_dir)
         .map_err(|e| refuse(format!("cannot create the results folder ({e})")))?;
     FolderLock::acquire(out_dir).map_err(|e| refuse(e.to_string()))

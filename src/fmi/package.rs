@@ -11,6 +11,7 @@ use super::MODEL_IDENTIFIER;
 use super::description::{DefaultExperiment, model_description};
 use super::resources::{ROM_MODEL_FILE, Resources, SCENARIO_FILE, guid};
 use crate::driver::{DriverError, setup};
+use crate::output::out_path::{OutKind, OutPathError, check_out_path};
 use crate::rom::{ModelError, ModelFile};
 use crate::scenario::{GridConfig, MotionConfig, Scenario, ScenarioError, Unsteady};
 
@@ -27,12 +28,9 @@ pub enum PackageError {
     /// model) is unusable, as `aerosens run` would find.
     #[error(transparent)]
     Inputs(DriverError),
-    /// The FMU to write names an existing folder.
-    #[error("--out {}: is a folder; name the .fmu file to write", path.display())]
-    OutIsFolder {
-        /// The path given.
-        path: PathBuf,
-    },
+    /// The FMU's path breaks the rule every `--out` follows.
+    #[error(transparent)]
+    Out(#[from] OutPathError),
     /// The shared library is not where the executable is.
     #[error(
         "the FMU's shared library {} is missing: build it with `cargo build --release` (the \
@@ -144,11 +142,7 @@ pub fn write_fmu(
     library: &Path,
     out: &Path,
 ) -> Result<Packaged, PackageError> {
-    if out.is_dir() {
-        return Err(PackageError::OutIsFolder {
-            path: out.to_path_buf(),
-        });
-    }
+    check_out_path("--out", out, OutKind::File("the .fmu file"))?;
     let scenario = Scenario::from_file(scenario_path)?;
     setup::read_inputs(&scenario).map_err(PackageError::Inputs)?;
     let text = std::fs::read_to_string(scenario_path).map_err(io(scenario_path))?;
@@ -208,9 +202,6 @@ pub fn write_fmu(
             format!("resources/{name}"),
             std::fs::read(path).map_err(io(path))?,
         ));
-    }
-    if let Some(folder) = out.parent().filter(|f| !f.as_os_str().is_empty()) {
-        std::fs::create_dir_all(folder).map_err(io(folder))?;
     }
     let file = std::fs::File::create(out).map_err(io(out))?;
     let mut zip = zip::ZipWriter::new(file);

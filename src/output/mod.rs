@@ -1,10 +1,12 @@
 //! Outputs in the formats users already open: CSV, VTK (ParaView), PNG, JSON, XML text; the
-//! per-cycle analysis of periodic histories ([`cycles`]) for the JSON summary; and the lock
-//! that keeps a second run out of a results folder ([`lock`]).
+//! per-cycle analysis of periodic histories ([`cycles`]) for the JSON summary; the lock that
+//! keeps a second run out of a results folder ([`lock`]); and the rule every `--out` path
+//! follows ([`out_path`]).
 
 pub mod cycles;
 pub mod error;
 pub mod lock;
+pub mod out_path;
 pub mod plots;
 pub mod summary;
 pub mod vtk;
