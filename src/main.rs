@@ -692,6 +692,13 @@ fn model_command(action: ModelCommand) -> Result<(), Failure> {
                     false => Failure::Runtime(error.into()),
                 },
             )?;
+            if let Some(warning) = &summary.outside_validity {
+                eprintln!(
+                    "warning: {} against {}: {warning}",
+                    history.display(),
+                    model.display()
+                );
+            }
             let e = &summary.error;
             let pct = |x: Option<f64>| x.map_or("-".to_owned(), |p| format!("{p:.2} %"));
             let mut stdout = io::stdout().lock();

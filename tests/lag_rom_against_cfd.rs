@@ -122,6 +122,51 @@ fn a_replay_needs_a_history_with_the_motion_columns() {
     assert_bad_input(&output, &["history.csv", "alpha_dot"]);
 }
 
+/// A history outside the model's `[validity]` (29 deg against the model's [4.8, 5.2], which
+/// replayed without a word) is flown, with one warning line naming the angle and the range;
+/// one inside it gives none.
+#[test]
+fn a_replay_outside_the_models_validity_warns() {
+    let dir = tempfile::tempdir().unwrap();
+    for (alpha, warned) in [("29", true), ("5", false)] {
+        let history = dir.path().join(format!("history_{alpha}.csv"));
+        let rows: Vec<String> = (0..4)
+            .map(|t| format!("{t},{alpha},0,0,0.7,0.01,0"))
+            .collect();
+        let text = format!("t,alpha_deg,alpha_dot,q,cl,cd,cm\n{}\n", rows.join("\n"));
+        std::fs::write(&history, text).unwrap();
+        let out = dir.path().join(format!("out_{alpha}"));
+        let output = aerosens(&[
+            "model",
+            "replay",
+            "models/paper_k0814.toml",
+            "--history",
+            history.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_success(&output);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        if warned {
+            assert_eq!(stderr.lines().count(), 1, "{stderr}");
+            for name in [
+                "warning: ",
+                "angle of attack reaches 29 deg",
+                "validity.alpha_deg_range [4.8, 5.2]",
+                "paper_k0814.toml",
+            ] {
+                assert!(stderr.contains(name), "`{name}` not named: {stderr}");
+            }
+        } else {
+            assert!(stderr.is_empty(), "{stderr}");
+        }
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("replay.json")).unwrap())
+                .unwrap();
+        assert_eq!(json["outside_validity"].is_string(), warned, "{json}");
+    }
+}
+
 /// The steady flow at `alphas` (degrees) of the coarse reference case, as a frequency-response
 /// run's static curve: `(alpha_deg, cl, cm)`.
 fn steady_points(out: &Path, k: &str, alphas: &str) -> Vec<[f64; 3]> {

@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 use crate::aero_model::AeroModel;
 use crate::kinematics::Kinematics;
 use crate::loads::ForceCoefficients;
-use crate::output::OutputError;
 use crate::output::plots::{Chart, Series, SeriesStyle, save_png};
+use crate::output::{OutputError, toml_float};
 use crate::rom::RomKind;
 use crate::rom::monitor::Statistics;
 use crate::rom::{ModelError, ModelFile, MonitorSample, MonitorSummary, ReducedModel};
@@ -98,6 +98,9 @@ pub struct ReplaySummary {
     /// The model against the CFD over every row after the first: RMS and largest difference,
     /// in the coefficient's units and in percent of the CFD's peak-to-peak.
     pub error: MonitorSummary,
+    /// Where the history leaves the model's `[validity]`, in one sentence (the model is
+    /// extrapolated there), if it does.
+    pub outside_validity: Option<String>,
 }
 
 /// Flies the model of `model_path` (of kind `kind`, default the lag model where the file has
@@ -164,6 +167,7 @@ pub fn replay(
         rom_kind: model.kind().to_owned(),
         history: history_path.to_path_buf(),
         error: statistics.summary(),
+        outside_validity: outside_validity(&file, &rows),
     };
     let json_path = out_dir.join("replay.json");
     let text = serde_json::to_string_pretty(&summary).expect("the summary serialises");
@@ -172,6 +176,26 @@ pub fn replay(
         plot_replay(&out_dir.join("replay.png"), &rows, &predicted, model.kind())?;
     }
     Ok(summary)
+}
+
+/// The history's angle of attack farthest outside the model's `validity.alpha_deg_range`, in
+/// a sentence, if any row lies outside it.
+fn outside_validity(file: &ModelFile, rows: &[HistoryRow]) -> Option<String> {
+    let [lo, hi] = file.validity.alpha_deg_range;
+    let beyond = |alpha: f64| (lo - alpha).max(alpha - hi);
+    let farthest = rows
+        .iter()
+        .map(|r| r.alpha_deg)
+        .max_by(|a, b| beyond(*a).total_cmp(&beyond(*b)))?;
+    (beyond(farthest) > 0.0).then(|| {
+        format!(
+            "the history's angle of attack reaches {} deg, outside the model's \
+             validity.alpha_deg_range [{}, {}]: the model is extrapolated there",
+            toml_float(farthest),
+            toml_float(lo),
+            toml_float(hi)
+        )
+    })
 }
 
 fn model_coefficients(
