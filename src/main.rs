@@ -576,6 +576,9 @@ fn database_command(args: DatabaseArgs) -> Result<(), Failure> {
     let mut stdout = io::stdout().lock();
     match args.action {
         Some(DatabaseCommand::Collect { dir, resubmit }) => {
+            // A folder that holds no database is refused before the lock would make it.
+            database::Plan::load(&dir)?;
+            let _lock = database::lock(&dir)?;
             let (plan, collection) = database::collect(&dir)?;
             writeln!(stdout, "{}", collection.report(&plan))?;
             writeln!(
@@ -616,7 +619,7 @@ fn database_command(args: DatabaseArgs) -> Result<(), Failure> {
                 database::slurm::find_sbatch()?;
                 database::slurm::check_folder(&dir)?;
             }
-            let (plan, resumed) = database::create(&sweep, &dir)?;
+            let (plan, resumed, _lock) = database::create(&sweep, &dir)?;
             match args.executor {
                 Executor::Local => {
                     let mut options = LocalOptions::all_cores(&plan, !args.quiet);

@@ -296,3 +296,25 @@ fn a_missing_or_foreign_state_of_a_continued_point_is_refused() {
     assert_success(&database(&sweep, &out));
     assert_eq!(summary(child)["seeded_from"].as_u64(), Some(parent as u64));
 }
+
+/// A database folder takes one `database` or `collect` at a time, as a run's folder does: a
+/// lock held by a live process (here the test's own) refuses both with one line naming the
+/// folder, and a finished command leaves no lock behind.
+#[test]
+fn a_database_folder_takes_one_command_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path(), "none");
+    let out = dir.path().join("db");
+    assert_success(&database(&sweep, &out));
+    let lock = out.join(".aerosens.lock");
+    assert!(!lock.exists(), "the lock is released");
+    std::fs::write(&lock, format!("{}\n", std::process::id())).unwrap();
+    let pid = std::process::id().to_string();
+    let names = [out.to_str().unwrap(), "in use", pid.as_str()];
+    common::assert_bad_input(&database(&sweep, &out), &names);
+    let collect = aerosens(&["database", "collect", out.to_str().unwrap()]);
+    common::assert_bad_input(&collect, &names);
+    std::fs::remove_file(&lock).unwrap();
+    assert_success(&aerosens(&["database", "collect", out.to_str().unwrap()]));
+    assert!(!lock.exists(), "collect releases the lock");
+}

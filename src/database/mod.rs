@@ -23,6 +23,7 @@ pub use sweep::{Continuation, Sweep};
 
 use crate::driver::DriverError;
 use crate::output::OutputError;
+use crate::output::lock::{FolderLock, LockError};
 
 /// Why a database command failed.
 #[derive(Debug, thiserror::Error)]
@@ -74,14 +75,28 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), DatabaseError> 
     std::fs::rename(&temporary, path).map_err(|e| DatabaseError::io(path, e))
 }
 
+/// Makes the database folder `dir` if it does not exist and locks it for this process, so
+/// that a second `database` or `collect` on it is refused while this one writes (the array
+/// tasks of a Slurm job run without it, each in its own points' folders). The lock is held
+/// until the returned guard is dropped.
+pub fn lock(dir: &Path) -> Result<FolderLock, DatabaseError> {
+    std::fs::create_dir_all(dir).map_err(|e| DatabaseError::io(dir, e))?;
+    FolderLock::acquire(dir).map_err(|e| match e {
+        LockError::Held { .. } => DatabaseError::Input(format!("{}: {e}", dir.display())),
+        LockError::Io(source) => DatabaseError::io(dir, source),
+    })
+}
+
 /// Reads the sweep at `sweep_path` and creates the database folder `dir` for it, or checks
-/// that `dir` already holds this database (then its complete points are kept). Returns the
-/// plan and whether the folder existed.
-pub fn create(sweep_path: &Path, dir: &Path) -> Result<(Plan, bool), DatabaseError> {
+/// that `dir` already holds this database (then its complete points are kept), holding the
+/// folder's [`lock`] from before it writes anything. Returns the plan, whether the folder
+/// existed, and the lock.
+pub fn create(sweep_path: &Path, dir: &Path) -> Result<(Plan, bool, FolderLock), DatabaseError> {
     let sweep = Sweep::from_file(sweep_path)?;
     let plan = Plan::new(&sweep)?;
+    let lock = lock(dir)?;
     let resumed = plan.create_or_resume(dir)?;
-    Ok((plan, resumed))
+    Ok((plan, resumed, lock))
 }
 
 /// Runs array task `task` of the database in `dir` (what each Slurm task does): its lines,

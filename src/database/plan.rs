@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::DatabaseError;
 use super::sweep::{ALPHA_KEY, BaseScenario, Continuation, SlurmSettings, Sweep};
+use crate::output::lock::LOCK_FILE;
 use crate::scenario::Scenario;
 
 /// The plan's file name inside a database folder.
@@ -165,7 +166,11 @@ impl Plan {
             }
             return Ok(true);
         }
-        if dir.exists() && std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some()) {
+        // The lock this command holds on the folder is no content of it.
+        let content = |entry: std::io::Result<std::fs::DirEntry>| {
+            entry.is_ok_and(|e| e.file_name() != LOCK_FILE)
+        };
+        if dir.exists() && std::fs::read_dir(dir).is_ok_and(|mut d| d.any(content)) {
             return Err(DatabaseError::Input(format!(
                 "--out {}: the folder is not empty and holds no {PLAN_FILE}; choose an empty or \
                  new folder",
