@@ -941,6 +941,32 @@ fn iteration_and_job_array_counts_are_bounded() {
             "solver.coarse_levels=100000",
             &["solver.coarse_levels = 100000", "from 0 to 16"],
         ),
+        (
+            &steady,
+            "solver.stall_iterations=1000000000000",
+            &[
+                "solver.stall_iterations = 1000000000000",
+                "from 0 to 1000000",
+            ],
+        ),
+        (
+            &steady,
+            "solver.first_order_iterations=1000000000000",
+            &[
+                "solver.first_order_iterations = 1000000000000",
+                "from 0 to 1000000",
+            ],
+        ),
+        (
+            &pitch,
+            "time.checkpoint_every=1000000000000",
+            &["time.checkpoint_every = 1000000000000", "from 0 to 1000000"],
+        ),
+        (
+            &pitch,
+            "time.vtk_every=1000000000000",
+            &["time.vtk_every = 1000000000000", "from 0 to 1000000"],
+        ),
     ] {
         let output = aerosens(&["check", s(scenario), "--set", set]);
         assert_bad_input(&output, &[&["(--set)"], names].concat());

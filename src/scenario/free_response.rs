@@ -7,7 +7,11 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
-use super::ranges::{real, validate_time};
+use super::limits::{
+    DYNAMICS_RELEASE_PITCH_DEG, DYNAMICS_RELEASE_PLUNGE, DYNAMICS_SUB_ITERATION_TOLERANCE,
+    DYNAMICS_SUB_ITERATIONS, DYNAMICS_SWAP_TO_ROM_AFTER_PERIODS,
+};
+use super::ranges::{bounded, limited, real, validate_time};
 use super::schema::{
     DEFAULT_INNER_DROP_ORDERS, DEFAULT_INNER_ITERATIONS, DEFAULT_PERIODS, DEFAULT_STEPS_PER_PERIOD,
     TimeTable,
@@ -200,34 +204,21 @@ pub(super) fn validate(free: &FreeResponse) -> Result<(), InvalidValue> {
             allowed: "the rigid-body model file path must not be empty".to_owned(),
         });
     }
-    real(
-        "dynamics.release_pitch_deg",
-        d.release_pitch_deg,
-        d.release_pitch_deg.abs() < 30.0,
-        "the release angle above the spring's rest angle must lie in (-30, 30) degrees",
-    )?;
-    real(
-        "dynamics.release_plunge",
-        d.release_plunge,
-        d.release_plunge.abs() <= 1.0,
-        "the release plunge must lie in [-1, 1] chords",
-    )?;
-    real(
-        "dynamics.sub_iteration_tolerance",
-        d.sub_iteration_tolerance,
-        d.sub_iteration_tolerance > 0.0,
-        "the sub-iteration tolerance (radians, chords) must be > 0",
-    )?;
+    bounded(&DYNAMICS_RELEASE_PITCH_DEG, d.release_pitch_deg)?;
+    bounded(&DYNAMICS_RELEASE_PLUNGE, d.release_plunge)?;
+    limited(&DYNAMICS_SUB_ITERATIONS, d.sub_iterations)?;
+    bounded(&DYNAMICS_SUB_ITERATION_TOLERANCE, d.sub_iteration_tolerance)?;
     if let (Some(window), TimeSpan::Periodic { periods, .. }) =
         (d.swap_to_rom_after_periods, free.time.span)
     {
         real(
-            "dynamics.swap_to_rom_after_periods",
+            DYNAMICS_SWAP_TO_ROM_AFTER_PERIODS.key,
             window,
             window > 0.0 && window < periods,
             &format!(
-                "the CFD window before the swap to the reduced-order model must lie in (0, \
-                 time.periods = {periods}) periods"
+                "{}, time.periods = {}",
+                DYNAMICS_SWAP_TO_ROM_AFTER_PERIODS.allowed,
+                crate::output::toml_float(periods)
             ),
         )?;
     }

@@ -1,7 +1,10 @@
 //! The range checks every table's validation shares: finite numbers in a range, counts, the
 //! `[time]` table (prescribed motions and free responses step alike).
 
-use super::limits::{CountLimit, TIME_INNER_ITERATIONS};
+use super::limits::{
+    CountLimit, RealLimit, TIME_CHECKPOINT_EVERY, TIME_DT, TIME_DURATION, TIME_INNER_DROP_ORDERS,
+    TIME_INNER_ITERATIONS, TIME_PERIODS, TIME_STEPS_PER_PERIOD, TIME_VTK_EVERY,
+};
 use super::{InvalidValue, TimeConfig, TimeSpan};
 use crate::output::toml_float;
 
@@ -16,52 +19,40 @@ pub(super) fn validate_time(time: &TimeConfig) -> Result<(), InvalidValue> {
             steps_per_period,
         } => {
             count(
-                "time.steps_per_period",
+                TIME_STEPS_PER_PERIOD.key,
                 steps_per_period,
                 steps_per_period >= 4,
-                "the number of time steps per period must be >= 4",
+                TIME_STEPS_PER_PERIOD.allowed,
             )?;
             let steps = periods * steps_per_period as f64;
             real(
-                "time.periods",
+                TIME_PERIODS.key,
                 periods,
                 periods > 0.0 && (1.0..=MAX_TIME_STEPS).contains(&steps),
                 &format!(
-                    "the run must take from 1 to {MAX_TIME_STEPS:e} time steps: \
-                     time.periods x time.steps_per_period = {} x {steps_per_period} = {}",
+                    "{}: time.periods x time.steps_per_period = {} x {steps_per_period} = {}",
+                    TIME_PERIODS.allowed,
                     toml_float(periods),
                     toml_float(steps)
                 ),
             )?;
         }
         TimeSpan::Stepped { dt, duration } => {
-            real(
-                "time.dt",
-                dt,
-                dt > 0.0,
-                "the time step must be > 0 (time units c / a_inf)",
-            )?;
+            bounded(&TIME_DT, dt)?;
             if let Some(duration) = duration {
                 real(
-                    "time.duration",
+                    TIME_DURATION.key,
                     duration,
                     duration > 0.0 && duration / dt <= MAX_TIME_STEPS,
-                    &format!(
-                        "the run's duration must be > 0 (time units c / a_inf) and take at most \
-                         {MAX_TIME_STEPS:e} time steps of time.dt = {}",
-                        toml_float(dt)
-                    ),
+                    &format!("{} of time.dt = {}", TIME_DURATION.allowed, toml_float(dt)),
                 )?;
             }
         }
     }
     limited(&TIME_INNER_ITERATIONS, time.inner_iterations)?;
-    real(
-        "time.inner_drop_orders",
-        time.inner_drop_orders,
-        time.inner_drop_orders > 0.0,
-        "the inner residual drop must be > 0 orders of magnitude",
-    )
+    limited(&TIME_CHECKPOINT_EVERY, time.checkpoint_every)?;
+    limited(&TIME_VTK_EVERY, time.vtk_every)?;
+    bounded(&TIME_INNER_DROP_ORDERS, time.inner_drop_orders)
 }
 
 /// Requires `value` to be finite and `in_range` to hold.
@@ -102,6 +93,11 @@ pub(super) fn count(
             allowed: allowed.to_owned(),
         })
     }
+}
+
+/// Requires `value` to be finite and lie within `limit`.
+pub(super) fn bounded(limit: &RealLimit, value: f64) -> Result<(), InvalidValue> {
+    real(limit.key, value, limit.contains(value), limit.allowed)
 }
 
 /// Requires the integer `value` to lie within `limit`.

@@ -2,10 +2,17 @@
 //! `[motion]`.
 
 use super::limits::{
-    FREQUENCY_KRYLOV_DIMENSION, SENSITIVITIES_KRYLOV_DIMENSION, SENSITIVITIES_MAX_CYCLES,
-    SOLVER_COARSE_LEVELS, SOLVER_KRYLOV_DIMENSION, SOLVER_MAX_ITERATIONS, SOLVER_THREADS,
+    CASE_NAME, FLOW_ALPHA_DEG, FLOW_GAMMA, FLOW_MACH, FREQUENCY_KRYLOV_DIMENSION,
+    FREQUENCY_RESPONSE_K, FREQUENCY_RESPONSE_STATIC_ALPHA_DEG, FREQUENCY_RESPONSE_STEPS_PER_PERIOD,
+    FREQUENCY_RESPONSE_TOLERANCE, GEOMETRY_PIVOT, GRID_FAR_FIELD_RADIUS, GRID_LEADING_EDGE_SPACING,
+    GRID_N, GRID_NI, GRID_NJ, GRID_TRAILING_EDGE_SPACING, GRID_WALL_SPACING, MOTION_ALPHA_END_DEG,
+    MOTION_ALPHA_START_DEG, MOTION_ALPHA0_DEG, MOTION_ALPHA1_DEG, MOTION_DURATION, MOTION_K,
+    SENSITIVITIES_KRYLOV_DIMENSION, SENSITIVITIES_MAX_CYCLES, SENSITIVITIES_STEADY_TOLERANCE,
+    SENSITIVITIES_TOLERANCE, SOLVER_CFL, SOLVER_CFL_GROWTH, SOLVER_CFL_MAX, SOLVER_COARSE_LEVELS,
+    SOLVER_FIRST_ORDER_ITERATIONS, SOLVER_KRYLOV_DIMENSION, SOLVER_LIMITER_THRESHOLD,
+    SOLVER_MAX_ITERATIONS, SOLVER_RESIDUAL_DROP_ORDERS, SOLVER_STALL_ITERATIONS, SOLVER_THREADS,
 };
-use super::ranges::{count, limited, real, validate_time};
+use super::ranges::{bounded, count, limited, real, validate_time};
 use super::schema::{
     DEFAULT_DT, DEFAULT_INNER_DROP_ORDERS, DEFAULT_INNER_ITERATIONS, DEFAULT_PERIODS,
     DEFAULT_RAMP_SETTLING, DEFAULT_STEPS_PER_PERIOD, TimeTable,
@@ -15,8 +22,12 @@ use super::{
     TimeConfig, TimeScheme, TimeSpan, Unsteady,
 };
 use crate::geometry::SquareGridParams;
-use crate::kinematics::{MAX_REDUCED_FREQUENCY, MIN_MACH, MIN_REDUCED_FREQUENCY};
 use crate::output::toml_float;
+
+/// Most cells around the airfoil (`grid.ni`) and outward (`grid.nj`) of a generated O-grid:
+/// the generator's own bound, which also holds `ni x nj` to 1e8 cells.
+const MAX_NI: usize = 100_000;
+const MAX_NJ: usize = 100_000;
 
 /// Builds the unsteady part of a scenario from its `[motion]` and `[time]` tables: `[time]`
 /// without `[motion]` is rejected, `[time]` keys that do not fit the motion's kind or the
@@ -121,91 +132,65 @@ impl Scenario {
         let name = &self.case.name;
         if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
             return Err(InvalidValue {
-                path: "case.name",
+                path: CASE_NAME.key,
                 value: format!("{name:?}"),
-                allowed: "the case name names the output folder: it must be a non-empty file \
-                          name without path separators"
-                    .to_owned(),
+                allowed: CASE_NAME.allowed.to_owned(),
             });
         }
 
         let flow = &self.flow;
-        real(
-            "flow.mach",
-            flow.mach,
-            (MIN_MACH..1.0).contains(&flow.mach),
-            "the Mach number must lie in [0.1, 1): the scheme has no low-Mach preconditioning, \
-             and below M = 0.1 its numerical dissipation swamps the flow",
-        )?;
-        real(
-            "flow.alpha_deg",
-            flow.alpha_deg,
-            flow.alpha_deg.abs() < 30.0,
-            "the angle of attack must lie in (-30, 30) degrees",
-        )?;
-        real(
-            "flow.gamma",
-            flow.gamma,
-            flow.gamma > 1.0,
-            "the ratio of specific heats must be > 1",
-        )?;
+        bounded(&FLOW_MACH, flow.mach)?;
+        bounded(&FLOW_ALPHA_DEG, flow.alpha_deg)?;
+        bounded(&FLOW_GAMMA, flow.gamma)?;
 
         let pivot = self.geometry.pivot;
         if !pivot.iter().all(|x| x.is_finite()) {
             return Err(InvalidValue {
-                path: "geometry.pivot",
+                path: GEOMETRY_PIVOT.key,
                 value: format!("[{}, {}]", toml_float(pivot[0]), toml_float(pivot[1])),
-                allowed: "the pivot coordinates (chords) must be finite numbers".to_owned(),
+                allowed: GEOMETRY_PIVOT.allowed.to_owned(),
             });
         }
 
         match &self.grid {
             GridConfig::Generate(settings) => {
                 count(
-                    "grid.ni",
+                    GRID_NI.key,
                     settings.ni,
-                    settings.ni >= 16 && settings.ni % 2 == 0,
-                    "the number of cells around the airfoil must be even and >= 16",
+                    (16..=MAX_NI).contains(&settings.ni) && settings.ni % 2 == 0,
+                    GRID_NI.allowed,
                 )?;
                 count(
-                    "grid.nj",
+                    GRID_NJ.key,
                     settings.nj,
-                    settings.nj >= 2,
-                    "the number of cells from the wall to the far field must be >= 2",
+                    (2..=MAX_NJ).contains(&settings.nj),
+                    GRID_NJ.allowed,
                 )?;
-                real(
-                    "grid.far_field_radius",
-                    settings.far_field_radius,
-                    settings.far_field_radius >= 2.0,
-                    "the far-field radius must be >= 2 chords so that the far field lies \
-                     outside the body",
-                )?;
+                bounded(&GRID_FAR_FIELD_RADIUS, settings.far_field_radius)?;
                 let spacings = [
-                    ("grid.wall_spacing", settings.wall_spacing),
-                    ("grid.leading_edge_spacing", settings.leading_edge_spacing),
-                    ("grid.trailing_edge_spacing", settings.trailing_edge_spacing),
+                    (GRID_WALL_SPACING, settings.wall_spacing),
+                    (GRID_LEADING_EDGE_SPACING, settings.leading_edge_spacing),
+                    (GRID_TRAILING_EDGE_SPACING, settings.trailing_edge_spacing),
                 ];
-                for (path, spacing) in spacings {
+                for (limit, spacing) in spacings {
                     if let Some(h) = spacing {
-                        real(path, h, h > 0.0, "a grid spacing must be > 0 (chords)")?;
+                        bounded(&limit, h)?;
                     }
                 }
             }
             GridConfig::Square(settings) => {
                 count(
-                    "grid.n",
+                    GRID_N.key,
                     settings.n,
                     (SquareGridParams::MIN_N..=SquareGridParams::MAX_N).contains(&settings.n)
                         && settings.n % 2 == 0,
-                    "the number of cells each way of the square grid must be even and from 16 \
-                     to 2048",
+                    GRID_N.allowed,
                 )?;
                 real(
-                    "grid.far_field_radius",
+                    GRID_FAR_FIELD_RADIUS.key,
                     settings.far_field_radius,
                     settings.far_field_radius >= SquareGridParams::MIN_FAR_FIELD_RADIUS,
-                    "the far-field radius must be >= 2 chords so that the far field lies \
-                     outside the body",
+                    GRID_FAR_FIELD_RADIUS.allowed,
                 )?;
             }
             GridConfig::File(path) => {
@@ -220,56 +205,31 @@ impl Scenario {
         }
 
         let solver = &self.solver;
+        bounded(&SOLVER_LIMITER_THRESHOLD, solver.limiter_threshold)?;
+        bounded(&SOLVER_CFL, solver.cfl)?;
         real(
-            "solver.limiter_threshold",
-            solver.limiter_threshold,
-            solver.limiter_threshold >= 0.0,
-            "the limiter threshold constant K must be >= 0",
-        )?;
-        real(
-            "solver.cfl",
-            solver.cfl,
-            solver.cfl > 0.0,
-            "the CFL number must be > 0",
-        )?;
-        real(
-            "solver.cfl_max",
+            SOLVER_CFL_MAX.key,
             solver.cfl_max,
             solver.cfl_max >= solver.cfl,
-            &format!(
-                "the largest CFL number must be >= solver.cfl = {}",
-                solver.cfl
-            ),
+            &format!("{} = {}", SOLVER_CFL_MAX.allowed, solver.cfl),
         )?;
-        real(
-            "solver.cfl_growth",
-            solver.cfl_growth,
-            solver.cfl_growth >= 1.0,
-            "the CFL growth factor per iteration must be >= 1",
-        )?;
+        bounded(&SOLVER_CFL_GROWTH, solver.cfl_growth)?;
         limited(&SOLVER_MAX_ITERATIONS, solver.max_iterations)?;
         limited(&SOLVER_KRYLOV_DIMENSION, solver.krylov_dimension)?;
         limited(&SOLVER_THREADS, solver.threads)?;
         limited(&SOLVER_COARSE_LEVELS, solver.coarse_levels)?;
-        real(
-            "solver.residual_drop_orders",
-            solver.residual_drop_orders,
-            solver.residual_drop_orders > 0.0,
-            "the residual drop must be > 0 orders of magnitude",
+        limited(&SOLVER_STALL_ITERATIONS, solver.stall_iterations)?;
+        limited(
+            &SOLVER_FIRST_ORDER_ITERATIONS,
+            solver.first_order_iterations,
         )?;
+        bounded(&SOLVER_RESIDUAL_DROP_ORDERS, solver.residual_drop_orders)?;
 
         let sensitivities = &self.sensitivities;
-        real(
-            "sensitivities.tolerance",
-            sensitivities.tolerance,
-            sensitivities.tolerance > 0.0 && sensitivities.tolerance < 1.0,
-            "the relative tolerance of the tangent solve must lie in (0, 1)",
-        )?;
-        real(
-            "sensitivities.steady_tolerance",
+        bounded(&SENSITIVITIES_TOLERANCE, sensitivities.tolerance)?;
+        bounded(
+            &SENSITIVITIES_STEADY_TOLERANCE,
             sensitivities.steady_tolerance,
-            sensitivities.steady_tolerance > 0.0 && sensitivities.steady_tolerance < 1.0,
-            "the relative tolerance of the steady tangent solve must lie in (0, 1)",
         )?;
         limited(
             &SENSITIVITIES_KRYLOV_DIMENSION,
@@ -336,13 +296,7 @@ fn validate_frequency_response(
         });
     }
     for &k in &f.k {
-        real(
-            "frequency_response.k",
-            k,
-            (MIN_REDUCED_FREQUENCY..=MAX_REDUCED_FREQUENCY).contains(&k),
-            "each reduced frequency k = omega c / (2 V) must lie in [0.001, 10], as motion.k: \
-             below, a period lasts over 6000 chords of travel",
-        )?;
+        bounded(&FREQUENCY_RESPONSE_K, k)?;
     }
     let mut increasing = f.k.clone();
     increasing.sort_by(f64::total_cmp);
@@ -359,18 +313,13 @@ fn validate_frequency_response(
     }
     if let Some(t) = f.time_discrete {
         count(
-            "frequency_response.time_discrete.steps_per_period",
+            FREQUENCY_RESPONSE_STEPS_PER_PERIOD.key,
             t.steps_per_period,
             t.steps_per_period >= 4,
-            "the BDF2 symbol needs at least 4 steps per period",
+            FREQUENCY_RESPONSE_STEPS_PER_PERIOD.allowed,
         )?;
     }
-    real(
-        "frequency_response.tolerance",
-        f.tolerance,
-        f.tolerance > 0.0 && f.tolerance < 1.0,
-        "the relative tolerance of the linear solves must lie in (0, 1)",
-    )?;
+    bounded(&FREQUENCY_RESPONSE_TOLERANCE, f.tolerance)?;
     limited(&FREQUENCY_KRYLOV_DIMENSION, f.krylov_dimension)?;
     if f.static_alpha_deg.len() == 1 {
         return Err(InvalidValue {
@@ -383,10 +332,10 @@ fn validate_frequency_response(
     }
     for &alpha in &f.static_alpha_deg {
         real(
-            "frequency_response.static_alpha_deg",
+            FREQUENCY_RESPONSE_STATIC_ALPHA_DEG.key,
             alpha,
             alpha.abs() < 30.0 && alpha != alpha_deg,
-            "each angle must satisfy |alpha| < 30 deg and differ from flow.alpha_deg",
+            FREQUENCY_RESPONSE_STATIC_ALPHA_DEG.allowed,
         )?;
     }
     Ok(())
@@ -396,50 +345,24 @@ fn validate_frequency_response(
 fn validate_unsteady(unsteady: &Unsteady) -> Result<(), InvalidValue> {
     match &unsteady.motion {
         MotionConfig::Pitch(harmonic) | MotionConfig::Plunge(harmonic) => {
+            bounded(&MOTION_ALPHA0_DEG, harmonic.alpha0_deg)?;
             real(
-                "motion.alpha0_deg",
-                harmonic.alpha0_deg,
-                harmonic.alpha0_deg.abs() < 30.0,
-                "the mean angle of attack must lie in (-30, 30) degrees",
-            )?;
-            real(
-                "motion.alpha1_deg",
+                MOTION_ALPHA1_DEG.key,
                 harmonic.alpha1_deg,
                 harmonic.alpha0_deg.abs() + harmonic.alpha1_deg.abs() < 30.0,
                 &format!(
-                    "the angle of attack alpha0 +- alpha1 must stay in (-30, 30) degrees, so \
-                     |alpha1| < {} with alpha0 = {}",
-                    30.0 - harmonic.alpha0_deg.abs(),
-                    harmonic.alpha0_deg
+                    "{}, so |alpha1| < {} with alpha0 = {}",
+                    MOTION_ALPHA1_DEG.allowed,
+                    toml_float(30.0 - harmonic.alpha0_deg.abs()),
+                    toml_float(harmonic.alpha0_deg)
                 ),
             )?;
-            real(
-                "motion.k",
-                harmonic.k,
-                (MIN_REDUCED_FREQUENCY..=MAX_REDUCED_FREQUENCY).contains(&harmonic.k),
-                "the reduced frequency k = omega c / (2 V) must lie in [0.001, 10]: below, a \
-                 period lasts over 6000 chords of travel; above, a period is shorter than the \
-                 time sound takes to cross a tenth of the chord",
-            )?;
+            bounded(&MOTION_K, harmonic.k)?;
         }
         MotionConfig::Ramp(ramp) => {
-            for (path, alpha) in [
-                ("motion.alpha_start_deg", ramp.alpha_start_deg),
-                ("motion.alpha_end_deg", ramp.alpha_end_deg),
-            ] {
-                real(
-                    path,
-                    alpha,
-                    alpha.abs() < 30.0,
-                    "the angle of attack must lie in (-30, 30) degrees",
-                )?;
-            }
-            real(
-                "motion.duration",
-                ramp.duration,
-                ramp.duration > 0.0,
-                "the ramp duration must be > 0 (time units c / a_inf)",
-            )?;
+            bounded(&MOTION_ALPHA_START_DEG, ramp.alpha_start_deg)?;
+            bounded(&MOTION_ALPHA_END_DEG, ramp.alpha_end_deg)?;
+            bounded(&MOTION_DURATION, ramp.duration)?;
         }
         MotionConfig::History(history) => {
             if history.file.as_os_str().is_empty() {
