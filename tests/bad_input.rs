@@ -138,6 +138,30 @@ fn bad_motion_histories_are_refused_by_check_fmu_and_run() {
             Some("t,alpha_deg,theta_deg\n0,45,45\n1,45,45\n2,45,45\n"),
             &["motion.csv:2", "`alpha_deg` = `45`", "(-30, 30) degrees"],
         ),
+        (
+            Some("t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.5,25,25\n3,25,25\n4,25,25\n"),
+            &[
+                "motion.csv",
+                "`alpha_deg` reaches 35.7",
+                "between the rows",
+                "(-30, 30) degrees",
+            ],
+        ),
+        (
+            Some(
+                "t,alpha_deg,theta_deg,v\n0,2,2,0.5\n1,2,2,0.5\n1.5,2,2,0.99\n2,2,2,0.99\n3,2,2,0.5\n",
+            ),
+            &[
+                "motion.csv",
+                "`v` reaches 1.05",
+                "between the rows",
+                "[0.1, 1)",
+            ],
+        ),
+        (
+            Some("t,alpha_deg,theta_deg,v\n0,2,2,0.5\n1,2,2,0.01\n2,2,2,0.5\n"),
+            &["motion.csv:3", "`v` = `0.01`", "[0.1, 1)"],
+        ),
     ] {
         let csv = dir.path().join("motion.csv");
         match table {
@@ -179,7 +203,11 @@ fn fmu_refuses_a_truncated_grid_file() {
     assert_bad_input(&aerosens(&["check", s(&scenario)]), &names);
 }
 
-/// Output paths that cannot take the results, refused before any flow is computed.
+/// Output paths that cannot take the results, refused before any flow is computed: every
+/// command's `--out` follows the one rule of `run --out` (the folder to hold the output must
+/// exist and is not made, a folder output must not be a file, a file output not a folder),
+/// with exit status 2 and one line naming the path. An error of the operating system's
+/// while writing is named once.
 #[test]
 fn unusable_output_paths_are_bad_input() {
     let dir = tempfile::tempdir().unwrap();
@@ -192,7 +220,7 @@ fn unusable_output_paths_are_bad_input() {
     );
     assert_bad_input(
         &run(s(&steady), &under_file, COARSE_GRID),
-        &["--out", "cannot create the results folder"],
+        &["--out", s(&under_file), "a_file is a file, not a folder"],
     );
     let folder = dir.path().join("folder");
     std::fs::create_dir(&folder).unwrap();
@@ -203,6 +231,80 @@ fn unusable_output_paths_are_bad_input() {
     assert_bad_input(
         &aerosens(&["grid", s(&steady), "--out", s(&folder)]),
         &["--out", "is a folder; name the Plot3D file"],
+    );
+
+    let new_dir = dir.path().join("new/dir");
+    let sweep = sweep_file(
+        dir.path(),
+        &steady,
+        "[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n",
+    );
+    let model = "models/paper_k0814.toml";
+    let wing = ["--chord-ft", "5", "--span-ft", "30"];
+    let fmu_under_file = file.join("x.fmu");
+    let fmu_in_new_dir = new_dir.join("x.fmu");
+    let grid_under_file = file.join("x");
+    let cases: [(Vec<&str>, &Path, &str); 9] = [
+        (
+            vec!["database", s(&sweep), "--quiet", "--out"],
+            &file,
+            "is a file, not a folder",
+        ),
+        (
+            vec!["model", "build", "tests/fixtures/rom_steady_run", "--out"],
+            &folder,
+            "is a folder; name the model file",
+        ),
+        (
+            vec!["model", "replay", model, "--history", "h.csv", "--out"],
+            &file,
+            "is a file, not a folder",
+        ),
+        (
+            vec!["grid", s(&steady), "--out"],
+            &grid_under_file,
+            "a_file is a file, not a folder",
+        ),
+        (
+            [&["export-jsbsim", model][..], &wing, &["--out"]].concat(),
+            &folder,
+            "is a folder; name the XML file",
+        ),
+        (
+            vec!["fmu", s(&steady), "--out"],
+            &fmu_under_file,
+            "a_file is a file, not a folder",
+        ),
+        (
+            vec!["fmu", s(&steady), "--out"],
+            &fmu_in_new_dir,
+            "new/dir does not exist",
+        ),
+        (
+            vec!["run", s(&steady), "--quiet", "--out"],
+            &new_dir,
+            "new does not exist",
+        ),
+        (
+            vec!["convergence", s(&steady), "--sizes", "16,32,64", "--out"],
+            &grid_under_file,
+            "a_file is a file, not a folder",
+        ),
+    ];
+    for (args, out, reason) in cases {
+        let output = aerosens(&[&args[..], &[s(out)]].concat());
+        assert_bad_input(&output, &["--out", s(out), reason]);
+    }
+    assert!(!dir.path().join("new").exists(), "no folder is made");
+
+    let full = aerosens(&coarse(&["grid", s(&steady), "--out", "/dev/full"]));
+    let stderr = String::from_utf8_lossy(&full.stderr);
+    assert_eq!(full.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert_eq!(
+        stderr.matches("No space left on device").count(),
+        1,
+        "{stderr}"
     );
 }
 
@@ -272,10 +374,10 @@ fn divergence_names_only_the_files_written() {
     let scenario = write(dir.path(), "history.toml", HISTORY);
     let flat: Vec<String> = (0..=10).map(|t| format!("{t},0,0")).collect();
     let late = format!(
-        "t,alpha_deg,theta_deg\n{}\n10.02,29,29\n10.04,29,29\n13,29,29\n",
+        "t,alpha_deg,theta_deg\n{}\n10.02,0,29\n10.04,0,29\n13,0,29\n",
         flat.join("\n")
     );
-    let early = "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,29,29\n3,29,29\n";
+    let early = "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,0,29\n3,0,29\n";
     for (table, checkpoints, history, checkpoint) in [
         (late.as_str(), "0", true, false),
         (late.as_str(), "4", true, true),
@@ -304,6 +406,7 @@ fn divergence_names_only_the_files_written() {
 fn grid_command_writes_the_scenarios_grid() {
     let dir = tempfile::tempdir().unwrap();
     let steady = write(dir.path(), "steady.toml", STEADY);
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
     let file = dir.path().join("sub/naca0012.xyz");
     let output = aerosens(&coarse(&["grid", s(&steady), "--out", s(&file)]));
     assert_success(&output);
@@ -684,12 +787,12 @@ fn a_results_folder_takes_one_run_at_a_time() {
     assert_bad_input(&held, &[s(&out), "in use", &std::process::id().to_string()]);
     std::fs::remove_file(&lock).unwrap();
 
-    // The sudden jump to 29 degrees of divergence_names_only_the_files_written.
+    // The sudden jump of the pitch attitude of divergence_names_only_the_files_written.
     let history = write(dir.path(), "history.toml", HISTORY);
     write(
         dir.path(),
         "motion.csv",
-        "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,29,29\n3,29,29\n",
+        "t,alpha_deg,theta_deg\n0,0,0\n1,0,0\n1.0001,0,29\n3,0,29\n",
     );
     let sets = [&quick[..], &["flow.mach=0.8", "time.checkpoint_every=0"]].concat();
     let failed = run(s(&history), &out, sets);
@@ -699,11 +802,12 @@ fn a_results_folder_takes_one_run_at_a_time() {
     assert!(!lock.exists(), "the lock is released on error");
 }
 
-/// A database folder whose path holds a newline is refused for the Slurm executor before
-/// anything is written: the path goes into the job script's `#SBATCH --output` line, where
-/// the newline started a shell command.
+/// A database folder whose path holds a newline, a space, a quote or `%` is refused for the
+/// Slurm executor before anything is written: the path goes into the job script's `#SBATCH
+/// --output` line, where the newline started a shell command, a space ended the argument and
+/// `%` is a file-name pattern.
 #[test]
-fn a_database_folder_path_with_a_newline_is_refused_for_slurm() {
+fn a_database_folder_path_with_a_newline_or_a_space_is_refused_for_slurm() {
     let dir = tempfile::tempdir().unwrap();
     let base = write(dir.path(), "steady.toml", STEADY);
     let sweep = sweep_file(
@@ -717,4 +821,182 @@ fn a_database_folder_path_with_a_newline_is_refused_for_slurm() {
     let output = slurm_database(dir.path(), &sweep, &out);
     assert_bad_input(&output, &["--out", "db\\ntouch injected", "newline"]);
     assert!(!out.exists(), "nothing is written");
+    for (name, held) in [
+        ("db with spaces", "' '"),
+        ("db%j", "'%'"),
+        ("db'quote", "'\\''"),
+        ("db\"quote", "'\"'"),
+    ] {
+        let out = dir.path().join(name);
+        let output = slurm_database(dir.path(), &sweep, &out);
+        assert_bad_input(&output, &["--out", &format!("holds {held}"), "#SBATCH"]);
+        assert!(!out.exists(), "nothing is written for {name:?}");
+    }
+}
+
+/// A free response on the coarse grid flying the rigid-body model `rig.toml` beside it.
+const FREE_PITCH: &str = "[case]
+name = \"bad_free_pitch\"
+[flow]
+mach = 0.5
+alpha_deg = 5.0
+[dynamics]
+model = \"rig.toml\"
+[time]
+periods = 0.5
+steps_per_period = 8
+";
+
+/// Rigid-body model values no physical case has, which the ODE solver met as `t = inf`, a
+/// step size underflow or a stiff problem, are refused by `check` naming the model file, the
+/// key and the range; so are lag roots and coefficients beyond a physical range, by `model
+/// show`, with the number written as a number.
+#[test]
+fn rigid_body_and_lag_model_values_outside_their_ranges_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(dir.path(), "free.toml", FREE_PITCH);
+    let rig = std::fs::read_to_string("models/free_pitch_rig.toml").unwrap();
+    let section = std::fs::read_to_string("models/pitch_plunge_section.toml").unwrap();
+    for (model, from, to, names) in [
+        (
+            &rig,
+            "inertia = 40.0 ",
+            "inertia = 1e-300 ",
+            &["inertia = 1e-300", "[0.001, 1e6]"][..],
+        ),
+        (
+            &rig,
+            "stiffness = 0.169 ",
+            "stiffness = 1e300 ",
+            &["stiffness = 1e300", "[0.0002, 20]", "[1.6e-6, 16000]"],
+        ),
+        (
+            &rig,
+            "damping_ratio = 0.0 ",
+            "damping_ratio = 1e10 ",
+            &["damping_ratio = 1e10", "[0, 1]"],
+        ),
+        (
+            &section,
+            "reduced_velocity = 3.0 ",
+            "reduced_velocity = 1e300 ",
+            &["reduced_velocity = 1e300", "[0.1, 1000]"],
+        ),
+        (
+            &section,
+            "mass_ratio = 100.0 ",
+            "mass_ratio = 1e-300 ",
+            &["mass_ratio = 1e-300", "[0.1, 100000]"],
+        ),
+        (
+            &section,
+            "damping_ratio_pitch = 0.0 ",
+            "damping_ratio_pitch = 2.0 ",
+            &["damping_ratio_pitch = 2", "[0, 1]"],
+        ),
+    ] {
+        assert!(model.contains(from), "{from}");
+        let path = write(dir.path(), "rig.toml", &model.replace(from, to));
+        let output = aerosens(&coarse(&["check", s(&scenario)]));
+        assert_bad_input(&output, &[&[s(&path)][..], names].concat());
+    }
+
+    let lag = std::fs::read_to_string("models/naca0012_m05_a5_lag.toml").unwrap();
+    let first_a1 = lag.lines().find(|l| l.starts_with("a1 = ")).unwrap();
+    let first_poles = lag.lines().find(|l| l.starts_with("poles = ")).unwrap();
+    for (from, to, names) in [
+        (
+            first_poles,
+            "poles = [0.02, 0.08, 1e300]",
+            &["poles` = 1e300", "[5e-6, 500]"][..],
+        ),
+        (first_a1, "a1 = 1e308", &["a1` = 1e308", "[-1e6, 1e6]"]),
+    ] {
+        let path = write(dir.path(), "lag.toml", &lag.replacen(from, to, 1));
+        let output = aerosens(&["model", "show", s(&path)]);
+        assert_bad_input(&output, &[&[s(&path)][..], names].concat());
+    }
+}
+
+/// The inner iterations of a time step, the coarse levels of the preconditioner and the Slurm
+/// counts of a sweep have an upper bound too, named with the key.
+#[test]
+fn iteration_and_job_array_counts_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let steady = write(dir.path(), "steady.toml", STEADY);
+    let pitch = write(dir.path(), "pitch.toml", PITCH);
+    for (scenario, set, names) in [
+        (
+            &pitch,
+            "time.inner_iterations=1000000000",
+            &["time.inner_iterations = 1000000000", "from 1 to 1000"][..],
+        ),
+        (
+            &pitch,
+            "time.inner_iterations=0",
+            &["time.inner_iterations = 0", "from 1 to 1000"],
+        ),
+        (
+            &steady,
+            "solver.coarse_levels=100000",
+            &["solver.coarse_levels = 100000", "from 0 to 16"],
+        ),
+        (
+            &steady,
+            "solver.stall_iterations=1000000000000",
+            &[
+                "solver.stall_iterations = 1000000000000",
+                "from 0 to 1000000",
+            ],
+        ),
+        (
+            &steady,
+            "solver.first_order_iterations=1000000000000",
+            &[
+                "solver.first_order_iterations = 1000000000000",
+                "from 0 to 1000000",
+            ],
+        ),
+        (
+            &pitch,
+            "time.checkpoint_every=1000000000000",
+            &["time.checkpoint_every = 1000000000000", "from 0 to 1000000"],
+        ),
+        (
+            &pitch,
+            "time.vtk_every=1000000000000",
+            &["time.vtk_every = 1000000000000", "from 0 to 1000000"],
+        ),
+    ] {
+        let output = aerosens(&["check", s(scenario), "--set", set]);
+        assert_bad_input(&output, &[&["(--set)"], names].concat());
+    }
+    let db = dir.path().join("db");
+    for (slurm, names) in [
+        (
+            "lines_per_task = 1000000",
+            &["slurm.lines_per_task = 1000000", "from 1 to 100000"][..],
+        ),
+        (
+            "lines_per_task = 0",
+            &["slurm.lines_per_task = 0", "from 1"],
+        ),
+        (
+            "max_running = 0",
+            &["slurm.max_running = 0", "from 1 to 100000"],
+        ),
+        (
+            "max_running = 1000000",
+            &["slurm.max_running = 1000000", "from 1 to 100000"],
+        ),
+    ] {
+        let sweep = sweep_file(
+            dir.path(),
+            &steady,
+            &format!("[[axis]]\nkey = \"flow.mach\"\nvalues = [0.5]\n[slurm]\n{slurm}\n"),
+        );
+        let output = aerosens(&["database", s(&sweep), "--out", s(&db), "--quiet"]);
+        assert_bad_input(&output, &[&["sweep.toml"], names].concat());
+        assert!(!db.exists(), "nothing is written for a bad sweep");
+    }
 }
