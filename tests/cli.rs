@@ -567,3 +567,48 @@ fn an_extrapolated_wall_ghost_raises_the_order_of_the_lift() {
     let limit = extrapolated["extrapolated"].as_f64().expect("extrapolate") * 1.00893;
     assert!((limit / 0.179784 - 1.0).abs() < 0.003, "{limit}");
 }
+
+/// A run into the folder of an earlier run of another kind leaves only its own results: the
+/// steady run after a forced one removes the forced run's derivatives, reconstruction,
+/// checkpoint and its plunge and harmonic subfolders, and keeps a file of the user's.
+#[test]
+fn a_run_into_an_old_results_folder_leaves_only_its_own_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let forced = scenarios.join("paper_k0814_coarse.toml");
+    let steady = scenarios.join("naca0012_steady.toml");
+    let run = |scenario: &Path, extra: &[&str]| {
+        let mut args = vec!["run", scenario.to_str().unwrap(), "--quiet", "--out"];
+        args.push(out.to_str().unwrap());
+        for set in extra {
+            args.extend(["--set", set]);
+        }
+        let output = aerosens(&args);
+        assert_eq!(output.status.code(), Some(0), "{output:?}");
+    };
+    run(&forced, &["time.periods=0.25", "time.checkpoint_every=2"]);
+    for left in [
+        "derivatives.csv",
+        "reconstruction.csv",
+        "checkpoint.bin",
+        "plunge",
+    ] {
+        assert!(out.join(left).exists(), "the forced run wrote {left}");
+    }
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    run(&steady, &["grid.ni=32", "grid.nj=8"]);
+    for gone in [
+        "derivatives.csv",
+        "reconstruction.csv",
+        "checkpoint.bin",
+        "plunge",
+        "harmonic",
+        "loops.png",
+    ] {
+        assert!(!out.join(gone).exists(), "{gone} of the forced run is left");
+    }
+    for kept in ["summary.json", "surface.csv", "history.csv", "notes.txt"] {
+        assert!(out.join(kept).exists(), "{kept}");
+    }
+}

@@ -428,6 +428,9 @@ pub fn run(
     }
     let grid = setup::read_inputs(scenario)?;
     let _lock = prepare_output_folder(out_dir)?;
+    if !options.resume {
+        remove_previous_results(out_dir).map_err(|e| io_error(out_dir, e))?;
+    }
     let echo = out_dir.join(crate::scenario::SCENARIO_ECHO_FILE);
     fs::write(&echo, scenario.as_run_toml()).map_err(|e| io_error(&echo, e))?;
     let Some(grid) = grid else {
@@ -477,6 +480,40 @@ fn prepare_output_folder(out_dir: &Path) -> Result<FolderLock, DriverError> {
     fs::create_dir_all(out_dir)
         .map_err(|e| refuse(format!("cannot create the results folder ({e})")))?;
     FolderLock::acquire(out_dir).map_err(|e| refuse(e.to_string()))
+}
+
+/// The extensions of the files a run writes into its results folder.
+const RESULT_EXTENSIONS: [&str; 5] = ["csv", "png", "vts", "json", "bin"];
+/// The subfolders a forced run writes: the plunge cross-check and the harmonic model's run.
+const RESULT_FOLDERS: [&str; 2] = ["plunge", "harmonic"];
+
+/// Removes what an earlier run left in `out_dir`, so that the folder holds this run's results
+/// only (a steady run into an old forced run's folder kept its derivatives.csv): when the
+/// folder holds a run's scenario echo, its result files (by extension) and the subfolders a
+/// run writes. A folder that no run wrote, and files of other kinds, are left alone.
+fn remove_previous_results(out_dir: &Path) -> std::io::Result<()> {
+    if !out_dir.join(crate::scenario::SCENARIO_ECHO_FILE).is_file() {
+        return Ok(());
+    }
+    for entry in fs::read_dir(out_dir)? {
+        let path = entry?.path();
+        if path.is_dir() {
+            if path
+                .file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| RESULT_FOLDERS.contains(&n))
+            {
+                fs::remove_dir_all(&path)?;
+            }
+        } else if path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| RESULT_EXTENSIONS.contains(&e))
+        {
+            fs::remove_file(&path)?;
+        }
+    }
+    Ok(())
 }
 
 /// A progress bar of `len` steps labelled `what`, or a hidden one.
