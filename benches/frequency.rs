@@ -11,7 +11,8 @@
 //!
 //! `cargo bench --bench frequency -- square 64,128,256 [N [M]] [KEY=VALUE ...]` instead runs
 //! one frequency (k = 0.0814, four right-hand sides from zero) on each grid of the square
-//! family of the same case with each preconditioner, the multigrid V-cycle, the sparse LU of
+//! family of the same case with each preconditioner, the multigrid V-cycle, the ILU(0) of the
+//! exact second-order Jacobian's local part in natural and in reverse order, the sparse LU of
 //! the first-order Jacobian on the grids of at most `N` cells each way (default all) and the
 //! sparse LU of the exact second-order Jacobian's local part on those of at most `M` (default
 //! none), and reports per grid and preconditioner the GMRES iterations per right-hand side,
@@ -28,7 +29,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use aerosens::driver::{build_discretisation, build_grid, steady_settings};
-use aerosens::flow::jacobian::{BlockJacobian, JacobianLu, Relaxation};
+use aerosens::flow::jacobian::{BlockJacobian, IluOrdering, JacobianLu, Relaxation};
 use aerosens::kinematics::Kinematics;
 use aerosens::scenario::{GridConfig, Scenario, SquareGridSettings};
 use aerosens::sensitivity::tangent::zero_tangents;
@@ -178,10 +179,10 @@ fn square_family(sizes: &[usize], lu_up_to: [usize; 2], overrides: &[String]) {
         rayon::current_num_threads()
     );
     println!(
-        "  N     cells    steady s  preconditioner  GMRES per RHS (alpha, alpha_dot, q, q_dot)  \
+        "  N     cells    steady s  preconditioner           GMRES per RHS (alpha, alpha_dot, q, q_dot)  \
          mean    seconds  peak MB  bytes/cell"
     );
-    let mut previous: Option<[f64; 3]> = None;
+    let mut previous: Option<[f64; 5]> = None;
     for &n in sizes {
         let mut scenario = Scenario::from_file_with_overrides(scenario_path(), overrides)
             .expect("the frequency-response scenario is valid");
@@ -215,20 +216,22 @@ fn square_family(sizes: &[usize], lu_up_to: [usize; 2], overrides: &[String]) {
             .as_ref()
             .expect("the scenario has a [frequency_response] table")
             .settings();
-        let mut means = [0.0; 3];
+        let mut means = [0.0; 5];
         let mut measured = Vec::new();
         let all = [
             FrequencyPreconditioner::Multigrid,
+            FrequencyPreconditioner::SecondOrderIlu(IluOrdering::Natural),
+            FrequencyPreconditioner::SecondOrderIlu(IluOrdering::Reverse),
             FrequencyPreconditioner::FirstOrderLu,
             FrequencyPreconditioner::SecondOrderLu,
         ];
-        let preconditioners = &all[..1 + lu_up_to.iter().filter(|&&m| n <= m).count()];
+        let preconditioners = &all[..3 + lu_up_to.iter().filter(|&&m| n <= m).count()];
         for (p, &preconditioner) in preconditioners.iter().enumerate() {
             let m = measure_one_frequency(&flow, &kin, settings, preconditioner, 2.0 * mach * k);
             let iterations = m.response.krylov_iterations;
             means[p] = iterations.iter().sum::<usize>() as f64 / 4.0;
             println!(
-                "  {n:<5} {cells:<9} {steady_seconds:<9.1} {:<15} {:<44} {:<7.1} {:<8.2} {:<8.0} {:.0}",
+                "  {n:<5} {cells:<9} {steady_seconds:<9.1} {:<24} {:<44} {:<7.1} {:<8.2} {:<8.0} {:.0}",
                 format!("{preconditioner:?}"),
                 format!("{iterations:?}"),
                 means[p],

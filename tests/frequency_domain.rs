@@ -278,12 +278,13 @@ fn bdf2_symbol_gives_the_periodic_state_of_the_time_domain_solver() {
 }
 
 /// The preconditioner changes the path to the solution, not the solution: with the V-cycle,
-/// with the exact sparse LU of the first-order Jacobian and with that of the second-order
-/// Jacobian's local part the load response at the reference k agrees to the solvers'
+/// with the exact sparse LU of the first-order Jacobian, with that of the second-order
+/// Jacobian's local part and with its ILU(0) in both orderings the load response at the reference k agrees to the solvers'
 /// tolerance (1e-10 on the defect; 1e-6 asked of the loads), every coefficient and forced
 /// parameter.
 #[test]
 fn multigrid_and_direct_preconditioners_give_the_same_response() {
+    use aerosens::flow::jacobian::IluOrdering;
     use aerosens::sensitivity::FrequencyPreconditioner;
     let flow = steady();
     let (disc, state, kin) = (flow.discretisation(), flow.state(), flow.kinematics());
@@ -303,6 +304,8 @@ fn multigrid_and_direct_preconditioners_give_the_same_response() {
     for preconditioner in [
         FrequencyPreconditioner::FirstOrderLu,
         FrequencyPreconditioner::SecondOrderLu,
+        FrequencyPreconditioner::SecondOrderIlu(IluOrdering::Natural),
+        FrequencyPreconditioner::SecondOrderIlu(IluOrdering::Reverse),
     ] {
         let direct = response(preconditioner);
         let pairs = [

@@ -32,7 +32,9 @@ use nalgebra::{Complex, Const, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64};
 use rayon::prelude::*;
 
-use crate::flow::jacobian::{BlockJacobian, Cell, ExactJacobian, JacobianLu, Relaxation};
+use crate::flow::jacobian::{
+    BlockJacobian, Cell, ExactJacobian, IluOrdering, JacobianIlu, JacobianLu, Relaxation,
+};
 use crate::flow::residual::Discretisation;
 use crate::kinematics::Kinematics;
 use crate::linalg::{Gmres, solve_batch};
@@ -129,6 +131,11 @@ pub enum FrequencyPreconditioner {
     /// iterations per right-hand side, but its fill makes it far too large beyond small
     /// grids (docs/numerics.md section 6).
     SecondOrderLu,
+    /// The block incomplete LU with zero fill of the same shifted local second-order
+    /// Jacobian ([`JacobianIlu`]), the cells eliminated in the given order: factored once
+    /// per frequency on the matrix's own nine-point pattern, at about the memory of the
+    /// matrix (docs/results.md section 5.10).
+    SecondOrderIlu(IluOrdering),
 }
 
 impl Default for FrequencySettings {
@@ -196,11 +203,11 @@ fn norm(v: &[[C64; 4]]) -> f64 {
     chunks.iter().sum::<f64>().sqrt()
 }
 
-/// `out = M^-1 z` for two vectors `(z, out)` through one preconditioner, cell by cell in
-/// `batch` and `images`.
+/// `out = M^-1 z` for two vectors `(z, out)` through one preconditioner's `apply`, cell by
+/// cell in `batch` and `images`.
 fn precondition_pair(
     pairs: [(&[C64], &mut [C64]); 2],
-    preconditioner: &mut BlockJacobian<C64>,
+    apply: impl FnOnce(&[Cell<C64, 2>], &mut [Cell<C64, 2>]),
     batch: &mut [Cell<C64, 2>],
     images: &mut [Cell<C64, 2>],
 ) {
@@ -209,7 +216,7 @@ fn precondition_pair(
         cell[0].copy_from_slice(&z0[4 * k..4 * k + 4]);
         cell[1].copy_from_slice(&z1[4 * k..4 * k + 4]);
     });
-    preconditioner.apply_batch(batch, images);
+    apply(batch, images);
     for (b, out) in [out0, out1].into_iter().enumerate() {
         out.par_chunks_mut(4)
             .zip(images.par_iter())
@@ -235,6 +242,13 @@ enum Preconditioning {
     },
     /// The sparse LU factors of the exact Jacobian's local part.
     SecondOrderLu(Box<JacobianLu<C64>>),
+    /// Its ILU(0) factors; the substitutions are sequential, so two of the four equations
+    /// are swept on each thread, with their vectors cell by cell and their images.
+    SecondOrderIlu {
+        ilu: Box<JacobianIlu<C64>>,
+        batch_in: [Vec<Cell<C64, 2>>; 2],
+        batch_out: [Vec<Cell<C64, 2>>; 2],
+    },
 }
 
 impl Preconditioning {
@@ -261,6 +275,11 @@ impl Preconditioning {
             FrequencyPreconditioner::SecondOrderLu => Self::SecondOrderLu(Box::new(
                 JacobianLu::second_order(ni, nj).expect("the nine-point block pattern factors"),
             )),
+            FrequencyPreconditioner::SecondOrderIlu(ordering) => Self::SecondOrderIlu {
+                ilu: Box::new(JacobianIlu::new(ni, nj, ordering)),
+                batch_in: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
+                batch_out: std::array::from_fn(|_| vec![[[C64::new(0.0, 0.0); 4]; 2]; n]),
+            },
         }
     }
 
@@ -289,6 +308,11 @@ impl Preconditioning {
             Self::SecondOrderLu(lu) => lu
                 .factor_exact(exact, shift)
                 .expect("the shifted second-order Jacobian is not singular"),
+            Self::SecondOrderIlu { ilu, .. } => {
+                if let Err(cell) = ilu.factor(exact, shift) {
+                    panic!("the ILU(0) pivot block of cell {cell} is singular");
+                }
+            }
         }
     }
 
@@ -304,11 +328,24 @@ impl Preconditioning {
                 let [p0, p1] = &mut **copies;
                 let ([in0, in1], [out0, out1]) = (batch_in, batch_out);
                 rayon::join(
-                    || precondition_pair([a, b], p0, in0, out0),
-                    || precondition_pair([c, d], p1, in1, out1),
+                    || precondition_pair([a, b], |z, x| p0.apply_batch(z, x), in0, out0),
+                    || precondition_pair([c, d], |z, x| p1.apply_batch(z, x), in1, out1),
                 );
             }
             Self::FirstOrderLu { lu, .. } | Self::SecondOrderLu(lu) => lu.solve(pairs),
+            Self::SecondOrderIlu {
+                ilu,
+                batch_in,
+                batch_out,
+            } => {
+                let [a, b, c, d] = pairs;
+                let ([in0, in1], [out0, out1]) = (batch_in, batch_out);
+                let ilu = &**ilu;
+                rayon::join(
+                    || precondition_pair([a, b], |z, x| ilu.apply_batch(z, x), in0, out0),
+                    || precondition_pair([c, d], |z, x| ilu.apply_batch(z, x), in1, out1),
+                );
+            }
         }
     }
 }

@@ -26,10 +26,12 @@ use crate::linalg::SystemScalar;
 
 mod direct;
 mod exact;
+mod ilu;
 mod multigrid;
 
 pub use direct::JacobianLu;
 pub use exact::ExactJacobian;
+pub use ilu::{IluOrdering, JacobianIlu};
 use multigrid::CoarseLevel;
 
 /// Conservative state seeded as directions `offset .. offset + 4` of an `N`-direction dual.
