@@ -612,3 +612,52 @@ fn a_run_into_an_old_results_folder_leaves_only_its_own_results() {
         assert!(out.join(kept).exists(), "{kept}");
     }
 }
+
+/// `--resume` checks what it continues: a history cut short before the checkpoint's step, or a
+/// scenario asking for fewer steps than the checkpoint holds, is refused (exit status 2); an
+/// intact run resumes with the steady start of the first run in its summary.
+#[test]
+fn a_resume_refuses_a_cut_history_and_a_shorter_run_and_keeps_the_steady_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("forced");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_k0814_coarse.toml");
+    let run = |periods: &str, resume: bool| {
+        let periods = format!("time.periods={periods}");
+        let mut args = vec!["run", scenario.to_str().unwrap(), "--quiet", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend(["--set", &periods, "--set", "time.checkpoint_every=4"]);
+        if resume {
+            args.push("--resume");
+        }
+        aerosens(&args)
+    };
+    let first = run("0.5", false);
+    assert_eq!(first.status.code(), Some(0), "{first:?}");
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let steady_keys = |out: &Path| {
+        let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+        summary["steady_iterations"].as_u64()
+    };
+    let iterations = steady_keys(&out).expect("the first run records its steady start");
+
+    let shorter = run("0.25", true);
+    let stderr = String::from_utf8_lossy(&shorter.stderr);
+    assert_eq!(shorter.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("beyond"), "{stderr}");
+
+    let cut: String = history.lines().take(4).map(|l| format!("{l}\n")).collect();
+    std::fs::write(out.join("history.csv"), cut).unwrap();
+    let after_cut = run("1", true);
+    let stderr = String::from_utf8_lossy(&after_cut.stderr);
+    assert_eq!(after_cut.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("cut short") && stderr.contains("history.csv"),
+        "{stderr}"
+    );
+
+    std::fs::write(out.join("history.csv"), &history).unwrap();
+    let resumed = run("1", true);
+    assert_eq!(resumed.status.code(), Some(0), "{resumed:?}");
+    assert_eq!(steady_keys(&out), Some(iterations));
+}

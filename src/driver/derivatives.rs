@@ -197,6 +197,14 @@ pub fn read_rows(path: &Path, last_step: usize) -> Result<Vec<DerivativeRow>, St
             relative_defect: number(22)?,
         });
     }
+    let complete = rows.len() == last_step + 1 && rows.iter().enumerate().all(|(n, r)| r.step == n);
+    if !complete {
+        return Err(format!(
+            "{}: the rows do not run from step 0 to the checkpoint's step {last_step} (the file \
+             was cut short or is another run's); run without --resume to start over",
+            path.display()
+        ));
+    }
     Ok(rows)
 }
 

@@ -10,7 +10,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use indicatif::ProgressBar;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::cfd_model::CfdModel;
 use crate::checkpoint::{Checkpoint, CheckpointError, content_digest};
@@ -327,7 +327,7 @@ pub fn steady_settings(scenario: &Scenario) -> SteadySettings {
 }
 
 /// How the steady start of a time-accurate run ended (keys of its `summary.json`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SteadyStart {
     /// Iterations run.
     pub steady_iterations: usize,

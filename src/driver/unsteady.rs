@@ -283,29 +283,36 @@ pub(super) fn run_unsteady(
     let kin0 = maneuver.kinematics(0.0);
     let start_kinematics = steady_start(&kin0);
     let mut steady = SteadySolver::new(disc, start_kinematics, setup::steady_settings(scenario));
-    let mut steady_outcome = None;
-    let resume = if options.resume {
-        Some(setup::load_checkpoint(&checkpoint_path, scenario, grid)?)
+    let (resume, steady_outcome) = if options.resume {
+        let checkpoint = setup::load_checkpoint(&checkpoint_path, scenario, grid)?;
+        if checkpoint.step > steps {
+            return Err(DriverError::Resume {
+                message: format!(
+                    "{} is at step {}, beyond the {steps} steps the scenario asks for; ask \
+                     for at least as many (time.periods or time.duration)",
+                    checkpoint_path.display(),
+                    checkpoint.step
+                ),
+            });
+        }
+        let previous = previous_steady_start(&out_dir.join("summary.json"));
+        (Some(checkpoint), previous)
     } else {
         let bar = progress_bar(options, scenario.solver.max_iterations, "steady start");
-        steady_outcome = Some(SteadyStart::from(
-            steady
-                .converge(setup::show_residual(&bar))
-                .map_err(|error| DriverError::Diverged {
-                    error,
-                    history: None,
-                })?,
-        ));
+        let start = SteadyStart::from(steady.converge(setup::show_residual(&bar)).map_err(
+            |error| DriverError::Diverged {
+                error,
+                history: None,
+            },
+        )?);
         bar.finish_and_clear();
-        if let Some(start) = &steady_outcome {
-            setup::require_converged_start(
-                scenario,
-                start.steady_start_converged,
-                start.steady_start_drop_orders,
-                "forced maneuver",
-            )?;
-        }
-        None
+        setup::require_converged_start(
+            scenario,
+            start.steady_start_converged,
+            start.steady_start_drop_orders,
+            "forced maneuver",
+        )?;
+        (None, Some(start))
     };
     let tangent_settings = scenario.sensitivities.settings();
     let start_tangents = match (&tangent_settings, &resume) {
@@ -357,7 +364,7 @@ pub(super) fn run_unsteady(
     };
 
     let mut rows: Vec<StepRow> = if resume.is_some() {
-        read_history(&history_path, first_step)?
+        resumed_history(&history_path, first_step)?
     } else {
         let c = disc_for_output.coefficients(integrator.state(), &start_kinematics);
         vec![row(0, 0.0, &kin0, [c.cl, c.cd, c.cm], 0, 0.0)]
@@ -609,7 +616,7 @@ fn plunge_cross_check(
         &plunge_dir,
         &options,
     )?;
-    let rows = read_history(&plunge_dir.join("history.csv"), usize::MAX)?;
+    let rows = read_history(&plunge_dir.join("history.csv"))?;
     let column = |f: fn(&StepRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
     let (t, alpha_deg, cl, cm) = (
         column(|r| r.t),
@@ -678,20 +685,41 @@ fn row(step: usize, t: f64, kin: &Kinematics, c: [f64; 3], inner: usize, drop: f
 }
 
 /// The rows of an earlier run's history up to `last_step`, to continue it.
-fn read_history(path: &Path, last_step: usize) -> Result<Vec<StepRow>, DriverError> {
-    let mut reader = csv::Reader::from_path(path).map_err(|e| DriverError::Resume {
+/// Every row of a history file.
+fn read_history(path: &Path) -> Result<Vec<StepRow>, DriverError> {
+    let resume_error = |e: csv::Error| DriverError::Resume {
         message: format!("{}: {e}", path.display()),
-    })?;
-    let mut rows = Vec::new();
-    for r in reader.deserialize::<StepRow>() {
-        let r = r.map_err(|e| DriverError::Resume {
-            message: format!("{}: {e}", path.display()),
-        })?;
-        if r.step <= last_step {
-            rows.push(r);
-        }
+    };
+    let mut reader = csv::Reader::from_path(path).map_err(resume_error)?;
+    reader
+        .deserialize::<StepRow>()
+        .collect::<Result<_, _>>()
+        .map_err(resume_error)
+}
+
+/// The rows of steps `0..=last_step` of a resumed run's history, which must hold every one of
+/// them: a history cut short would leave a gap in the steps and in the derivatives' check.
+fn resumed_history(path: &Path, last_step: usize) -> Result<Vec<StepRow>, DriverError> {
+    let mut rows = read_history(path)?;
+    rows.retain(|r| r.step <= last_step);
+    let complete = rows.len() == last_step + 1 && rows.iter().enumerate().all(|(n, r)| r.step == n);
+    if !complete {
+        return Err(DriverError::Resume {
+            message: format!(
+                "{} does not hold every step from 0 to the checkpoint's step {last_step} (it \
+                 was cut short, or is another run's); run without --resume to start over",
+                path.display()
+            ),
+        });
     }
     Ok(rows)
+}
+
+/// How the steady start of the run being resumed ended, from the `summary.json` it wrote
+/// before (none if there is none: a run killed before its first summary).
+fn previous_steady_start(path: &Path) -> Option<SteadyStart> {
+    let text = std::fs::read_to_string(path).ok()?;
+    serde_json::from_str(&text).ok()
 }
 
 fn summarise(
